@@ -1,0 +1,302 @@
+"""Unit tests of the rule-based language scene graph parser (perception.parser)."""
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from perception.language import POSITIONAL_KINDS, Edge, LanguageGraph, Node, Positional
+from perception.parser import parse
+
+
+def names(g: LanguageGraph) -> list[str]:
+    return [n.name for n in g.nodes]
+
+
+def triples(g: LanguageGraph) -> set[tuple[str, str, str]]:
+    return {(g.nodes[e.subject].name, e.predicate, g.nodes[e.object].name) for e in g.edges}
+
+
+def pos(g: LanguageGraph) -> list[tuple[str, str, int, str | None]]:
+    return [(g.nodes[p.node].name, p.kind, p.rank,
+             None if p.reference is None else g.nodes[p.reference].name) for p in g.positionals]
+
+
+# --- the paper's examples and the basic shape ---------------------------------------------------
+def test_paper_example_two_edges_on_the_black_bag():
+    g = parse("black bag in the car next to the red bag")
+    assert g.nodes == (Node("bag", ("black",)), Node("car"), Node("bag", ("red",)))
+    assert g.edges == (Edge(0, "in", 1), Edge(0, "next to", 2))
+    assert g.target == 0 and g.positionals == ()
+
+
+def test_green_cup_on_the_table():
+    g = parse("Grab the green cup on the table.")
+    assert g.nodes == (Node("cup", ("green",)), Node("table"))
+    assert g.edges == (Edge(0, "on", 1),)
+    assert g.target == 0
+    assert g.triplets() == [("cup", "on", "table"), ("cup", "is", "green")]
+
+
+def test_two_edges_on_cup():
+    g = parse("the cup on the table next to the laptop")
+    assert names(g) == ["cup", "table", "laptop"]
+    assert g.edges == (Edge(0, "on", 1), Edge(0, "next to", 2))
+
+
+# --- commands and politeness -------------------------------------------------------------------
+@pytest.mark.parametrize("prefix", [
+    "grab", "pick up", "bring me", "hand me", "get", "give me", "can you give me",
+    "could you please pass me", "please", "where is", "find", "show me", "I want", "fetch", "take",
+    "point to", "i would like", "can you please bring me", "hey robot, get me", "please grab",
+])
+def test_command_prefixes_are_stripped(prefix):
+    g = parse(f"{prefix} the red mug")
+    assert g.nodes == (Node("mug", ("red",)),)
+    assert g.target == 0 and g.edges == ()
+
+
+def test_trailing_politeness_and_particle():
+    assert parse("pick the cup up please").nodes == (Node("cup"),)
+    assert parse("bring me the remote control, thanks").nodes == (Node("remote control"),)
+
+
+@pytest.mark.parametrize("det", ["the", "a", "that", "this", "my", "some", "an", "your"])
+def test_determiners(det):
+    assert parse(f"{det} bottle on the shelf").nodes == (Node("bottle"), Node("shelf"))
+
+
+# --- predicates ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("pred", [
+    "next to", "in front of", "on top of", "to the left of", "to the right of", "close to",
+    "in back of", "on the side of", "inside of", "underneath", "beside", "near", "behind", "under",
+    "above", "below", "against", "at", "with", "by",
+])
+def test_multiword_predicates(pred):
+    g = parse(f"the cup {pred} the plate")
+    assert names(g) == ["cup", "plate"]
+    assert g.edges == (Edge(0, pred, 1),)
+
+
+def test_auxiliary_dropped():
+    assert triples(parse("the cup is on the table")) == {("cup", "on", "table")}
+    assert triples(parse("the cup that is next to the laptop")) == {("cup", "next to", "laptop")}
+
+
+@pytest.mark.parametrize("text, edge", [
+    ("the cup that is on the table", ("cup", "on", "table")),
+    ("the bag which is in the car", ("bag", "in", "car")),
+    ("the man who is wearing a hat", ("man", "wearing", "hat")),
+    ("the man wearing glasses", ("man", "wearing", "glasses")),
+    ("the car parked on the street", ("car", "parked on", "street")),
+    ("the cup sitting on the table", ("cup", "sitting on", "table")),
+    ("the lamp standing next to the sofa", ("lamp", "standing next to", "sofa")),
+    ("the man with glasses", ("man", "with", "glasses")),
+    ("the cup is sitting on the table", ("cup", "sitting on", "table")),
+])
+def test_relative_clauses_and_participles(text, edge):
+    g = parse(text)
+    assert triples(g) == {edge}
+    assert g.nodes[g.target].name == edge[0]
+
+
+def test_relative_clause_attaches_to_the_noun_before_it():
+    g = parse("the cup on the table that is next to the laptop")
+    assert triples(g) == {("cup", "on", "table"), ("table", "next to", "laptop")}
+    assert g.target == 0
+
+
+@pytest.mark.parametrize("text, edge, target", [
+    ("the chair with clothes on it", ("clothes", "on", "chair"), "chair"),
+    ("the backpack the man is wearing", ("man", "wearing", "backpack"), "backpack"),
+    ("the table that has a laptop on it", ("laptop", "on", "table"), "table"),
+    ("the bowl with flowers in it", ("flower", "in", "bowl"), "bowl"),
+    ("the cup the woman is holding", ("woman", "holding", "cup"), "cup"),
+])
+def test_inverse_forms(text, edge, target):
+    g = parse(text)
+    assert triples(g) == {edge}
+    assert g.nodes[g.target].name == target
+    assert len(g.nodes) == 2
+
+
+def test_possessive_and_of():
+    g = parse("the man's hat")
+    assert triples(g) == {("man", "has", "hat")} and g.nodes[g.target].name == "hat"
+    g = parse("the handle of the mug")
+    assert triples(g) == {("mug", "has", "handle")} and g.nodes[g.target].name == "handle"
+    g = parse("a cup of coffee")
+    assert triples(g) == {("cup", "of", "coffee")} and g.nodes[g.target].name == "cup"
+    g = parse("a bunch of bananas on the counter")
+    assert names(g) == ["banana", "counter"] and g.edges == (Edge(0, "on", 1),)
+
+
+def test_unknown_noun_is_a_noun():
+    g = parse("the blorft on the table")
+    assert g.nodes == (Node("blorft"), Node("table")) and g.edges == (Edge(0, "on", 1),)
+    assert parse("grab the zorbling").nodes == (Node("zorbling"),)
+
+
+# --- attributes and compounds ------------------------------------------------------------------
+@pytest.mark.parametrize("text, node", [
+    ("the big wooden box", Node("box", ("big", "wooden"))),
+    ("the small striped cup", Node("cup", ("small", "striped"))),
+    ("the tall empty bottle", Node("bottle", ("tall", "empty"))),
+    ("the open laptop", Node("laptop", ("open",))),
+    ("the green and white mug", Node("mug", ("green", "white"))),
+    ("the cup that is green", Node("cup", ("green",))),
+    ("the mug is red and white", Node("mug", ("red", "white"))),
+    ("the dark blue plate", Node("plate", ("dark blue",))),
+    ("the glass table", Node("table", ("glass",))),
+    ("the coffee cup", Node("coffee cup")),
+    ("the wine glass", Node("wine glass")),
+    ("the tv remote", Node("tv remote")),
+    ("the coffee table", Node("coffee table")),
+    ("the teddy bear", Node("teddy bear")),
+    ("the parking meter", Node("parking meter")),
+    ("the remote control", Node("remote control")),
+    ("the Coffee Cups", Node("coffee cup")),
+    ("the glass", Node("glass")),
+    ("the orange", Node("orange")),
+    ("the orange cup", Node("cup", ("orange",))),
+    ("the really big cup", Node("cup", ("big",))),
+])
+def test_attributes_and_compounds(text, node):
+    g = parse(text)
+    assert g.nodes == (node,)
+    assert g.edges == () and g.positionals == ()
+
+
+# --- positionals -------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, expected", [
+    ("the leftmost cup", [("cup", "leftmost", 1, None)]),
+    ("the rightmost cup", [("cup", "rightmost", 1, None)]),
+    ("the topmost book", [("book", "top", 1, None)]),
+    ("the bottom drawer", [("drawer", "bottom", 1, None)]),
+    ("the middle cup", [("cup", "middle", 1, None)]),
+    ("the cup in the center", [("cup", "middle", 1, None)]),
+    ("the cup on the left", [("cup", "leftmost", 1, None)]),
+    ("the cup on the right", [("cup", "rightmost", 1, None)]),
+    ("the book at the top", [("book", "top", 1, None)]),
+    ("the cup in the middle", [("cup", "middle", 1, None)]),
+    ("the left cup", [("cup", "leftmost", 1, None)]),
+    ("the cup second from the left", [("cup", "leftmost", 2, None)]),
+    ("the second cup from the left", [("cup", "leftmost", 2, None)]),
+    ("third from the right", [("one", "rightmost", 3, None)]),
+    ("the last one on the right", [("one", "rightmost", 1, None)]),
+    ("third left", [("one", "leftmost", 3, None)]),
+    ("the second cup", [("cup", "leftmost", 2, None)]),
+    ("the biggest cup", [("cup", "biggest", 1, None)]),
+    ("the largest box", [("box", "biggest", 1, None)]),
+    ("the smallest bowl", [("bowl", "smallest", 1, None)]),
+    ("the tiniest bowl", [("bowl", "smallest", 1, None)]),
+    ("the nearest cup", [("cup", "closest", 1, None)]),
+    ("the farthest chair", [("chair", "farthest", 1, None)]),
+    ("the furthest chair", [("chair", "farthest", 1, None)]),
+    ("the cup closest to the lamp", [("cup", "closest", 1, "lamp")]),
+    ("the cup nearest to the lamp", [("cup", "closest", 1, "lamp")]),
+    ("the cup nearest the lamp", [("cup", "closest", 1, "lamp")]),
+    ("the nearest cup to the lamp", [("cup", "closest", 1, "lamp")]),
+    ("the chair farthest from the door", [("chair", "farthest", 1, "door")]),
+    ("the cup closest to me", [("cup", "closest", 1, None)]),
+    ("the biggest of the cups", [("cup", "biggest", 1, None)]),
+    ("the left one", [("one", "leftmost", 1, None)]),
+    ("the cup that is biggest", [("cup", "biggest", 1, None)]),
+])
+def test_positionals(text, expected):
+    g = parse(text)
+    assert pos(g) == expected
+    assert g.edges == ()
+    assert all(n.name not in ("left", "right", "top", "middle", "center") for n in g.nodes)
+    assert all(p.kind in POSITIONAL_KINDS for p in g.positionals)
+    assert g.target == g.positionals[0].node
+
+
+def test_positional_with_an_edge():
+    g = parse("the cup on the left next to the plate")
+    assert triples(g) == {("cup", "next to", "plate")}
+    assert g.positionals == (Positional(0, "leftmost", 1),)
+    g = parse("the cup to the left of the plate")
+    assert triples(g) == {("cup", "to the left of", "plate")} and g.positionals == ()
+
+
+# --- replies ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, nodes, edges", [
+    ("the one on the sofa", ["one", "sofa"], {("one", "on", "sofa")}),
+    ("on the sofa", ["one", "sofa"], {("one", "on", "sofa")}),
+    ("the one next to the laptop", ["one", "laptop"], {("one", "next to", "laptop")}),
+    ("the mug", ["mug"], set()),
+    ("it's the one under the chair", ["one", "chair"], {("one", "under", "chair")}),
+    ("the one that is on the sofa", ["one", "sofa"], {("one", "on", "sofa")}),
+])
+def test_replies(text, nodes, edges):
+    g = parse(text)
+    assert names(g) == nodes and triples(g) == edges and g.target == 0
+
+
+def test_red_one_and_left_one():
+    assert parse("the red one").nodes == (Node("one", ("red",)),)
+    g = parse("the left one")
+    assert g.nodes == (Node("one"),) and g.positionals == (Positional(0, "leftmost", 1),)
+    g = parse("on the left")
+    assert g.nodes == (Node("one"),) and g.positionals == (Positional(0, "leftmost", 1),)
+
+
+def test_negation_and_conjunction_do_not_crash():
+    assert parse("not the red one").nodes == (Node("one", ("red",)),)
+    assert parse("no, the red one").nodes == (Node("one", ("red",)),)
+    g = parse("the cup and the plate on the table")
+    assert names(g)[:2] == ["cup", "plate"] and g.target == 0
+    assert triples(g) == {("cup", "on", "table"), ("plate", "on", "table")}
+    g = parse("a plate containing a lemon and a banana")
+    assert triples(g) == {("plate", "containing", "lemon"), ("plate", "containing", "banana")}
+
+
+# --- robustness ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("text", [
+    "", " ", "\n\t  ", "...", "?!,;:", "12345", "3 4 5", "the", "a an the", "please", "'s", "n't",
+])
+def test_nothing_to_parse_gives_empty_graph(text):
+    g = parse(text)
+    assert isinstance(g, LanguageGraph) and g.is_empty and g.edges == () and g.positionals == ()
+
+
+@pytest.mark.parametrize("text", [
+    "x" * 10_000, "the cup on " * 1000, "ünïcødé 日本語 🙂 ☕", "#$%^&*()" * 50,
+    " ".join(["of", "and", "it", "with", "that", "second", "left", "'s", "is"] * 300),
+    "on it", "with it on it", "the the the", "left right top", "of of of", "it", "me",
+])
+def test_never_raises(text):
+    g = parse(text)
+    assert isinstance(g, LanguageGraph)
+    for e in g.edges:
+        assert 0 <= e.subject < len(g.nodes) and 0 <= e.object < len(g.nodes)
+    for p in g.positionals:
+        assert 0 <= p.node < len(g.nodes) and p.kind in POSITIONAL_KINDS
+    assert not g.nodes or 0 <= g.target < len(g.nodes)
+
+
+def test_non_string_input():
+    assert parse(None).is_empty  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("cased, spoken", [
+    ("Grab the green cup on the table, please.", "grab the green cup on the table please"),
+    ("Could you pass me the man's hat?", "could you pass me the man's hat"),
+    ("The chair with clothes on it.", "the chair with clothes on it"),
+    ("Black bag in the car, next to the red bag!", "black bag in the car next to the red bag"),
+    ("The cup second from the LEFT.", "the cup second from the left"),
+    ("Where's the TV remote?", "where's the tv remote"),
+])
+def test_lower_case_unpunctuated_parity(cased, spoken):
+    a, b = parse(cased), parse(spoken)
+    assert (a.nodes, a.edges, a.positionals, a.target) == (b.nodes, b.edges, b.positionals, b.target)
+
+
+def test_fast():
+    text = "could you please pass me the green cup on the table next to the laptop"
+    parse(text)
+    t = time.perf_counter()
+    for _ in range(200):
+        parse(text)
+    assert (time.perf_counter() - t) / 200 < 1e-3
