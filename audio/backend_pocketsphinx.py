@@ -1,0 +1,111 @@
+"""pocketsphinx 5 backend: bundled en-us acoustic model; the bundled LM for commands, a JSGF
+grammar of the expected answers for replies (a hypothesis that is not a complete answer is
+rejected, so "the" or "third" alone give "").
+"""
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dialogue.channel import Expectation
+
+from .recognition import RecogniserError, Transcript, reply_phrases
+from .text import normalise_transcript
+from .vad import speech_spans_s
+from .wav import pad_silence
+
+__all__ = ["PocketsphinxRecogniser", "jsgf_grammar"]
+
+_DECODERS: dict[str, object] = {}
+_LOCK = threading.Lock()
+
+
+def _load(path: Path):
+    key = str(path)
+    with _LOCK:
+        if key not in _DECODERS:
+            try:
+                from pocketsphinx import Decoder
+            except ImportError:
+                raise RecogniserError("pocketsphinx backend needs pocketsphinx: pip install pocketsphinx") from None
+            try:
+                _DECODERS[key] = Decoder(hmm=str(path / "en-us"), lm=str(path / "en-us.lm.bin"),
+                                         dict=str(path / "cmudict-en-us.dict"), loglevel="FATAL")
+            except Exception as exc:
+                first = (str(exc).splitlines() or [type(exc).__name__])[0]
+                raise RecogniserError(f"expected a pocketsphinx model in {path}, got: {first}") from None
+        return _DECODERS[key]
+
+
+def _jsgf_token(word: str) -> str:
+    return word.replace("'", "\\'")
+
+
+def jsgf_grammar(phrases, known=lambda w: True) -> tuple[str, tuple[str, ...]]:
+    """(JSGF text, the phrases it accepts) for complete answers; phrases with a word the
+    dictionary lacks (``known(word)`` false) are left out. Raises ValueError when none is left."""
+    kept = tuple(p for p in dict.fromkeys(normalise_transcript(x) for x in phrases)
+                 if p and all(known(w) for w in p.split()))
+    if not kept:
+        raise ValueError(f"expected at least one answer the dictionary knows, got {tuple(phrases)!r}")
+    alts = " | ".join(" ".join(_jsgf_token(w) for w in p.split()) for p in kept)
+    return f"#JSGF V1.0;\ngrammar reply;\npublic <reply> = {alts} ;\n", kept
+
+
+class PocketsphinxRecogniser:
+    """``make_recogniser("pocketsphinx")``."""
+
+    name = "pocketsphinx"
+
+    def __init__(self, model_path: Path) -> None:
+        self.model_path = Path(model_path)
+        self._grammars: dict[tuple[str, ...], tuple[str, tuple[str, ...]]] = {}
+
+    def load(self):
+        return _load(self.model_path)
+
+    def _reply_search(self, decoder, phrases: tuple[str, ...]) -> tuple[str, tuple[str, ...]]:
+        if phrases not in self._grammars:
+            text, kept = jsgf_grammar(phrases, known=lambda w: decoder.lookup_word(w) is not None)
+            name = f"reply{len(self._grammars)}"
+            decoder.add_jsgf_string(name, text)
+            self._grammars[phrases] = (name, kept)
+        return self._grammars[phrases]
+
+    def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
+        t0 = time.perf_counter()
+        a = np.asarray(samples_16k, dtype=np.float32).reshape(-1)
+        duration_s = a.size / 16000.0
+        padded = pad_silence(a, 0.3)
+        if not speech_spans_s(padded):
+            return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
+                              rejected="no speech" if a.size else None)
+        decoder = self.load()
+        phrases = reply_phrases(expect) if expect.kind == "reply" else ()
+        accepted: tuple[str, ...] = ()
+        bias = None
+        with _LOCK:
+            if phrases:
+                try:
+                    search, accepted = self._reply_search(decoder, phrases)
+                    bias = "grammar: " + " | ".join(accepted)
+                except ValueError:
+                    search = "_default"
+            else:
+                search = "_default"
+            decoder.activate_search(search)
+            pcm = (np.clip(padded, -1, 1) * 32767).astype("<i2").tobytes()
+            decoder.start_utt()
+            decoder.process_raw(pcm, full_utt=True)
+            decoder.end_utt()
+            hyp = decoder.hyp()
+            raw = hyp.hypstr if hyp is not None else ""
+        text = normalise_transcript(raw)
+        rejected = None
+        if accepted and search != "_default" and text not in accepted:
+            text, rejected = "", "not in grammar" if raw else None
+        return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s,
+                          rejected=rejected, bias=bias)

@@ -1,0 +1,291 @@
+"""Speech channels: :class:`RecordedChannel` (WAV scripts, unattended) and :class:`LiveChannel`
+(microphone + speaker), both implementing :class:`dialogue.channel.Channel`.
+
+Both recognise with the expectation's biasing, repair words against the scene vocabulary and
+return an :class:`~dialogue.channel.Utterance` with ``source="speech"``, ``heard_text`` (the
+recogniser's normalised words before repair), ``repairs``, ``duration_s`` and ``audio_path``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections import deque
+from pathlib import Path
+from typing import Callable, Iterator, TextIO
+
+import numpy as np
+
+from dialogue.channel import Channel, Expectation, Prompt, Utterance
+
+from .options import SpeechOptions, make_recognisers
+from .recognition import Recogniser, RecogniserError, Transcript
+from .repair import repair_for
+from .tts import Speaker
+from .wav import AudioError, load_wav
+
+__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError"]
+
+
+class ScriptError(ValueError):
+    """A session script that cannot be read; one line naming the file."""
+
+
+def read_script(script: str | Path) -> list[Path]:
+    """The WAV paths of a session script: a folder (``*.wav`` sorted by name), a JSON or YAML
+    list (or ``{"audio": [...]}``), or a text file with one path per line. Relative paths are
+    relative to the script. The first WAV is the command, then each reply in order. Paths are
+    not checked here: a missing file ends the session when it is reached."""
+    p = Path(script)
+    if p.is_dir():
+        return sorted(p.glob("*.wav"), key=lambda x: x.name)
+    if not p.is_file():
+        raise ScriptError(f"expected a session script (folder, .json, .yaml or .txt), got no such path: {p}")
+    text = p.read_text(encoding="utf-8", errors="replace")
+    try:
+        if p.suffix.lower() in (".yaml", ".yml"):
+            import yaml
+            data = yaml.safe_load(text)
+        elif p.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            data = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    except Exception as exc:
+        raise ScriptError(f"expected a JSON/YAML list of WAV paths, got unreadable {p.name} "
+                          f"({(str(exc).splitlines() or ['?'])[0]}): {p}") from None
+    if isinstance(data, dict):
+        data = data.get("audio", data.get("wavs"))
+    if not isinstance(data, list) or not all(isinstance(x, str) for x in data):
+        raise ScriptError(f"expected a list of WAV paths, got {type(data).__name__}: {p}")
+    return [(p.parent / x) if not Path(x).is_absolute() else Path(x) for x in data]
+
+
+def _utterance(tr: Transcript, expect: Expectation, repair: bool, audio_path: str | None) -> Utterance:
+    fixed = repair_for(tr.text, expect) if repair and tr.text else None
+    text = fixed.text if fixed else tr.text
+    return Utterance(
+        text=text, source="speech", heard_text=tr.text,
+        repairs=fixed.pairs if fixed else (), confidence=tr.confidence, duration_s=tr.duration_s,
+        audio_path=audio_path,
+        info={"backend": tr.backend, "raw_text": tr.raw_text, "latency_s": round(tr.latency_s, 4),
+              "rejected": tr.rejected})
+
+
+class _Log:
+    """JSON-lines transcript, one object per line, flushed per line."""
+
+    def __init__(self, path: Path | None) -> None:
+        self.path = path
+        self._fh = None
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            self._fh = path.open("a", encoding="utf-8")
+
+    def write(self, **record) -> None:
+        if self._fh is not None and not self._fh.closed:
+            record = {"t": round(time.time(), 3), **record}
+            self._fh.write(json.dumps(record, ensure_ascii=False) + "\n")
+            self._fh.flush()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+
+
+class RecordedChannel:
+    """Run a session from WAV files, unattended.
+
+    ``hear`` recognises the next WAV of the script; when the script has run out (or names a file
+    that cannot be read: one line on ``err``, logged) it returns None. ``say`` writes each prompt
+    as ``prompt_NNN.wav`` into ``out_dir`` (when given) and ``transcript.jsonl`` there records
+    what was heard and said.
+    """
+
+    def __init__(self, script: str | Path | list, *, options: SpeechOptions | None = None,
+                 out_dir: str | Path | None = None,
+                 recognisers: tuple[Recogniser, Recogniser] | None = None,
+                 speaker: Speaker | None = None, err: TextIO | None = None) -> None:
+        self.options = options or SpeechOptions()
+        self.files = [Path(x) for x in script] if isinstance(script, (list, tuple)) else read_script(script)
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        self._recognisers = recognisers
+        self.speaker = speaker if speaker is not None else (
+            Speaker(self.out_dir, voice=self.options.voice, rate_wpm=self.options.rate_wpm)
+            if self.out_dir is not None else None)
+        self.err = err
+        self.log = _Log(self.out_dir / "transcript.jsonl" if self.out_dir is not None else None)
+        self.index = 0
+        self.ended: str | None = None         # why input ended, once it has
+
+    def _recogniser(self, expect: Expectation) -> Recogniser:
+        if self._recognisers is None:
+            self._recognisers = make_recognisers(self.options)
+        return self._recognisers[1] if expect.kind == "reply" else self._recognisers[0]
+
+    def _end(self, why: str, error: bool = False) -> None:
+        self.ended = why
+        self.log.write(event="error" if error else "end", reason=why)
+        if error:
+            print(why, file=self.err if self.err is not None else sys.stderr)
+
+    def hear(self, expect: Expectation) -> Utterance | None:
+        if self.ended is not None:
+            return None
+        if self.index >= len(self.files):
+            self._end("script ended: no more replies")
+            return None
+        path = self.files[self.index]
+        self.index += 1
+        try:
+            samples = load_wav(path)
+            tr = self._recogniser(expect).transcribe(samples, expect)
+        except (AudioError, RecogniserError) as exc:
+            self._end(f"session script item {self.index}: {exc}", error=True)
+            return None
+        utt = _utterance(tr, expect, self.options.repair, str(path))
+        self.log.write(event="heard", index=self.index, audio=str(path), expect=expect.kind,
+                       backend=tr.backend, raw_text=tr.raw_text, recognised=tr.text,
+                       text=utt.text, repairs=[list(p) for p in utt.repairs],
+                       rejected=tr.rejected, latency_s=round(tr.latency_s, 4),
+                       duration_s=round(tr.duration_s, 4))
+        return utt
+
+    def say(self, prompt: Prompt) -> None:
+        wav = self.speaker.speak(prompt.text) if self.speaker is not None else None
+        self.log.write(event="said", kind=prompt.kind, text=prompt.text, options=list(prompt.options),
+                       audio=str(wav) if wav else None)
+
+    def close(self) -> None:
+        self.log.close()
+        if self.speaker is not None:
+            self.speaker.close()
+
+
+BlockSource = Callable[[], Iterator[np.ndarray]]
+
+
+def _microphone(options: SpeechOptions) -> BlockSource:
+    def blocks() -> Iterator[np.ndarray]:
+        import queue
+
+        import sounddevice as sd
+
+        q: queue.Queue = queue.Queue()
+        with sd.InputStream(samplerate=options.sample_rate_hz, channels=1, dtype="float32",
+                            blocksize=512, callback=lambda data, *_: q.put(data[:, 0].copy())):
+            while True:
+                yield q.get()
+    return blocks
+
+
+class LiveChannel:
+    """Microphone in, speaker out. Prompts are spoken (and waited for) before listening; an
+    utterance ends after ``options.silence_s`` of silence; nobody speaking for
+    ``options.no_speech_timeout_s`` gives an Utterance with text "" (the dialogue re-asks);
+    Ctrl-C makes ``hear`` return None. ``source`` replaces the microphone (tests)."""
+
+    def __init__(self, options: SpeechOptions | None = None, *,
+                 recognisers: tuple[Recogniser, Recogniser] | None = None,
+                 speaker: Speaker | None = None, source: BlockSource | None = None,
+                 endpointer_factory: Callable | None = None) -> None:
+        self.options = options or SpeechOptions()
+        self.recognisers = recognisers or make_recognisers(self.options)
+        self.speaker = speaker or Speaker(None, voice=self.options.voice, rate_wpm=self.options.rate_wpm)
+        self.source = source or _microphone(self.options)
+        self._endpointer_factory = endpointer_factory
+        self.closed = False
+
+    def _endpointer(self):
+        if self._endpointer_factory is not None:
+            return self._endpointer_factory()
+        from .vad import Endpointer
+        return Endpointer(silence_s=self.options.silence_s)
+
+    def record(self) -> tuple[np.ndarray | None, bool]:
+        """(16 kHz samples of one utterance, timed_out); (None, False) on Ctrl-C."""
+        from .wav import to_mono_16k
+
+        rate = self.options.sample_rate_hz
+        ep = self._endpointer()
+        pre: deque = deque(maxlen=max(1, int(0.3 * rate / 512)))   # keep the onset
+        got: list[np.ndarray] = []
+        heard_s = 0.0
+        try:
+            for block in self.source():
+                block = to_mono_16k(np.asarray(block, dtype=np.float32), rate) if rate != 16000 else block
+                heard_s += len(block) / 16000.0
+                ep.feed(block)
+                if ep.started:
+                    if not got:
+                        got.extend(pre)
+                    got.append(block)
+                else:
+                    pre.append(block)
+                    if heard_s >= self.options.no_speech_timeout_s:
+                        return np.zeros(0, dtype=np.float32), True
+                if ep.done or (got and sum(map(len, got)) / 16000.0 >= self.options.max_utterance_s):
+                    break
+        except KeyboardInterrupt:
+            return None, False
+        if not got:
+            return np.zeros(0, dtype=np.float32), True
+        return np.concatenate(got).astype(np.float32), False
+
+    def hear(self, expect: Expectation) -> Utterance | None:
+        if self.closed:
+            return None
+        samples, timed_out = self.record()
+        if samples is None:
+            self.closed = True
+            return None
+        if timed_out:
+            return Utterance(text="", source="speech", heard_text="", duration_s=0.0,
+                             info={"timeout": True})
+        rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
+        try:
+            tr = rec.transcribe(samples, expect)
+        except KeyboardInterrupt:
+            self.closed = True
+            return None
+        return _utterance(tr, expect, self.options.repair, None)
+
+    def say(self, prompt: Prompt) -> None:
+        try:
+            self.speaker.speak(prompt.text)
+        except KeyboardInterrupt:
+            self.closed = True
+
+    def close(self) -> None:
+        self.closed = True
+        self.speaker.close()
+
+
+def _no_input_reason() -> str | None:
+    try:
+        import sounddevice as sd
+    except (ImportError, OSError) as exc:
+        return f"no PortAudio ({(str(exc).splitlines() or ['?'])[0]}; sudo apt-get install libportaudio2)"
+    try:
+        dev = sd.query_devices(kind="input")
+    except Exception:
+        return "no microphone (no audio input device found)"
+    if not dev or int(dev.get("max_input_channels", 0)) < 1:
+        return "no microphone (the default device has no input channels)"
+    return None
+
+
+def open_live_channel(options: SpeechOptions, fallback: Channel, *, out: TextIO | None = None) -> Channel:
+    """A :class:`LiveChannel`, or ``fallback`` (the caller's text channel) after printing one line
+    saying why voice input is unavailable (no PortAudio, no input device, no recogniser)."""
+    reason = _no_input_reason()
+    channel = None
+    if reason is None:
+        try:
+            channel = LiveChannel(options)
+        except RecogniserError as exc:
+            reason = f"no recogniser ({exc})"
+    if channel is None:
+        print(f"voice input unavailable: {reason}; using text input instead",
+              file=out if out is not None else sys.stderr)
+        return fallback
+    return channel
