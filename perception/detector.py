@@ -196,11 +196,12 @@ def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh:
     """
     n_cls = len(class_names)
     arr = np.asarray(output, dtype=np.float32)
-    arr = arr.reshape(arr.shape[-2:]) if arr.ndim == 3 and arr.shape[0] == 1 else arr
+    while arr.ndim > 2 and arr.shape[0] == 1:  # 1 x (4+C) x A; OpenCV dnn may add a leading 1
+        arr = arr[0]
     if arr.ndim != 2 or (4 + n_cls) not in arr.shape:
         raise DetectorError(f"YOLOv8 output: expected 1 x {4 + n_cls} x anchors for {n_cls} classes, "
                             f"got shape {tuple(np.shape(output))}")
-    rows = arr.T if arr.shape[0] == 4 + n_cls and arr.shape[1] != 4 + n_cls else arr
+    rows = arr.T if arr.shape[0] == 4 + n_cls else arr  # the standard layout wins when square
     if rows.shape[0] == 0:
         return []
     scores_all = rows[:, 4:]
