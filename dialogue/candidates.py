@@ -1,0 +1,118 @@
+"""Candidates: the objects a command may mean, how well each matched, and the shared helpers
+(duplicate merging, positional resolution) used by every matching policy."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from perception.language import LanguageGraph, Positional
+from perception.lexicon import hypernym_covers, synonyms_of
+from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, iou
+
+__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional"]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One object the command may mean.
+
+    ``tier`` orders candidates (lower is better): (things said that contradict it or are absent,
+    edges matched under another predicate, attributes the scene says nothing about). ``exact`` means everything the command said was found.
+    ``relation`` is the image edge that matched the command's first edge (for phrasing).
+    """
+
+    object_id: ObjectId
+    name_how: str = "exact"
+    tier: tuple[int, int, int] = (0, 0, 0)
+    score: float = 1.0
+    relation: Relation | None = None
+    duplicates: tuple[ObjectId, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    @property
+    def exact(self) -> bool:
+        return self.tier == (0, 0, 0) and self.name_how != "none"
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    """What a matcher found: candidates best first, and a trace of the stages it went through."""
+
+    candidates: tuple[Candidate, ...]
+    missing_name: str | None = None          # the command's noun when no object has that name
+    trace: tuple[str, ...] = ()
+    positional_resolved: bool = False
+    stage: str = ""
+    extra: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def ids(self) -> list[ObjectId]:
+        return [c.object_id for c in self.candidates]
+
+
+def _same_kind(a: SceneObject, b: SceneObject) -> bool:
+    an, bn = set(a.names), set(b.names)
+    if an & bn:
+        return True
+    return any(n in synonyms_of(m) or hypernym_covers(n, m) or hypernym_covers(m, n) for n in an for m in bn)
+
+
+def merge_duplicates(cands: list[Candidate], scene: SceneGraph, iou_min: float = 0.7) -> list[Candidate]:
+    """Two annotations of one physical object (box IoU >= ``iou_min`` and the same or a synonym
+    name) count as one candidate: the better-ranked one stays and lists the other."""
+    kept: list[Candidate] = []
+    for c in cands:
+        obj = scene.object(c.object_id)
+        for i, k in enumerate(kept):
+            other = scene.object(k.object_id)
+            if iou(obj.box_xywh, other.box_xywh) >= iou_min and _same_kind(obj, other):
+                kept[i] = replace(k, duplicates=(*k.duplicates, c.object_id))
+                break
+        else:
+            kept.append(c)
+    return kept
+
+
+def resolve_positional(pos: Positional, cands: list[Candidate], scene: SceneGraph,
+                       reference_ids: list[ObjectId] | None = None) -> Candidate | None:
+    """Pick the candidate a positional phrase means, from boxes alone; None when it cannot tell.
+
+    leftmost/rightmost/top/bottom: by box centre; middle: the candidate nearest the middle of
+    the others (odd counts) ; biggest/smallest: box area; closest/farthest: centre distance to
+    the reference object, or with no reference, to the camera (the lowest box bottom in the image
+    is taken as nearest, an image-plane cue).
+    """
+    if not cands:
+        return None
+    objs = [(c, scene.object(c.object_id)) for c in cands]
+    k = pos.rank - 1
+    if pos.kind in ("leftmost", "rightmost", "top", "bottom", "biggest", "smallest"):
+        keyf = {
+            "leftmost": lambda o: o.center_xy[0], "rightmost": lambda o: -o.center_xy[0],
+            "top": lambda o: o.center_xy[1], "bottom": lambda o: -o.center_xy[1],
+            "biggest": lambda o: -o.area_px, "smallest": lambda o: o.area_px,
+        }[pos.kind]
+        ranked = sorted(objs, key=lambda co: keyf(co[1]))
+        return ranked[k][0] if 0 <= k < len(ranked) else None
+    if pos.kind == "middle":
+        if len(objs) < 3 and len(objs) != 1:
+            return None
+        ranked = sorted(objs, key=lambda co: co[1].center_xy[0])
+        return ranked[len(ranked) // 2][0]
+    if pos.kind in ("closest", "farthest"):
+        if reference_ids:
+            refs = [scene.object(r) for r in reference_ids]
+
+            def dist(o: SceneObject) -> float:
+                return min(((o.center_xy[0] - r.center_xy[0]) ** 2 + (o.center_xy[1] - r.center_xy[1]) ** 2) ** 0.5
+                           for r in refs)
+            ranked = sorted(objs, key=lambda co: dist(co[1]))
+        else:
+            ranked = sorted(objs, key=lambda co: -(co[1].box_xywh[1] + co[1].box_xywh[3]))
+        if pos.kind == "farthest":
+            ranked.reverse()
+        return ranked[k][0] if 0 <= k < len(ranked) else None
+    return None
+
+
+def target_positionals(graph: LanguageGraph) -> list[Positional]:
+    return [p for p in graph.positionals if p.node == graph.target]

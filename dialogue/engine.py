@@ -1,0 +1,371 @@
+"""The dialogue state machine: commands in, questions out, until the object is known.
+
+The flow is one declared ``transitions`` table over :class:`State`; :class:`DialogueEngine`
+wraps it in typed methods. The engine is pure: it takes utterances and returns a :class:`Turn`
+(prompts to say, events to log, what to expect next, a result when a command ends).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Callable
+
+from transitions import Machine
+
+from perception.language import LanguageGraph
+from perception.lexicon import is_generic
+from perception.scene import ObjectId, SceneGraph
+
+from .asking import Option
+from .candidates import Candidate, MatchResult, resolve_positional
+from .channel import Expectation, Prompt, PromptKind, Utterance
+from .matching import match_default, matching_objects
+from .options import DialogueOptions
+from .policy import Move, drop, match, narrow_to, next_move
+from .replies import COMMAND_VERBS, Reply, choice_words, understand_reply
+from .result import GroundingResult
+from .similarity import Similarity
+
+__all__ = ["State", "TRANSITIONS", "Event", "Turn", "DialogueEngine"]
+
+
+class State(Enum):
+    WAITING_COMMAND = "waiting_command"
+    GROUNDING = "grounding"
+    WAITING_REPLY = "waiting_reply"
+    GROUNDED = "grounded"
+    NOT_FOUND = "not_found"
+    CANCELLED = "cancelled"
+    ENDED = "ended"
+
+
+_DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
+TRANSITIONS = [
+    {"trigger": "command", "source": [State.WAITING_COMMAND, State.WAITING_REPLY, *_DONE], "dest": State.GROUNDING},
+    {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
+    {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
+    {"trigger": "reask", "source": State.WAITING_REPLY, "dest": State.WAITING_REPLY},
+    {"trigger": "found", "source": State.GROUNDING, "dest": State.GROUNDED},
+    {"trigger": "give_up", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.NOT_FOUND},
+    {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED},
+    {"trigger": "ready", "source": [State.WAITING_COMMAND, *_DONE], "dest": State.WAITING_COMMAND},
+    {"trigger": "end", "source": "*", "dest": State.ENDED},
+]
+
+
+@dataclass(frozen=True)
+class Event:
+    """One logged step: ``kind`` is heard, parsed, matched, asked, reply, grounded, not_found,
+    cancelled, not_understood, ignored, ended."""
+
+    kind: str
+    data: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Turn:
+    prompts: tuple[Prompt, ...]
+    events: tuple[Event, ...]
+    expect: Expectation
+    result: GroundingResult | None = None
+    ended: bool = False
+
+
+@dataclass
+class _Command:
+    text: str
+    graph: LanguageGraph
+    match: MatchResult
+    candidates: list[Candidate]
+    questions: int = 0
+    misunderstood: int = 0
+    offset: int = 0
+    validated: set = field(default_factory=set)
+    move: Move | None = None
+    asked: list = field(default_factory=list)
+
+
+class _Model:
+    state: State
+
+
+class DialogueEngine:
+    """Pure dialogue core over one scene. ``parse`` is the language parser."""
+
+    def __init__(self, scene: SceneGraph, options: DialogueOptions | None = None, sim: Similarity | None = None,
+                 parse: Callable[[str], LanguageGraph] | None = None) -> None:
+        if parse is None:
+            from perception.parser import parse as default_parse
+            parse = default_parse
+        self.scene = scene
+        self.options = options or DialogueOptions()
+        self.sim = sim or Similarity(self.options.similarity_threshold, self.options.sentence_model or None,
+                                     self.options.use_embeddings)
+        self.parse = parse
+        self._model = _Model()
+        self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
+                                initial=State.WAITING_COMMAND, auto_transitions=False)
+        self._cmd: _Command | None = None
+        self.sim.warm(self._scene_labels())
+
+    # --- typed wrappers over the transitions table -------------------------------------------
+    @property
+    def state(self) -> State:
+        return self._model.state
+
+    def _fire(self, trigger: str) -> None:
+        getattr(self._model, "trigger")(trigger)
+
+    def _scene_labels(self) -> set[str]:
+        labels: set[str] = set()
+        for o in self.scene.objects:
+            labels.update(o.names)
+            labels.update(o.attributes)
+        labels.update(r.predicate for r in self.scene.relations)
+        return labels
+
+    # --- expectations ----------------------------------------------------------------------------
+    def expect_command(self) -> Expectation:
+        words = sorted(self.scene.vocabulary())
+        return Expectation("command", vocabulary=tuple(words), replies=(), options=())
+
+    def _expect_reply(self, move: Move) -> Expectation:
+        opts = tuple(o.text for o in move.options)
+        vocab = sorted({w for t in opts for w in t.split()})
+        replies = choice_words(len(opts)) if move.kind == "choice" else (
+            "yes", "no", "yeah", "nope", "that's it", "not that one", "repeat", "cancel")
+        return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)
+
+    # --- the flow --------------------------------------------------------------------------------
+    def handle(self, utterance: Utterance | None) -> Turn:
+        """Take what was heard (``None``: input ended) and return what to say and log."""
+        if self.state is State.ENDED:
+            return Turn((), (Event("ignored", {"reason": "session ended"}),), self.expect_command(), ended=True)
+        if utterance is None:
+            return self._end("end of input")
+        text = " ".join(utterance.text.split())
+        heard = Event("heard", {"text": text, "source": utterance.source, "state": self.state.value,
+                                **({"heard_text": utterance.heard_text} if utterance.heard_text is not None else {}),
+                                **({"repairs": [list(r) for r in utterance.repairs]} if utterance.repairs else {})})
+        if len(text) > 1000:
+            return self._say_only([heard, Event("not_understood", {"reason": "too long", "length": len(text)})],
+                                  "That was too long for me. Please say it in a few words.")
+        if self.state is State.WAITING_REPLY and self._cmd is not None and self._cmd.move is not None:
+            return self._on_reply(heard, text)
+        if text.lower() in ("quit", "exit", "goodbye", "bye"):
+            return self._end("quit", [heard])
+        if not text:
+            return self._say_only([heard], "I didn't catch that. What should I get?")
+        if self._stray_reply(text):
+            return self._say_only([heard, Event("ignored", {"reason": "reply with no open question"})],
+                                  "There is no open question. What should I get?")
+        return self._on_command(heard, text)
+
+    def _stray_reply(self, text: str) -> bool:
+        """An answer ("yes", "the second one") typed when no question is open."""
+        reply = understand_reply(text, "choice", 6, self.parse)
+        return reply.kind in ("yes", "no", "choice", "none", "repeat", "cancel")
+
+    def _say_only(self, events: list[Event], text: str, kind: PromptKind = "hint") -> Turn:
+        expect = self._expect_reply(self._cmd.move) if (self.state is State.WAITING_REPLY and self._cmd and self._cmd.move) \
+            else self.expect_command()
+        return Turn((Prompt(text, kind),), tuple(events), expect)
+
+    def _end(self, reason: str, events: list[Event] | None = None) -> Turn:
+        ev = list(events or [])
+        result = None
+        if self.state is State.WAITING_REPLY and self._cmd is not None:
+            result = self._result("no_reply")
+            ev.append(Event("not_found", {"status": "no_reply", "reason": reason}))
+        self._fire("end")
+        ev.append(Event("ended", {"reason": reason}))
+        return Turn((), tuple(ev), self.expect_command(), result=result, ended=True)
+
+    def _on_command(self, heard: Event, text: str) -> Turn:
+        graph = self.parse(text)
+        self._fire("command")
+        events = [heard, Event("parsed", {"graph": graph.describe(), "target": graph.target_node().name if graph.nodes else None,
+                                          "triplets": [list(t) for t in graph.triplets()]})]
+        if graph.is_empty:
+            self._fire("give_up")
+            self._fire("ready")
+            events.append(Event("not_understood", {"reason": "no object named"}))
+            return Turn((Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"),),
+                        tuple(events), self.expect_command())
+        result = match(graph, self.scene, self.sim, self.options)
+        self._cmd = _Command(text, graph, result, list(result.candidates))
+        events.append(self._matched_event(result))
+        return self._advance(events)
+
+    def _matched_event(self, result: MatchResult) -> Event:
+        return Event("matched", {"candidates": [c.object_id for c in result.candidates],
+                                 "tiers": [list(c.tier) for c in result.candidates], "stage": result.stage,
+                                 "missing_name": result.missing_name, "positional": result.positional_resolved,
+                                 "trace": list(result.trace)})
+
+    def _advance(self, events: list[Event]) -> Turn:
+        cmd = self._cmd
+        if cmd is None:
+            raise RuntimeError("no command in progress")
+        move = next_move(cmd.candidates, cmd.match, cmd.graph, self.scene, self.options, cmd.validated, cmd.offset,
+                         rejected=bool(cmd.match.candidates) and not cmd.candidates)
+        if move.kind == "ground" and move.object_id is not None:
+            return self._finish("grounded", events, move.object_id)
+        if move.kind == "not_found":
+            return self._finish("not_found", events, prompt=Prompt(move.text, "not_found"))
+        if cmd.questions >= self.options.max_questions:
+            return self._finish("too_many_questions", events,
+                                prompt=Prompt("I'm sorry, I still don't know which one you mean.", "not_found"))
+        cmd.move = move
+        cmd.questions += 1
+        cmd.asked.append(tuple(o.text for o in move.options))
+        self._fire("ask")
+        kind: PromptKind = "question" if move.kind == "choice" else "validation"
+        events.append(Event("asked", {"kind": move.kind, "text": move.text, "options": [o.text for o in move.options],
+                                      "option_ids": [o.object_id for o in move.options], "number": cmd.questions}))
+        return Turn((Prompt(move.text, kind, tuple(o.text for o in move.options)),), tuple(events),
+                    self._expect_reply(move))
+
+    def _finish(self, status: str, events: list[Event], object_id: ObjectId | None = None,
+                prompt: Prompt | None = None) -> Turn:
+        cmd = self._cmd
+        result = self._result(status, object_id)
+        if status == "grounded":
+            self._fire("found")
+            events.append(Event("grounded", {"object_id": object_id, "name": result.name, "box_xywh": list(result.box_xywh or ()),
+                                             "questions": result.questions}))
+            prompt = Prompt(f"OK, {result.attributes[0] + ' ' if result.attributes else ''}{result.name}.", "result")
+        elif status == "cancelled":
+            self._fire("cancel")
+            events.append(Event("cancelled", {"questions": result.questions}))
+        else:
+            self._fire("give_up")
+            events.append(Event("not_found", {"status": status, "questions": result.questions}))
+        self._fire("ready")
+        self._cmd = None
+        return Turn((prompt,) if prompt else (), tuple(events), self.expect_command(), result=result)
+
+    def _result(self, status: str, object_id: ObjectId | None = None) -> GroundingResult:
+        cmd = self._cmd
+        common = {"command": cmd.text if cmd else "", "questions": cmd.questions if cmd else 0,
+                  "policy": self.options.policy, "options_asked": tuple(cmd.asked) if cmd else (),
+                  "settings": self.options.as_dict()}
+        if object_id is not None:
+            return GroundingResult.for_object(self.scene, object_id, **common)
+        return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id, **common)
+
+    # --- replies ---------------------------------------------------------------------------------
+    def _on_reply(self, heard: Event, text: str) -> Turn:
+        cmd = self._cmd
+        if cmd is None or cmd.move is None:
+            raise RuntimeError("no open question")
+        move = cmd.move
+        question = "choice" if move.kind == "choice" else "validation"
+        reply = understand_reply(text, question, len(move.options), self.parse)
+        events = [heard, Event("reply", {"kind": reply.kind, "index": reply.index, "text": text})]
+        if reply.kind == "quit":
+            return self._end("quit", events)
+        if reply.kind == "cancel":
+            return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
+        if reply.kind == "repeat":
+            self._fire("reask")
+            return Turn((Prompt(move.text, "question" if question == "choice" else "validation",
+                                tuple(o.text for o in move.options)),), tuple(events), self._expect_reply(move))
+        if reply.kind == "new_command" or (reply.kind == "describe" and self._is_new_command(reply, move)):
+            events.append(Event("ignored", {"reason": "new command instead of an answer"}))
+            return self._restart(events, text)
+        picked = self._pick(reply, move)
+        if picked == "unknown":
+            return self._not_understood(events, move)
+        self._fire("answer")
+        cmd.misunderstood = 0
+        if isinstance(picked, list):  # a narrowed set of candidates
+            if len(picked) == 1:
+                return self._finish("grounded", events, picked[0])
+            cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
+            cmd.offset = 0
+            return self._advance(events)
+        if picked == "rejected":
+            cmd.candidates = drop(cmd.candidates, {o.object_id for o in move.options})
+            if reply.graph is not None and cmd.candidates:  # "no, the red one"
+                narrowed = self._describe(reply.graph, [c.object_id for c in cmd.candidates])
+                if narrowed:
+                    cmd.candidates = narrow_to(cmd.candidates, narrowed)
+            cmd.offset = 0
+            return self._advance(events)
+        return self._finish("grounded", events, picked)
+
+    def _restart(self, events: list[Event], text: str) -> Turn:
+        self._cmd = None
+        turn = self._on_command(Event("heard", {"text": text, "restart": True}), text)
+        return Turn(turn.prompts, (*events, *turn.events[1:]), turn.expect, turn.result, turn.ended)
+
+    def _pick(self, reply: Reply, move: Move) -> ObjectId | list | str:
+        if move.kind == "validate":
+            if reply.kind == "yes" or (reply.kind == "choice" and reply.index == 0):
+                return move.options[0].object_id
+            if reply.kind in ("no", "none"):
+                return "rejected"
+            if reply.kind == "describe" and reply.graph is not None:
+                ids = self._describe(reply.graph, [o.object_id for o in move.options])
+                return move.options[0].object_id if ids else "unknown"
+            return "unknown"
+        if reply.kind == "choice" and reply.index is not None and reply.index < len(move.options):
+            return move.options[reply.index].object_id
+        if reply.kind == "none":
+            return "rejected"
+        if reply.kind == "yes" and len(move.options) == 1:
+            return move.options[0].object_id
+        if reply.kind == "describe" and reply.graph is not None:
+            ids = self._describe(reply.graph, [o.object_id for o in move.options])
+            return ids if ids else "unknown"
+        return "unknown"
+
+    def _describe(self, graph: LanguageGraph, among: list[ObjectId]) -> list[ObjectId]:
+        """The options a description fits ("the one on the sofa", "the red one", "the left one").
+
+        Matched over the whole scene, since relations reach objects outside the options, then
+        kept to the options; positional words pick among the options by their boxes."""
+        result = match_default(graph, self.scene, self.sim, self.options.duplicate_iou, resolve_positions=False)
+        ids = [c.object_id for c in result.candidates if c.object_id in among]
+        for c in result.candidates:
+            ids.extend(d for d in c.duplicates if d in among and d not in ids)
+        for pos in graph.positionals:
+            refs = [o.id for o in matching_objects(graph.nodes[pos.reference], self.scene, self.sim)] \
+                if pos.reference is not None else None
+            pick = resolve_positional(pos, [Candidate(i) for i in ids], self.scene, refs)
+            if pick is not None:
+                return [pick.object_id]
+        return ids
+
+    def _is_new_command(self, reply: Reply, move: Move) -> bool:
+        """A description naming a thing none of the options is ("the laptop") is a new command."""
+        if reply.graph is None or reply.graph.is_empty:
+            return False
+        node = reply.graph.target_node()
+        if is_generic(node.name):
+            return False
+        names_ok = any(self.sim.name(node.name, self.scene.object(o.object_id).names).ok for o in move.options)
+        return not names_ok and any(self.sim.name(node.name, o.names).ok for o in self.scene.objects)
+
+    def _not_understood(self, events: list[Event], move: Move) -> Turn:
+        cmd = self._cmd
+        if cmd is None:
+            raise RuntimeError("no command in progress")
+        cmd.misunderstood += 1
+        events.append(Event("not_understood", {"count": cmd.misunderstood}))
+        if cmd.misunderstood > 1:
+            return self._finish("not_understood", events,
+                                prompt=Prompt("Sorry, I didn't understand. Let's start again.", "not_found"))
+        self._fire("reask")
+        n = len(move.options)
+        if move.kind == "choice":
+            ords = ["first", "second", "third", "fourth", "fifth", "sixth"][:n]
+            hint = f"Please say {', '.join(ords[:-1])} or {ords[-1]}, or none of them."
+        else:
+            hint = "Please say yes or no."
+        cmd.questions += 1
+        events.append(Event("asked", {"kind": move.kind, "text": f"{hint} {move.text}", "hint": True,
+                                      "options": [o.text for o in move.options], "number": cmd.questions}))
+        return Turn((Prompt(f"{hint} {move.text}", "hint", tuple(o.text for o in move.options)),), tuple(events),
+                    self._expect_reply(move))

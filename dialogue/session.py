@@ -1,0 +1,118 @@
+"""A session: the dialogue engine driven through a channel, every step logged as it happens."""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, TextIO
+
+from perception.scene import SceneGraph
+
+from .channel import Channel, Prompt
+from .engine import DialogueEngine, Event
+from .options import DialogueOptions
+from .result import GroundingResult
+
+__all__ = ["Session", "SessionReport", "SessionLog"]
+
+
+class SessionLog:
+    """JSON lines, one per event, flushed per line. ``path=None`` keeps events in memory only."""
+
+    def __init__(self, path: str | Path | None = None) -> None:
+        self.path = Path(path) if path else None
+        self._fh: TextIO | None = None
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._fh = self.path.open("a", encoding="utf-8")
+        self._t0 = time.monotonic()
+
+    def write(self, kind: str, data: dict) -> dict:
+        record = {"t_s": round(time.monotonic() - self._t0, 4), "kind": kind, **data}
+        if self._fh is not None:
+            self._fh.write(json.dumps(record, default=str) + "\n")
+            self._fh.flush()
+        return record
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+@dataclass(frozen=True)
+class SessionReport:
+    """Everything that happened: ``events`` (engine events plus ``said``), ``prompts`` said and the
+    ``results`` of each command in order."""
+
+    events: tuple[Event, ...]
+    prompts: tuple[Prompt, ...]
+    results: tuple[GroundingResult, ...]
+
+    def kinds(self, *, said: bool = True) -> list[str]:
+        return [e.kind for e in self.events if said or e.kind != "said"]
+
+
+class Session:
+    """Run the dialogue over ``channel`` until input ends, "quit", or ``max_commands`` results."""
+
+    def __init__(self, scene: SceneGraph, channel: Channel, options: DialogueOptions | None = None,
+                 log: SessionLog | None = None, engine: DialogueEngine | None = None,
+                 on_result: Callable[[GroundingResult], None] | None = None, greeting: str | None = None,
+                 max_idle_turns: int = 5) -> None:
+        self.engine = engine or DialogueEngine(scene, options)
+        self.channel = channel
+        self.log = log or SessionLog(None)
+        self.on_result = on_result
+        self.greeting = greeting
+        self.max_idle_turns = max_idle_turns
+
+    def run(self, max_commands: int | None = None) -> SessionReport:
+        events: list[Event] = []
+        prompts: list[Prompt] = []
+        results: list[GroundingResult] = []
+
+        def say(p: Prompt) -> None:
+            prompts.append(p)
+            ev = Event("said", {"text": p.text, "prompt_kind": p.kind, "options": list(p.options)})
+            events.append(ev)
+            self.log.write(ev.kind, ev.data)
+            self.channel.say(p)
+
+        self.log.write("session", {"policy": self.engine.options.policy, "scene": self.engine.scene.source,
+                                   "image_id": self.engine.scene.image_id, "objects": len(self.engine.scene.objects),
+                                   "settings": self.engine.options.as_dict()})
+        if self.greeting:
+            say(Prompt(self.greeting, "info"))
+        expect = self.engine.expect_command()
+        idle = 0
+        try:
+            while True:
+                utterance = self.channel.hear(expect)
+                idle = idle + 1 if utterance is not None and not utterance.text.strip() else 0
+                if idle > self.max_idle_turns:
+                    utterance = None
+                turn = self.engine.handle(utterance)
+                for ev in turn.events:
+                    events.append(ev)
+                    self.log.write(ev.kind, ev.data)
+                for p in turn.prompts:
+                    say(p)
+                if turn.result is not None:
+                    results.append(turn.result)
+                    self.log.write("result", turn.result.to_json())
+                    if self.on_result is not None:
+                        self.on_result(turn.result)
+                expect = turn.expect
+                if turn.ended or (max_commands is not None and len(results) >= max_commands):
+                    break
+        except KeyboardInterrupt:
+            turn = self.engine.handle(None)
+            for ev in turn.events:
+                events.append(ev)
+                self.log.write(ev.kind, {**ev.data, "interrupted": True})
+        finally:
+            self.channel.close()
+            self.log.close()
+        return SessionReport(tuple(events), tuple(prompts), tuple(results))

@@ -1,0 +1,230 @@
+"""Words the project knows: name normalisation, synonyms, hypernyms, colours, sizes, predicates.
+
+Everything here is lexical and instant; embeddings (``dialogue.similarity``) are only consulted
+when the lexicon has no opinion. All lookups take normalised (lower-case, singular) text.
+"""
+from __future__ import annotations
+
+import re
+
+__all__ = [
+    "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
+    "COLOURS", "GENERIC_NOUNS",
+]
+
+_KEEP_PLURAL = {
+    "glasses", "pants", "jeans", "shorts", "scissors", "trousers", "clothes", "sunglasses",
+    "goggles", "headphones", "earphones", "tongs", "pliers", "binoculars", "leggings", "tights",
+    "stairs", "news", "dishes_rack", "series", "species", "glass", "grass", "bus", "gas", "lens",
+    "canvas", "dress", "cactus", "octopus", "hummus", "boss", "class", "mattress", "compass",
+    "iris", "tennis", "chess", "process", "focus", "campus", "virus", "bonus", "status", "lotus",
+    "this", "has", "is", "was", "yes", "its", "his", "us", "plus", "thus", "always", "across",
+}
+_IRREGULAR = {
+    "men": "man", "women": "woman", "children": "child", "people": "person", "feet": "foot",
+    "teeth": "tooth", "mice": "mouse", "geese": "goose", "knives": "knife", "leaves": "leaf",
+    "shelves": "shelf", "wolves": "wolf", "loaves": "loaf", "halves": "half", "scarves": "scarf",
+    "wives": "wife", "lives": "life", "calves": "calf", "sheep": "sheep", "fish": "fish",
+    "deer": "deer", "oxen": "ox", "dice": "die", "cacti": "cactus", "thieves": "thief",
+    "kids": "kid", "guys": "guy", "toys": "toy", "boys": "boy", "keys": "key", "trays": "tray",
+    "monkeys": "monkey", "donkeys": "donkey", "turkeys": "turkey", "jerseys": "jersey",
+    "tomatoes": "tomato", "potatoes": "potato", "heroes": "hero", "mangoes": "mango",
+    "pies": "pie", "ties": "tie", "movies": "movie", "cookies": "cookie", "zombies": "zombie",
+    "lies": "lie", "hoodies": "hoodie", "selfies": "selfie", "brownies": "brownie",
+    "bookshelves": "bookshelf", "buses": "bus", "glasses": "glasses", "lenses": "lens",
+    "dresses": "dress", "vases": "vase", "cases": "case", "bases": "base", "houses": "house",
+    "horses": "horse", "noses": "nose", "roses": "rose", "purses": "purse", "nurses": "nurse",
+    "blouses": "blouse", "hoses": "hose", "phrases": "phrase", "clothes": "clothes",
+    "drawers": "drawer", "papers": "paper",
+}
+
+
+def singular(word: str) -> str:
+    """Singular of one English noun; leaves pluralia tantum ("glasses", "pants") alone."""
+    w = word.lower()
+    if w in _IRREGULAR:
+        return _IRREGULAR[w]
+    if w in _KEEP_PLURAL or len(w) <= 3 or not w.endswith("s") or w.endswith(("ss", "us", "is")):
+        return w
+    if w.endswith("ies") and len(w) > 4:
+        return w[:-3] + "y"
+    if w.endswith(("ches", "shes", "xes", "zes", "sses")):
+        return w[:-2]
+    if w.endswith("oes") and len(w) > 5:
+        return w[:-2]
+    return w[:-1]
+
+
+_SPACE = re.compile(r"[\s_]+")
+_STRIP = re.compile(r"[^a-z0-9' \-]")
+
+
+def normalise_name(text: str) -> str:
+    """Lower case, single spaces, no punctuation, last word singular ("Coffee Cups" -> "coffee cup")."""
+    t = _SPACE.sub(" ", _STRIP.sub(" ", str(text).lower().replace("_", " "))).strip()
+    if not t:
+        return ""
+    words = t.split(" ")
+    words[-1] = singular(words[-1])
+    return " ".join(words)
+
+
+# --- synonyms and hypernyms of object names -----------------------------------------------------
+_SYNONYM_SETS = [
+    {"sofa", "couch", "settee", "futon", "loveseat"},
+    {"cup", "mug", "coffee cup", "teacup", "tea cup", "coffee mug"},
+    {"glass", "wine glass", "drinking glass", "tumbler"},
+    {"laptop", "notebook computer", "laptop computer"},
+    {"computer", "pc", "desktop computer"},
+    {"tv", "television", "tv set", "telly"},
+    {"monitor", "screen", "computer monitor", "display", "computer screen"},
+    {"phone", "telephone", "cellphone", "cell phone", "mobile phone", "smartphone", "mobile"},
+    {"bike", "bicycle"}, {"motorbike", "motorcycle"}, {"car", "automobile"},
+    {"remote", "remote control", "controller", "tv remote", "clicker"},
+    {"plant", "potted plant", "houseplant", "pot plant"},
+    {"bin", "trash can", "garbage can", "wastebasket", "trash bin", "dustbin"},
+    {"rug", "carpet", "mat"}, {"curtain", "drape"}, {"pillow", "cushion"},
+    {"lamp", "light", "lamp post", "street light"}, {"picture", "painting", "photo", "poster", "frame"},
+    {"bag", "handbag", "purse"}, {"backpack", "rucksack"}, {"bottle", "water bottle", "flask"},
+    {"fridge", "refrigerator"}, {"microwave", "microwave oven"}, {"teddy bear", "teddy", "stuffed animal", "doll"},
+    {"hat", "cap"}, {"sneaker", "shoe", "trainer"}, {"bowl", "dish"}, {"plate", "dish"},
+    {"road", "street"}, {"sidewalk", "pavement"}, {"pen", "pencil", "marker"},
+    {"book", "novel", "notebook"}, {"cabinet", "cupboard"}, {"shelf", "bookshelf", "shelves"},
+    {"table top", "tabletop"}, {"keyboard", "computer keyboard"}, {"mouse", "computer mouse"},
+]
+_SYN: dict[str, set[str]] = {}
+for _group in _SYNONYM_SETS:
+    for _w in _group:
+        _SYN.setdefault(_w, set()).update(_group - {_w})
+
+# hypernym -> the names it covers ("the person" covers a man; "the table" covers a desk)
+_HYPERNYMS: dict[str, set[str]] = {
+    "person": {"man", "woman", "boy", "girl", "guy", "child", "kid", "lady", "gentleman", "people",
+               "player", "baby", "adult", "teenager", "human", "skier", "surfer", "skateboarder"},
+    "table": {"desk", "dining table", "coffee table", "side table", "kitchen table", "table top", "counter", "nightstand"},
+    "seat": {"chair", "sofa", "couch", "bench", "stool", "armchair", "futon"},
+    "chair": {"armchair", "office chair", "stool", "seat"},
+    "container": {"cup", "mug", "bowl", "glass", "bottle", "box", "jar", "vase", "can", "basket"},
+    "dish": {"plate", "bowl", "saucer"},
+    "vehicle": {"car", "truck", "bus", "van", "bike", "bicycle", "motorcycle", "work truck", "train"},
+    "animal": {"cat", "dog", "bird", "horse", "cow", "sheep", "teddy bear", "bear", "elephant"},
+    "device": {"phone", "laptop", "computer", "tv", "monitor", "remote", "keyboard", "mouse", "tablet"},
+    "electronics": {"phone", "laptop", "computer", "tv", "monitor", "remote", "keyboard", "mouse"},
+    "drink": {"cup", "glass", "bottle", "wine glass", "can"},
+    "fruit": {"apple", "banana", "orange", "pear", "grape", "lemon"},
+    "furniture": {"table", "chair", "sofa", "couch", "desk", "shelf", "cabinet", "bed", "bench", "drawer"},
+    "clothing": {"shirt", "pants", "jacket", "hat", "shoe", "sneaker", "coat", "dress", "jeans", "top"},
+    "glass": {"wine glass", "cup", "mug"},
+    "screen": {"tv", "monitor", "laptop"},
+    "computer": {"laptop", "computer monitor", "computer tower", "cpu"},
+    "monitor": {"tv"},
+    "mug": {"cup"},
+    "light": {"lamp"},
+    "bag": {"backpack", "suitcase"},
+    "plant": {"tree", "flower"},
+    "book": {"books"},
+}
+GENERIC_NOUNS = frozenset({"thing", "object", "item", "one", "stuff", "something", "it", "that", "this", "ones"})
+
+
+def synonyms_of(name: str) -> set[str]:
+    return _SYN.get(name, set())
+
+
+def is_generic(name: str) -> bool:
+    """True for words that name no kind of object ("thing", "one")."""
+    return name in GENERIC_NOUNS
+
+
+def hypernym_covers(general: str, specific: str) -> bool:
+    """True when a person saying ``general`` may mean an object named ``specific``."""
+    if general in _HYPERNYMS and specific in _HYPERNYMS[general]:
+        return True
+    # "the cup" covers "coffee cup", "the table" covers "glass table": the head word matches
+    return " " in specific and specific.rsplit(" ", 1)[1] == general
+
+
+# --- attributes --------------------------------------------------------------------------------
+COLOURS: dict[str, str] = {}
+for _canon, _shades in {
+    "white": {"white", "cream", "ivory", "off white", "off-white", "beige"},
+    "black": {"black", "dark"},
+    "gray": {"gray", "grey", "silver", "charcoal", "metallic"},
+    "red": {"red", "maroon", "crimson", "burgundy", "scarlet"},
+    "orange": {"orange", "amber"},
+    "yellow": {"yellow", "gold", "golden", "lemon"},
+    "green": {"green", "lime", "olive", "teal"},
+    "blue": {"blue", "navy", "turquoise", "cyan", "azure", "light blue", "dark blue"},
+    "purple": {"purple", "violet", "lilac", "lavender", "magenta"},
+    "pink": {"pink", "rose"},
+    "brown": {"brown", "tan", "wooden brown", "chocolate", "bronze"},
+}.items():
+    for _s in _shades:
+        COLOURS[_s] = _canon
+
+
+def canonical_colour(word: str) -> str | None:
+    """The basic colour a word names ("grey" -> "gray"), else None."""
+    return COLOURS.get(word)
+
+
+_SIZE_GROUPS = {
+    "big": {"big", "large", "huge", "giant", "tall", "bigger", "biggest", "larger", "largest", "long"},
+    "small": {"small", "little", "tiny", "short", "mini", "smaller", "smallest", "miniature"},
+}
+
+
+def size_group(word: str) -> str | None:
+    for g, words in _SIZE_GROUPS.items():
+        if word in words:
+            return g
+    return None
+
+
+# --- predicates ---------------------------------------------------------------------------------
+_PREDICATE_GROUPS: dict[str, set[str]] = {
+    "next to": {"next to", "near", "beside", "by", "close to", "adjacent to", "alongside", "along",
+                "nearby", "near to", "at", "with"},
+    "on": {"on", "on top of", "atop", "onto", "upon", "sitting on", "lying on", "laying on", "placed on",
+           "resting on", "standing on", "parked on", "sits on", "is on", "over"},
+    "under": {"under", "below", "underneath", "beneath", "under the"},
+    "in": {"in", "inside", "inside of", "within", "into", "in the"},
+    "in front of": {"in front of", "before", "front of"},
+    "behind": {"behind", "in back of", "back of"},
+    "above": {"above", "over", "hanging above", "on top of"},
+    "left of": {"left of", "to the left of", "on the left of", "left"},
+    "right of": {"right of", "to the right of", "on the right of", "right"},
+    "wearing": {"wearing", "wears", "wear", "dressed in", "in", "has on"},
+    "has": {"has", "have", "with", "having", "containing", "contains", "holding", "carrying"},
+    "holding": {"holding", "holds", "hold", "carrying", "carries", "carry", "has"},
+    "against": {"against", "leaning on", "leaning against", "next to"},
+}
+_OPPOSITES = [("on", "under"), ("above", "under"), ("left of", "right of"), ("in front of", "behind"),
+              ("in", "behind"), ("above", "below")]
+
+
+def normalise_predicate(text: str) -> str:
+    """Lower case, single spaces, no punctuation ("ON" -> "on", "Next_To" -> "next to")."""
+    return _SPACE.sub(" ", _STRIP.sub(" ", str(text).lower().replace("_", " "))).strip()
+
+
+def predicate_group(pred: str) -> set[str]:
+    """The canonical groups a predicate belongs to (possibly several, e.g. "with")."""
+    p = _drop_auxiliary(pred)
+    return {g for g, members in _PREDICATE_GROUPS.items() if p == g or p in members}
+
+
+def _drop_auxiliary(pred: str) -> str:
+    for aux in ("is ", "are ", "was ", "being ", "sitting ", "standing ", "lying ", "placed ", "parked ", "hanging "):
+        if pred.startswith(aux) and pred[len(aux):] in {m for ms in _PREDICATE_GROUPS.values() for m in ms}:
+            return pred[len(aux):]
+    return pred
+
+
+def predicates_opposite(a: str, b: str) -> bool:
+    """True when the two predicates contradict each other ("on" vs "under")."""
+    ga, gb = predicate_group(a), predicate_group(b)
+    if ga & gb:
+        return False
+    return any((x in ga and y in gb) or (y in ga and x in gb) for x, y in _OPPOSITES)

@@ -1,0 +1,231 @@
+"""Load scene graphs from files: the project's own JSON format and Visual Genome entries.
+
+Project format (one image; ``"images": [...]`` of such objects for several)::
+
+    {"format": "igsg-scene/1", "image_id": "demo", "image_size_wh": [1280, 720],
+     "objects": [{"id": 1, "name": "cup", "aliases": ["mug"], "attributes": ["green"],
+                  "box_xywh": [410, 300, 60, 70], "score": 0.93}],
+     "relations": [{"subject": 1, "predicate": "on", "object": 2, "score": 0.8}]}
+
+Visual Genome: a list of per-image entries as in ``scene_graphs.json`` (``image`` or
+``image_id``; objects with ``object_id``, ``names``, ``x, y, w, h``, ``attributes``;
+relationships with ``subject_id``/``object_id`` or nested ``subject``/``object`` dicts as in
+``relationships.json``). Predicates in any case. A file holding many images needs an image id.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from .lexicon import normalise_name, normalise_predicate
+from .scene import ObjectId, Relation, SceneGraph, SceneObject
+
+__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict", "list_image_ids"]
+
+
+class SceneError(ValueError):
+    """A scene file that cannot be used; the message is one line naming file and place."""
+
+
+def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph:
+    """Read a scene file (project JSON or Visual Genome) and return one image's scene graph."""
+    p = Path(path)
+    if not p.exists():
+        raise SceneError(f"scene file not found: {p}")
+    if p.is_dir():
+        raise SceneError(f"expected a scene file, got a directory: {p}")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"cannot read scene file {p}: {exc}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneError(f"invalid JSON in {p} at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    return scene_from_dict(data, image_id=image_id, source=str(p))
+
+
+def list_image_ids(data: Any) -> list[ObjectId]:
+    """Image ids of every entry of an already-parsed scene file."""
+    return [_entry_image_id(e, i) for i, e in enumerate(_entries(data, "?"))]
+
+
+def scene_from_dict(data: Any, image_id: ObjectId | None = None, source: str = "<data>") -> SceneGraph:
+    entries = _entries(data, source)
+    if not entries:
+        raise SceneError(f"{source}: holds no scene")
+    if image_id is None:
+        if len(entries) > 1:
+            ids = ", ".join(str(_entry_image_id(e, i)) for i, e in enumerate(entries))
+            raise SceneError(f"{source} holds {len(entries)} images; choose one with an image id: {ids}")
+        entry, index = entries[0], 0
+    else:
+        matches = [(e, i) for i, e in enumerate(entries) if str(_entry_image_id(e, i)) == str(image_id)]
+        if not matches:
+            ids = ", ".join(str(_entry_image_id(e, i)) for i, e in enumerate(entries))
+            raise SceneError(f"{source}: no image with id {image_id}; valid ids: {ids}")
+        entry, index = matches[0]
+    where = f"{source} (image {_entry_image_id(entry, index)})"
+    if "relationships" in entry or any("object_id" in o for o in entry.get("objects", []) if isinstance(o, dict)):
+        return _from_vg(entry, where, source, _entry_image_id(entry, index))
+    return _from_project(entry, where, source, _entry_image_id(entry, index))
+
+
+def _entries(data: Any, source: str) -> list[dict]:
+    if isinstance(data, dict) and "images" in data:
+        data = data["images"]
+    if isinstance(data, dict):
+        data = [data]
+    if not isinstance(data, list) or not all(isinstance(e, dict) for e in data):
+        raise SceneError(f"{source}: expected a scene object or a list of them, got {type(data).__name__}")
+    return data
+
+
+def _entry_image_id(entry: dict, index: int) -> ObjectId:
+    if "image_id" in entry:
+        return entry["image_id"]
+    img = entry.get("image")
+    if isinstance(img, dict) and "image_id" in img:
+        return img["image_id"]
+    if isinstance(img, (int, str)):
+        return img
+    return index
+
+
+def _image_size(entry: dict) -> tuple[int, int] | None:
+    size = entry.get("image_size_wh")
+    if isinstance(size, (list, tuple)) and len(size) == 2:
+        return (int(size[0]), int(size[1]))
+    for holder in (entry, entry.get("image") if isinstance(entry.get("image"), dict) else {}):
+        if "width" in holder and "height" in holder:
+            return (int(holder["width"]), int(holder["height"]))
+    return None
+
+
+def _box(raw: Any, where: str) -> tuple[float, float, float, float]:
+    if not isinstance(raw, (list, tuple)) or len(raw) != 4:
+        raise SceneError(f"{where}: expected box_xywh as [x, y, w, h], got {raw!r}")
+    try:
+        x, y, w, h = (float(v) for v in raw)
+    except (TypeError, ValueError):
+        raise SceneError(f"{where}: expected four numbers in box_xywh, got {raw!r}") from None
+    if w <= 0 or h <= 0:
+        raise SceneError(f"{where}: expected a positive box width and height, got {raw!r}")
+    return (x, y, w, h)
+
+
+def _words(raw: Any) -> tuple[str, ...]:
+    if raw is None:
+        return ()
+    if isinstance(raw, str):
+        raw = [raw]
+    out: list[str] = []
+    for a in raw:
+        a = " ".join(str(a).lower().split())
+        if a and a not in out:
+            out.append(a)
+    return tuple(out)
+
+
+def _from_project(entry: dict, where: str, source: str, image_id: ObjectId) -> SceneGraph:
+    raw_objects = entry.get("objects")
+    if not isinstance(raw_objects, list):
+        raise SceneError(f"{where}: expected an 'objects' list, got {type(raw_objects).__name__}")
+    objects: list[SceneObject] = []
+    for i, o in enumerate(raw_objects):
+        if not isinstance(o, dict):
+            raise SceneError(f"{where}: object #{i} is not an object: {o!r}")
+        oid = o.get("id", i)
+        label = f"{where}: object #{i} (id {oid})"
+        name = normalise_name(o.get("name", ""))
+        if not name:
+            raise SceneError(f"{label} has no name")
+        if "box_xywh" not in o:
+            raise SceneError(f"{label} '{name}' has no box_xywh")
+        aliases = tuple(a for a in (normalise_name(a) for a in _words(o.get("aliases"))) if a and a != name)
+        objects.append(SceneObject(id=oid, name=name, box_xywh=_box(o["box_xywh"], label), attributes=_words(o.get("attributes")),
+                                   aliases=aliases, score=_score(o.get("score"), label)))
+    return _finish(objects, _relations(entry.get("relations", []), ("subject", "object"), where), entry, source, image_id, where)
+
+
+def _from_vg(entry: dict, where: str, source: str, image_id: ObjectId) -> SceneGraph:
+    objects: dict[ObjectId, SceneObject] = {}
+
+    def add(o: dict, label: str) -> ObjectId:
+        oid = o.get("object_id", o.get("id"))
+        if oid is None:
+            raise SceneError(f"{label} has no object_id")
+        if oid in objects:
+            return oid
+        names = [normalise_name(n) for n in _words(o.get("names") or o.get("name"))]
+        names = list(dict.fromkeys(n for n in names if n))
+        if not names:
+            raise SceneError(f"{label} (id {oid}) has no name")
+        if not all(k in o for k in ("x", "y", "w", "h")):
+            raise SceneError(f"{label} (id {oid}) '{names[0]}' has no box (x, y, w, h)")
+        box = _box([o["x"], o["y"], max(o["w"], 1), max(o["h"], 1)], f"{label} (id {oid})")
+        objects[oid] = SceneObject(id=oid, name=names[0], box_xywh=box, attributes=_words(o.get("attributes")),
+                                   aliases=tuple(names[1:]))
+        return oid
+
+    for i, o in enumerate(entry.get("objects", [])):
+        add(o, f"{where}: object #{i}")
+    relations: list[Relation] = []
+    for i, r in enumerate(entry.get("relationships", [])):
+        label = f"{where}: relationship #{i}"
+        subj = add(r["subject"], label + " subject") if isinstance(r.get("subject"), dict) else r.get("subject_id")
+        obj = add(r["object"], label + " object") if isinstance(r.get("object"), dict) else r.get("object_id")
+        pred = normalise_predicate(r.get("predicate", ""))
+        if subj not in objects or obj not in objects or not pred:
+            continue  # VG has relationships to objects it does not list; they cannot be grounded
+        relations.append(Relation(subj, pred, obj))
+    return _finish(list(objects.values()), relations, entry, source, image_id, where)
+
+
+def _relations(raw: Any, keys: tuple[str, str], where: str) -> list[Relation]:
+    if not isinstance(raw, list):
+        raise SceneError(f"{where}: expected a 'relations' list, got {type(raw).__name__}")
+    out = []
+    for i, r in enumerate(raw):
+        label = f"{where}: relation #{i}"
+        if not isinstance(r, dict) or keys[0] not in r or keys[1] not in r or not r.get("predicate"):
+            raise SceneError(f"{label}: expected subject, predicate and object, got {r!r}")
+        out.append(Relation(r[keys[0]], normalise_predicate(r["predicate"]), r[keys[1]], _score(r.get("score"), label)))
+    return out
+
+
+def _score(raw: Any, where: str) -> float | None:
+    if raw is None:
+        return None
+    try:
+        return float(raw)
+    except (TypeError, ValueError):
+        raise SceneError(f"{where}: expected a number as score, got {raw!r}") from None
+
+
+def _finish(objects: list[SceneObject], relations: list[Relation], entry: dict, source: str,
+            image_id: ObjectId, where: str) -> SceneGraph:
+    ids = {o.id for o in objects}
+    if len(ids) != len(objects):
+        raise SceneError(f"{where}: object ids are not unique")
+    for r in relations:
+        for end in (r.subject_id, r.object_id):
+            if end not in ids:
+                raise SceneError(f"{where}: relation '{r.predicate}' names unknown object id {end!r}")
+    return SceneGraph(objects=tuple(objects), relations=tuple(relations), image_size_wh=_image_size(entry),
+                      image_id=image_id, source=source)
+
+
+def scene_to_dict(scene: SceneGraph) -> dict:
+    """The project format of a scene graph (inverse of :func:`scene_from_dict`)."""
+    return {
+        "format": "igsg-scene/1",
+        "image_id": scene.image_id,
+        "image_size_wh": list(scene.image_size_wh) if scene.image_size_wh else None,
+        "objects": [{"id": o.id, "name": o.name, "aliases": list(o.aliases), "attributes": list(o.attributes),
+                     "box_xywh": [round(v, 2) for v in o.box_xywh], **({"score": o.score} if o.score is not None else {})}
+                    for o in scene.objects],
+        "relations": [{"subject": r.subject_id, "predicate": r.predicate, "object": r.object_id,
+                       **({"score": r.score} if r.score is not None else {})} for r in scene.relations],
+    }

@@ -1,0 +1,130 @@
+"""The scene graph model shared by loaders, detectors, the matcher and the asker.
+
+Boxes are in image pixels as ``(x, y, w, h)`` with ``x, y`` the top-left corner.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Union
+
+ObjectId = Union[int, str]
+BoxXYWH = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One object (node) of an image scene graph."""
+
+    id: ObjectId
+    name: str
+    box_xywh: BoxXYWH
+    attributes: tuple[str, ...] = ()
+    aliases: tuple[str, ...] = ()
+    score: float | None = None
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The name first, then every alias."""
+        return (self.name, *[a for a in self.aliases if a != self.name])
+
+    @property
+    def center_xy(self) -> tuple[float, float]:
+        x, y, w, h = self.box_xywh
+        return (x + w / 2.0, y + h / 2.0)
+
+    @property
+    def area_px(self) -> float:
+        return max(0.0, self.box_xywh[2]) * max(0.0, self.box_xywh[3])
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A directed edge ``subject --predicate--> object`` between two scene objects."""
+
+    subject_id: ObjectId
+    predicate: str
+    object_id: ObjectId
+    score: float | None = None
+
+
+@dataclass(frozen=True)
+class SceneGraph:
+    """Objects, relations between them, and the size of the image they were seen in."""
+
+    objects: tuple[SceneObject, ...]
+    relations: tuple[Relation, ...] = ()
+    image_size_wh: tuple[int, int] | None = None
+    image_id: ObjectId | None = None
+    source: str = ""
+    _index: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        self._index.update({o.id: o for o in self.objects})
+
+    def object(self, object_id: ObjectId) -> SceneObject:
+        try:
+            return self._index[object_id]
+        except KeyError:
+            raise KeyError(f"no object with id {object_id!r} in the scene") from None
+
+    def has(self, object_id: ObjectId) -> bool:
+        return object_id in self._index
+
+    def relations_of(self, object_id: ObjectId) -> tuple[Relation, ...]:
+        """Every relation in which the object is the subject or the object."""
+        return tuple(r for r in self.relations if r.subject_id == object_id or r.object_id == object_id)
+
+    def names(self) -> list[str]:
+        """Distinct object names in scene order."""
+        seen: dict[str, None] = {}
+        for o in self.objects:
+            seen.setdefault(o.name, None)
+        return list(seen)
+
+    def vocabulary(self) -> set[str]:
+        """Every word of every name, alias, attribute and predicate (for speech biasing)."""
+        words: set[str] = set()
+        for o in self.objects:
+            for text in (*o.names, *o.attributes):
+                words.update(text.split())
+        for r in self.relations:
+            words.update(r.predicate.split())
+        return words
+
+
+def iou(a: BoxXYWH, b: BoxXYWH) -> float:
+    """Intersection over union of two ``(x, y, w, h)`` boxes."""
+    ax2, ay2 = a[0] + a[2], a[1] + a[3]
+    bx2, by2 = b[0] + b[2], b[1] + b[3]
+    iw = min(ax2, bx2) - max(a[0], b[0])
+    ih = min(ay2, by2) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    inter = iw * ih
+    union = a[2] * a[3] + b[2] * b[3] - inter
+    return inter / union if union > 0 else 0.0
+
+
+def describe_scene(scene: SceneGraph, limit: int = 12) -> list[str]:
+    """Short human labels for what is in the scene ("a cup", "three plates")."""
+    counts: dict[str, int] = {}
+    for o in scene.objects:
+        counts[o.name] = counts.get(o.name, 0) + 1
+    out = []
+    for name, n in list(counts.items())[:limit]:
+        out.append(f"{_number_word(n)} {name}s" if n > 1 and not name.endswith("s") else
+                   (f"{_article(name)} {name}" if n == 1 else f"{_number_word(n)} {name}"))
+    return out
+
+
+def _article(word: str) -> str:
+    return "an" if word[:1] in "aeiou" else "a"
+
+
+def _number_word(n: int) -> str:
+    words = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
+    return words[n] if n < len(words) else str(n)
+
+
+def objects_by_id(objects: Iterable[SceneObject]) -> dict[ObjectId, SceneObject]:
+    return {o.id: o for o in objects}

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Idempotent set-up: system packages (when root and missing), a virtual environment in .venv,
+# torch CPU first, then the project with its extras. Safe to run again; it does nothing twice.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV="${ASSISTANT_VENV:-.venv}"
+EXTRAS="${1:-}"          # e.g. "test" to add the test extras
+PY="${PYTHON:-python3}"
+
+need_deb=()
+command -v espeak-ng >/dev/null 2>&1 || need_deb+=(espeak-ng)
+ldconfig -p 2>/dev/null | grep -q libportaudio.so.2 || need_deb+=(libportaudio2)
+ldconfig -p 2>/dev/null | grep -q libespeak-ng.so.1 || need_deb+=(libespeak-ng1)
+if [ ${#need_deb[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing Debian packages: ${need_deb[*]}" >&2
+    apt-get update -qq >/dev/null 2>&1 || true
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_deb[@]}" >/dev/null
+  else
+    echo "setup: please install these Debian packages for speech: ${need_deb[*]} (sudo apt-get install ${need_deb[*]})" >&2
+  fi
+fi
+
+if [ ! -x "$VENV/bin/python" ]; then
+  echo "setup: creating virtual environment $VENV" >&2
+  "$PY" -m venv "$VENV"
+  "$VENV/bin/pip" install -q --upgrade pip >/dev/null
+fi
+# torch first: a plain 'torch' requirement would pull a multi-GB CUDA build.
+if ! "$VENV/bin/python" -c "import torch" >/dev/null 2>&1; then
+  echo "setup: installing torch (CPU)" >&2
+  "$VENV/bin/pip" install -q "torch==2.13.0"
+fi
+stamp="$VENV/.assistant-installed${EXTRAS:+-$EXTRAS}"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  echo "setup: installing the project${EXTRAS:+ with [$EXTRAS]}" >&2
+  "$VENV/bin/pip" install -q -e ".${EXTRAS:+[$EXTRAS]}"
+  touch "$stamp"
+fi
