@@ -1,0 +1,191 @@
+"""Frame sources: an image file, a camera (OpenCV VideoCapture) or a video file through the same path.
+
+A camera source hands out one fresh frame per :meth:`CaptureSource.read`: the first call discards
+``warmup_frames`` (auto exposure settles), later calls first grab and drop ``flush_frames`` that
+the driver may have buffered while the assistant was talking, so the frame is of *now*. A video
+file goes through exactly the same code, which is how the camera path is tested without a camera
+(on a file, flushing skips that many frames per read).
+
+Errors are one line: :class:`ImageError` for an image file that is missing or that OpenCV cannot
+decode, :class:`CameraError` for a camera that does not open or a frame that cannot be read.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+import cv2
+import numpy as np
+
+__all__ = ["ImageError", "CameraError", "CaptureOptions", "FrameSource", "ImageFileSource", "CaptureSource",
+           "read_image", "open_camera", "open_source", "IMAGE_SUFFIXES", "VIDEO_SUFFIXES"]
+
+IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".jpe", ".png", ".bmp", ".dib", ".tif", ".tiff", ".webp", ".ppm",
+                            ".pgm", ".pbm", ".pnm", ".jp2", ".sr", ".ras", ".exr", ".hdr", ".pic", ".avif"})
+VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv", ".flv",
+                            ".mjpeg", ".mjpg", ".ogv", ".3gp"})
+
+
+class ImageError(ValueError):
+    """An image file that is missing or cannot be decoded (one line naming the file)."""
+
+
+class CameraError(RuntimeError):
+    """A camera or video that does not open, or a frame that cannot be read (one line)."""
+
+
+@dataclass(frozen=True)
+class CaptureOptions:
+    """``warmup_frames`` dropped after opening; ``flush_frames`` dropped before every later read;
+    ``width_px``/``height_px`` requested from a camera when set (the driver may ignore them)."""
+
+    warmup_frames: int = 5
+    flush_frames: int = 4
+    width_px: int | None = None
+    height_px: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.warmup_frames < 0 or self.flush_frames < 0:
+            raise ValueError(f"warmup_frames/flush_frames: expected >= 0, got {self.warmup_frames}/{self.flush_frames}")
+
+
+@runtime_checkable
+class FrameSource(Protocol):
+    name: str
+
+    def read(self) -> np.ndarray:
+        """One BGR uint8 frame."""
+        ...
+
+    def close(self) -> None:
+        ...
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """A BGR uint8 image from a file; :class:`ImageError` ("cannot read image X: ...") otherwise."""
+    p = Path(path).expanduser()
+    if not p.exists():
+        raise ImageError(f"cannot read image {p}: no such file")
+    if p.is_dir():
+        raise ImageError(f"cannot read image {p}: it is a directory")
+    try:
+        data = np.fromfile(str(p), dtype=np.uint8)  # works for any path, unlike cv2.imread
+    except OSError as exc:
+        raise ImageError(f"cannot read image {p}: {exc.strerror or exc}") from None
+    if data.size == 0:
+        raise ImageError(f"cannot read image {p}: the file is empty")
+    image = cv2.imdecode(data, cv2.IMREAD_COLOR)
+    if image is None:
+        kind = f"'{p.suffix}' files" if p.suffix else "this file"
+        raise ImageError(f"cannot read image {p}: OpenCV cannot decode {kind} (unsupported format or corrupt data)")
+    return image
+
+
+class ImageFileSource:
+    """The same still image on every read (``--image FILE``)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.name = f"image {self.path}"
+        self._image = read_image(self.path)
+
+    def read(self) -> np.ndarray:
+        return self._image.copy()
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self) -> "ImageFileSource":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class CaptureSource:
+    """A camera index or a video file read through OpenCV VideoCapture, one fresh frame per read."""
+
+    def __init__(self, device: int | str | Path, options: CaptureOptions = CaptureOptions()) -> None:
+        self.options = options
+        self.frames_read = 0      # frames taken from the stream, dropped ones included
+        self._started = False
+        if isinstance(device, int):
+            self.name = f"camera {device}"
+            cap = cv2.VideoCapture(device)
+        else:
+            path = Path(device).expanduser()
+            self.name = f"video {path}"
+            if not path.is_file():
+                raise CameraError(f"cannot open {self.name}: no such file")
+            cap = cv2.VideoCapture(str(path))
+        if not cap.isOpened():
+            cap.release()
+            hint = " (is it connected and free? try another index)" if isinstance(device, int) else \
+                " (OpenCV cannot decode this video)"
+            raise CameraError(f"cannot open {self.name}{hint}")
+        if isinstance(device, int):
+            cap.set(cv2.CAP_PROP_BUFFERSIZE, 1)
+            if options.width_px:
+                cap.set(cv2.CAP_PROP_FRAME_WIDTH, options.width_px)
+            if options.height_px:
+                cap.set(cv2.CAP_PROP_FRAME_HEIGHT, options.height_px)
+        self._cap = cap
+
+    def read(self) -> np.ndarray:
+        if self._cap is None:
+            raise CameraError(f"{self.name} is closed")
+        drop = self.options.flush_frames if self._started else self.options.warmup_frames
+        self._started = True
+        for _ in range(drop):
+            if not self._cap.grab():
+                raise CameraError(f"{self.name}: no frame after {self.frames_read} frames (stream ended or disconnected)")
+            self.frames_read += 1
+        ok, frame = self._cap.read()
+        if not ok or frame is None or frame.size == 0:
+            raise CameraError(f"{self.name}: frame {self.frames_read} could not be read or decoded "
+                              f"(stream ended or disconnected)")
+        self.frames_read += 1
+        return frame
+
+    def close(self) -> None:
+        if self._cap is not None:
+            self._cap.release()
+            self._cap = None
+
+    def __enter__(self) -> "CaptureSource":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def open_camera(spec: int | str | Path, options: CaptureOptions = CaptureOptions()) -> CaptureSource:
+    """``--camera INDEX|FILE``: a digit string or int opens that camera, anything else a video file."""
+    if isinstance(spec, int):
+        return CaptureSource(spec, options)
+    text = str(spec).strip()
+    if text.isdigit():
+        return CaptureSource(int(text), options)
+    return CaptureSource(Path(text), options)
+
+
+def open_source(spec: int | str | Path, options: CaptureOptions = CaptureOptions()) -> FrameSource:
+    """Any of the above by its look: a camera index, an image file (by suffix) or a video file."""
+    if isinstance(spec, int) or str(spec).strip().isdigit():
+        return open_camera(spec, options)
+    path = Path(spec).expanduser()
+    if path.suffix.lower() in VIDEO_SUFFIXES:
+        return CaptureSource(path, options)
+    if path.suffix.lower() in IMAGE_SUFFIXES or not path.exists():
+        return ImageFileSource(path)
+    try:
+        return ImageFileSource(path)
+    except ImageError:
+        return CaptureSource(path, options)
