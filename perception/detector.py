@@ -159,7 +159,7 @@ def decode_centernet(output: np.ndarray, image_size_wh: tuple[int, int], class_n
         box = _clip_xyxy(x1 * sx, y1 * sy, x2 * sx, y2 * sy, w, h)
         if box[2] < options.min_box_px or box[3] < options.min_box_px:
             continue
-        found.append(Detection(class_names[k], float(score), tuple(round(v, 2) for v in box)))
+        found.append(Detection(class_names[k], float(score), tuple(round(float(v), 2) for v in box)))
     return merge_duplicates(found, options.merge_iou)[: options.max_detections]
 
 
@@ -223,7 +223,7 @@ def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh:
     for i in np.asarray(picked, dtype=int).reshape(-1):
         box = boxes[i]
         if box[2] >= options.min_box_px and box[3] >= options.min_box_px:
-            found.append(Detection(class_names[int(cls[i])], float(scores[i]), tuple(round(v, 2) for v in box)))
+            found.append(Detection(class_names[int(cls[i])], float(scores[i]), tuple(round(float(v), 2) for v in box)))
     found.sort(key=lambda d: -d.score)
     return merge_duplicates(found, options.merge_iou)[: options.max_detections]
 
