@@ -125,6 +125,9 @@ def _first_pass(words: list[str]) -> list[_Tok]:
     i = 0
     while i < len(words):
         w = words[i]
+        if w == "in" and words[i + 1:i + 2] in (["color"], ["colour"]):
+            i += 2
+            continue
         for table, kind in ((W.REFERENCE_PHRASES, "REF"), (W.FROM_PHRASES, "DIR")):
             n, val = _match(words, i, table)
             if n:
@@ -136,6 +139,11 @@ def _first_pass(words: list[str]) -> list[_Tok]:
                 n, kind, val = n_pos, "POS", k_pos
             elif n_prep > 1 or (n_prep == 1 and not n_pos):
                 n, kind, val = n_prep, "PREP", p_prep
+        if n and kind == "PREP" and n == 1:
+            m = 2 if words[i + 1:i + 2] == ["the"] else 1
+            if words[i + m:i + m + 1] and words[i + m] in W.PLACE_NOUNS and words[i + m + 1:i + m + 2] == ["of"]:
+                n = m + 2                   # "at the base of", "on the edge of"
+                val = " ".join(words[i:i + n])
         if n:
             toks.append(_Tok(kind, " ".join(words[i:i + n]), val))
             i += n
@@ -146,9 +154,6 @@ def _first_pass(words: list[str]) -> list[_Tok]:
             continue
         if w in W.COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in W.COLOURS:
             toks.append(_Tok("ADJ", f"{w} {words[i + 1]}"))
-            i += 2
-            continue
-        if w in ("in", "of") and words[i + 1:i + 2] in (["color"], ["colour"]) and w == "in":
             i += 2
             continue
         toks.append(_tag_word(w))
@@ -190,6 +195,9 @@ def _tag_word(w: str) -> _Tok:
         return _Tok("ADJ", w)
     if len(w) > 4 and w.endswith("ly") and not w.endswith(("ily", "lly", "fly")):
         return _Tok("ADV", w)
+    if len(w) > 4 and w.endswith("y") and w[-2] not in "aeiouylr" and not w.endswith("ity") \
+            and w not in W.Y_NOUNS:
+        return _Tok("ADJ", w)
     return _Tok("NOUN", w)
 
 
@@ -427,16 +435,20 @@ def _parse(text: str) -> LanguageGraph:
             b.position(s, kind, False, ref)
             prev = ref if ref is not None else prev
             continue
-        if np.headless and not np.has_det and not pred and ("AUX" in parts or "REL" in parts or "CONJ" in parts):
+        if np.headless and not np.has_det and ("AUX" in parts or "REL" in parts or "CONJ" in parts or "VERB" in parts) \
+                and "PREP" not in parts:
             b.attrs(s, np)              # "the cup that is green", "green and white"
             continue
         if "ME" in parts and not pred:
             continue
-        if not link:                    # two noun phrases side by side
+        if not link or [t.kind for t in link] == ["REL"]:   # "the backpack (that) the man is wearing"
             nxt = links[i + 1] if i + 1 < len(links) else []
             nxt_pred = _predicate(nxt)
             if np.headless and np.ordinal and not (np.has_det or np.attrs or np.kinds):
                 b.ordinal[prev] = np.ordinal    # "the cup second from the left"
+                continue
+            if np.headless and not np.has_det and not np.ordinal:
+                b.attrs(prev, np)               # "with her mouth open"
                 continue
             o = b.add(np)
             if nxt_pred and any(t.kind == "VERB" for t in nxt) and i + 1 >= len(nps):
@@ -458,6 +470,10 @@ def _parse(text: str) -> LanguageGraph:
             continue
         if "POSS" in parts:             # "the man's hat"
             o = b.add(np)
+            for j, e in enumerate(b.edges):
+                if e.object == prev and e in last:      # "the knife in the man's hand"
+                    b.edges[j] = Edge(e.subject, e.predicate, o)
+            last = []
             b.edge(prev, "has", o)
             if prev == target:
                 target = o
@@ -488,6 +504,10 @@ def _parse(text: str) -> LanguageGraph:
             prev = o
             continue
         if pred:
+            if s == subj and "PREP" in parts and "VERB" not in parts and len(last) == 1 and \
+                    last[0].object == prev and last[0].subject == subj and \
+                    all(w not in W.PREPOSITIONS_TEXT for w in last[0].predicate.split()):
+                s = prev                # "a boy carrying a dog in a backpack": (dog, in, backpack)
             subjects = group if s == subj else [s]
             last = [e for e in (b.edge(x, pred, o) for x in subjects) if e]
         prev = o

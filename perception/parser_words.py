@@ -30,7 +30,7 @@ TRAILING_WORDS: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) for
 
 DETERMINERS = frozenset(
     "the a an this these those my your his her their its our some any another each every all both "
-    "several many few such which what whose".split())
+    "several many few such which what whose other various".split())
 NUMBERS = frozenset(
     "two three four five six seven eight nine ten eleven twelve twenty dozen couple".split())
 ORDINALS: dict[str, int] = {
@@ -51,7 +51,7 @@ ADVERBS = frozenset(
 QUANTITY_NOUNS = frozenset(
     "bunch group pair couple lot lots herd flock row pile stack set bits bit number variety kind "
     "type sort collection cluster crowd bundle handful series array assortment team swarm "
-    "most rest plenty dozen".split())
+    "most rest plenty dozen alot mound".split())
 # "a cup of coffee" keeps ``of``; other "X of Y" read as Y having X ("the seat of the toilet")
 CONTAINER_NOUNS = frozenset(
     "cup glass bowl bottle plate box jar bag basket can mug pot pan tray bucket carton pack packet "
@@ -86,6 +86,7 @@ _PREP_MULTI = {
 }
 PREPOSITIONS: dict[tuple[str, ...], str] = {(w,): w for w in _PREP_SINGLE.split()}
 PREPOSITIONS.update({tuple(k.split()): v for k, v in _PREP_MULTI.items()})
+PREPOSITIONS_TEXT = frozenset(w for k in PREPOSITIONS for w in k) - {"the"}
 
 # positional phrases: surface -> (kind, is_from) ; "from the left" counts from that side
 _POS_PHRASES = {
@@ -187,6 +188,17 @@ ADJECTIVES = frozenset(set(w for w in COLOURS if " " not in w) | set(
     "asleep awake standing awful lovely friendly silly ugly early jolly hilly chilly woolly curly "
     "orderly elderly".split()))
 ADJECTIVE_SUFFIXES = ("ful", "ous", "less", "ish", "ible", "ical", "esque")
+# -y words that are nouns (other consonant + y words of five letters or more read as adjectives)
+Y_NOUNS = frozenset(
+    "party county duty beauty candy teddy daddy buddy caddy paddy study tummy mummy dummy puppy "
+    "poppy guppy bunny penny granny nanny pansy daisy remedy comedy canopy balcony colony trophy "
+    "galaxy gravy enemy economy academy family kitty mommy hobby lobby tabby puppy sentry pantry "
+    "entry country gantry poultry pastry laundry jetty potty patty sundry lorry pygmy"
+    " strawberry cherry berry worry lady baby body city".split())
+# "at the base of the tree": a preposition, "the", one of these and "of" make one predicate
+PLACE_NOUNS = frozenset(
+    "base edge end side top bottom front back middle center centre corner rear foot tip surface "
+    "inside outside rim head".split())
 COLOUR_SHADES = frozenset("light dark bright pale deep pastel neon dull".split())
 # words that are adjectives before a noun but nouns as the head ("the orange", "the glass")
 NOUNY_ADJECTIVES = frozenset("orange lime lemon olive cream gold silver chocolate glass metal "
