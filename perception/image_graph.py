@@ -196,6 +196,9 @@ def _pair_candidates(a: SceneObject, b: SceneObject, opts: ImageGraphOptions) ->
             out.append((0.6 + 0.4 * inside, s.id, "in", o.id))
         elif sup > 0:
             out.append((0.55 + 0.45 * sup, s.id, "on", o.id))
+        elif (o.name in opts.support_names and s.name not in opts.support_names
+              and _intersection(s.box_xywh, o.box_xywh) >= 0.8 * max(s.area_px, o.area_px)):
+            out.append((0.5, s.id, "on", o.id))  # one box for both: a close-up of something on a table
     if any(p in ("on", "in") for _, _, p, _ in out):
         return out
     ax, ay, aw, ah = a.box_xywh
@@ -206,11 +209,13 @@ def _pair_candidates(a: SceneObject, b: SceneObject, opts: ImageGraphOptions) ->
     gap = math.hypot(dx, dy) / size
     v_overlap = _overlap_1d(ay, ah, by, bh) / max(1e-6, min(ah, bh))
     h_overlap = _overlap_1d(ax, aw, bx, bw) / max(1e-6, min(aw, bw))
-    if gap <= opts.next_to_gap and v_overlap >= 0.3:
+    overlap = _intersection(a.box_xywh, b.box_xywh) / max(1e-6, min(a.area_px, b.area_px))
+    if overlap >= 0.5:
+        pass  # mostly one behind the other: neither "next to" nor "near"
+    elif gap <= opts.next_to_gap and v_overlap >= 0.3:
         out.append((0.5 + 0.4 * (1 - gap / opts.next_to_gap), a.id, "next to", b.id))
     elif gap <= opts.near_gap:
         out.append((0.3 + 0.3 * (1 - gap / opts.near_gap), a.id, "near", b.id))
-    overlap = _intersection(a.box_xywh, b.box_xywh) / max(1e-6, min(a.area_px, b.area_px))
     if overlap >= opts.front_overlap_min and not any(p == "in front of" for _, _, p, _ in out):
         front, back = (a, b) if ay + ah >= by + bh else (b, a)
         diff = abs((ay + ah) - (by + bh)) / max(1e-6, min(ah, bh))

@@ -167,3 +167,11 @@ def test_scene_from_image_file_and_errors(tmp_path):
         scene_from_image(bad, detector=DrawnDetector(dets))
     with pytest.raises(ImageError, match="cannot read image .*: no such file"):
         scene_from_image(tmp_path / "missing.png", detector=DrawnDetector(dets))
+
+
+def test_one_box_for_an_object_and_its_table():
+    """A close-up: the detector gives the pizza and the table nearly the same box."""
+    dets = [Detection("pizza", 0.8, (3.0, 37.0, 637.0, 428.0)), Detection("dining table", 0.4, (1.0, 37.0, 639.0, 428.0))]
+    t = triples(build_scene_graph(None, dets))
+    assert ("pizza", "on", "dining table") in t
+    assert not any(p in {"next to", "near"} for _, p, _ in t)

@@ -1,0 +1,135 @@
+#!/usr/bin/env python3
+"""Detector benchmark on the COCO photos in ../shared/data/coco.
+
+Per-category recall and precision at IoU 0.5 at score thresholds 0.2 / 0.3 / 0.4 (one run at the
+lowest threshold, filtered for the others), and median milliseconds per frame for detection and for
+building the scene graph (relations + attributes). Prints a Markdown table; ``--json PATH`` also
+writes the figures. Exits 2 with one line when the shared data is absent.
+
+    .venv/bin/python scripts/bench_detector.py [--data DIR] [--json out.json] [--repeat 1]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+THRESHOLDS = (0.2, 0.3, 0.4)
+FOCUS = ("cup", "bowl", "bottle", "wine glass", "book", "person", "remote", "spoon", "knife", "chair",
+         "dining table", "potted plant", "teddy bear", "donut", "carrot")
+
+
+def match(objects, dets, iou_min=0.5):
+    """Greedy by score: (set of matched GT indices, number of true-positive detections per class)."""
+    from perception.detector import box_iou_xywh
+
+    used, tp_by_class = set(), {}
+    for d in sorted(dets, key=lambda d: -d.score):
+        best, best_iou = None, iou_min
+        for i, o in enumerate(objects):
+            if i not in used and o["category"] == d.class_name:
+                v = box_iou_xywh(d.box_xywh, o["bbox_xywh"])
+                if v >= best_iou:
+                    best, best_iou = i, v
+        if best is not None:
+            used.add(best)
+            tp_by_class[d.class_name] = tp_by_class.get(d.class_name, 0) + 1
+    return used, tp_by_class
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "coco")
+    ap.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    ap.add_argument("--repeat", type=int, default=1, help="timing runs per image (median over all)")
+    args = ap.parse_args(argv)
+    boxes = args.data / "boxes_compact.json"
+    if not boxes.is_file():
+        print(f"bench_detector: shared COCO data not found at {args.data} (needs boxes_compact.json and images/)",
+              file=sys.stderr)
+        return 2
+    import cv2
+    from perception.detector import CenterNetDetector, DetectorOptions
+    from perception.image_graph import build_scene_graph
+
+    entries = json.loads(boxes.read_text())
+    det = CenterNetDetector(options=DetectorOptions(score_min=min(THRESHOLDS), max_detections=100))
+    default_score = DetectorOptions().score_min
+    runs, det_ms, graph_ms, n_objects, n_relations = [], [], [], [], []
+    for e in entries:
+        image = cv2.imread(str(args.data / "images" / e["file_name"]))
+        if image is None:
+            print(f"bench_detector: cannot read {e['file_name']}", file=sys.stderr)
+            return 2
+        dets = None
+        for _ in range(max(1, args.repeat)):
+            t0 = time.perf_counter()
+            dets = det.detect(image)
+            det_ms.append((time.perf_counter() - t0) * 1000)
+        at_default = [d for d in dets if d.score >= default_score]
+        t0 = time.perf_counter()
+        scene = build_scene_graph(image, at_default)
+        graph_ms.append((time.perf_counter() - t0) * 1000)
+        n_objects.append(len(scene.objects))
+        n_relations.append(len(scene.relations))
+        runs.append((e, dets))
+    results = {}
+    for th in THRESHOLDS:
+        gt_n, gt_hit, det_n, det_tp = {}, {}, {}, {}
+        for e, dets in runs:
+            objs = [o for o in e["objects"] if not o.get("iscrowd")]
+            kept = [d for d in dets if d.score >= th]
+            used, tp = match(objs, kept)
+            for i, o in enumerate(objs):
+                gt_n[o["category"]] = gt_n.get(o["category"], 0) + 1
+                gt_hit[o["category"]] = gt_hit.get(o["category"], 0) + (i in used)
+            for d in kept:
+                det_n[d.class_name] = det_n.get(d.class_name, 0) + 1
+            for c, k in tp.items():
+                det_tp[c] = det_tp.get(c, 0) + k
+        per = {c: {"gt": gt_n.get(c, 0), "recall": gt_hit.get(c, 0) / gt_n[c] if gt_n.get(c) else None,
+                   "detections": det_n.get(c, 0), "precision": det_tp.get(c, 0) / det_n[c] if det_n.get(c) else None}
+               for c in sorted(set(gt_n) | set(det_n))}
+        results[str(th)] = {"recall": sum(gt_hit.values()) / max(1, sum(gt_n.values())),
+                            "precision": sum(det_tp.values()) / max(1, sum(det_n.values())),
+                            "gt": sum(gt_n.values()), "detections": sum(det_n.values()), "per_class": per}
+    timing = {"detect_ms_median": statistics.median(det_ms), "graph_ms_median": statistics.median(graph_ms),
+              "objects_median": statistics.median(n_objects), "relations_median": statistics.median(n_relations),
+              "images": len(runs), "default_score_min": default_score}
+    print(table(results, timing))
+    if args.json:
+        args.json.write_text(json.dumps({"thresholds": results, "timing": timing}, indent=1) + "\n")
+    return 0
+
+
+def table(results, timing) -> str:
+    def f(v):
+        return "-" if v is None else f"{v:.2f}"
+
+    head = "| class | GT | " + " | ".join(f"R@{t} | P@{t}" for t in THRESHOLDS) + " |"
+    lines = [head, "|" + "---|" * (2 + 2 * len(THRESHOLDS))]
+    lines.append("| **all** | {} | ".format(results[str(THRESHOLDS[0])]["gt"]) + " | ".join(
+        f"{f(results[str(t)]['recall'])} | {f(results[str(t)]['precision'])}" for t in THRESHOLDS) + " |")
+    per0 = results[str(THRESHOLDS[0])]["per_class"]
+    for c in [c for c in FOCUS if c in per0 and per0[c]["gt"]]:
+        cells = []
+        for t in THRESHOLDS:
+            p = results[str(t)]["per_class"].get(c, {})
+            cells.append(f"{f(p.get('recall'))} | {f(p.get('precision'))}")
+        lines.append(f"| {c} | {per0[c]['gt']} | " + " | ".join(cells) + " |")
+    lines.append("")
+    lines.append(f"{timing['images']} images; median per frame: detection {timing['detect_ms_median']:.1f} ms, "
+                 f"scene graph (relations + colours, at score >= {timing['default_score_min']}) "
+                 f"{timing['graph_ms_median']:.1f} ms for a median of {timing['objects_median']:.0f} objects and "
+                 f"{timing['relations_median']:.0f} relations.")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
