@@ -61,12 +61,26 @@ class DetectorOptions:
     ``merge_iou``: two boxes of one class overlapping more than this are one object (the
     better-scored box is kept). ``max_detections``: at most this many, best first.
     ``min_box_px``: drop boxes narrower or lower than this (slivers at the image border).
+    ``class_score_min``: per-class overrides, e.g. ``(("dining table", 0.2),)``: CenterNet scores
+    tables low (recall 0.50 at 0.2, 0 at 0.3 on the COCO photos) and they carry "on the table".
     """
 
     score_min: float = 0.3
     merge_iou: float = 0.6
     max_detections: int = 50
     min_box_px: float = 2.0
+    class_score_min: tuple[tuple[str, float], ...] = ()
+
+    def threshold(self, class_name: str) -> float:
+        """The score a detection of ``class_name`` needs."""
+        for name, value in self.class_score_min:
+            if name == class_name:
+                return value
+        return self.score_min
+
+    @property
+    def lowest_score_min(self) -> float:
+        return min([self.score_min, *(v for _, v in self.class_score_min)])
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.score_min <= 1.0:
@@ -154,7 +168,7 @@ def decode_centernet(output: np.ndarray, image_size_wh: tuple[int, int], class_n
     found = []
     for x1, y1, x2, y2, score, cls in rows:
         k = int(round(float(cls)))
-        if score < options.score_min or not 0 <= k < len(class_names):
+        if not 0 <= k < len(class_names) or score < options.threshold(class_names[k]):
             continue
         box = _clip_xyxy(x1 * sx, y1 * sy, x2 * sx, y2 * sy, w, h)
         if box[2] < options.min_box_px or box[3] < options.min_box_px:
@@ -207,7 +221,7 @@ def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh:
     scores_all = rows[:, 4:]
     cls = scores_all.argmax(axis=1)
     scores = scores_all[np.arange(len(rows)), cls]
-    keep = scores >= options.score_min
+    keep = scores >= np.array([options.threshold(class_names[int(c)]) for c in cls], np.float32)
     if not keep.any():
         return []
     rows, cls, scores = rows[keep], cls[keep], scores[keep]
@@ -218,7 +232,7 @@ def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh:
         y1 = (cy - bh / 2 - pad_xy[1]) / scale
         boxes.append(_clip_xyxy(x1, y1, x1 + bw / scale, y1 + bh / scale, w_img, h_img))
     picked = cv2.dnn.NMSBoxesBatched([list(map(float, b)) for b in boxes], scores.astype(float).tolist(),
-                                     cls.astype(int).tolist(), options.score_min, nms_iou)
+                                     cls.astype(int).tolist(), options.lowest_score_min, nms_iou)
     found = []
     for i in np.asarray(picked, dtype=int).reshape(-1):
         box = boxes[i]

@@ -213,3 +213,10 @@ def test_detection_is_frozen():
     d = Detection("cup", 0.5, (1.0, 2.0, 3.0, 4.0))
     with pytest.raises(AttributeError):
         d.score = 0.9  # type: ignore[misc]
+
+
+def test_per_class_threshold():
+    rows = np.array([[0, 0, 256, 256, 0.25, 60], [256, 256, 512, 512, 0.25, 41]], np.float32)  # table, cup
+    opts = DetectorOptions(class_score_min=(("dining table", 0.2),))
+    assert [d.class_name for d in decode_centernet(rows, (512, 512), coco_class_names(), opts)] == ["dining table"]
+    assert decode_centernet(rows, (512, 512), coco_class_names()) == []
