@@ -28,7 +28,6 @@ Readings (documented choices):
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 from . import parser_words as W
@@ -36,20 +35,6 @@ from .language import Edge, LanguageGraph, Node, Positional
 from .lexicon import normalise_name
 
 __all__ = ["parse"]
-
-_MAX_WORDS = 200
-_CLEAN = re.compile(r"[^a-z0-9' \-]+")
-_IS_AFTER = frozenset("it that there here where what who which this he she".split())
-_NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
-_NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
-
-
-@dataclass(frozen=True)
-class _Tok:
-    kind: str            # see _lex
-    text: str
-    extra: str = ""      # positional kind, or predicate text of a preposition
-    rank: int = 1
 
 
 @dataclass
@@ -63,6 +48,7 @@ class _NP:
     has_det: bool = False
     pronoun: str = ""
     quant: bool = False
+    listed: bool = False
 
     @property
     def headless(self) -> bool:
@@ -72,184 +58,10 @@ class _NP:
         return normalise_name(" ".join(self.words)) if self.words else "one"
 
 
-# --- words -------------------------------------------------------------------------------------
-def _words(text: str) -> list[str]:
-    t = str(text).lower().replace("\u2019", "'").replace("n't", " not")
-    t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
-    out: list[str] = []
-    for w in t.split():
-        w = w.strip("-")
-        if w.startswith("'"):
-            if w == "'s" and out:
-                out.append("is" if out[-1] in _IS_AFTER else "'s")
-            continue
-        w = w.rstrip("'")
-        if w.endswith("'s") and len(w) > 2:
-            base = w[:-2]
-            out.extend((base, "is" if base in _IS_AFTER else "'s"))
-            continue
-        if w in ("'d", "'re", "'m", "'ll", "'ve"):
-            continue
-        out.append(w.replace("'", ""))
-        if len(out) >= _MAX_WORDS:
-            break
-    return out
-
-
-def _match(words: list[str], i: int, table: dict, longest: int = 6):
-    for n in range(min(longest, len(words) - i), 0, -1):
-        key = tuple(words[i:i + n])
-        if key in table:
-            return n, table[key]
-    return 0, None
-
-
-def _strip_command(words: list[str]) -> list[str]:
-    changed = True
-    while changed and words:
-        changed = False
-        for p in W.COMMAND_PREFIXES:
-            if tuple(words[:len(p)]) == p:
-                words, changed = words[len(p):], True
-                break
-        for p in W.TRAILING_WORDS:
-            if len(words) > len(p) and tuple(words[-len(p):]) == p:
-                words, changed = words[:-len(p)], True
-                break
-    return words
-
-
-# --- tagging -----------------------------------------------------------------------------------
-def _first_pass(words: list[str]) -> list[_Tok]:
-    toks: list[_Tok] = []
-    i = 0
-    while i < len(words):
-        w = words[i]
-        if w == "in" and words[i + 1:i + 2] in (["color"], ["colour"]):
-            i += 2
-            continue
-        for table, kind in ((W.REFERENCE_PHRASES, "REF"), (W.FROM_PHRASES, "DIR")):
-            n, val = _match(words, i, table)
-            if n:
-                break
-        if not n:
-            n_pos, k_pos = _match(words, i, W.POSITION_PHRASES)
-            n_prep, p_prep = _match(words, i, W.PREPOSITIONS)
-            if n_pos and n_pos >= n_prep and not (n_pos == 1 and w in W.SIDE_WORDS):
-                n, kind, val = n_pos, "POS", k_pos
-            elif n_prep > 1 or (n_prep == 1 and not n_pos):
-                n, kind, val = n_prep, "PREP", p_prep
-        if n and kind == "PREP" and n == 1:
-            m = 2 if words[i + 1:i + 2] == ["the"] else 1
-            if words[i + m:i + m + 1] and words[i + m] in W.PLACE_NOUNS and words[i + m + 1:i + m + 2] == ["of"]:
-                n = m + 2                   # "at the base of", "on the edge of"
-                val = " ".join(words[i:i + n])
-        if n:
-            toks.append(_Tok(kind, " ".join(words[i:i + n]), val))
-            i += n
-            continue
-        if i + 1 < len(words) and (w, words[i + 1]) in W.COMPOUND_NOUNS:
-            toks.append(_Tok("NOUN", f"{w} {words[i + 1]}"))
-            i += 2
-            continue
-        if w in W.COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in W.COLOURS:
-            toks.append(_Tok("ADJ", f"{w} {words[i + 1]}"))
-            i += 2
-            continue
-        toks.append(_tag_word(w))
-        i += 1
-    return toks
-
-
-def _tag_word(w: str) -> _Tok:
-    if w == "'s":
-        return _Tok("POSS", w)
-    if w in ("that", "which"):
-        return _Tok("THAT", w)
-    if w in ("one", "ones"):
-        return _Tok("ONE", "one")
-    if w in W.SIDE_WORDS:
-        return _Tok("SIDE", w, W.POSITION_WORDS[w])
-    if w in W.POSITION_WORDS:
-        return _Tok("POSW", w, W.POSITION_WORDS[w])
-    if w in W.ORDINALS:
-        return _Tok("ORD", w, rank=W.ORDINALS[w])
-    for kind, words in (("DET", W.DETERMINERS), ("NUM", W.NUMBERS), ("AUX", W.AUXILIARIES),
-                        ("REL", W.RELATIVES), ("CONJ", W.CONJUNCTIONS), ("NEG", W.NEGATIONS),
-                        ("PRON", W.PRONOUNS), ("ME", W.SPEAKER), ("ADV", W.ADVERBS)):
-        if w in words:
-            return _Tok(kind, w)
-    if w.isdigit():
-        return _Tok("NUM", w)
-    if w in W.HARD_VERBS:
-        return _Tok("ED" if not w.endswith("s") or w.endswith("ss") else "VERBS", w)
-    if w in W.PLAIN_VERBS:
-        return _Tok("VERBC", w)
-    if w in W.ADJECTIVES:
-        return _Tok("ADJ", w)
-    if len(w) > 4 and w.endswith("ing") and w not in W.ING_NOUNS:
-        return _Tok("ING", w)
-    if len(w) > 4 and w.endswith("ed") and w not in W.ED_NOUNS:
-        return _Tok("ED", w)
-    if len(w) > 5 and w.endswith(W.ADJECTIVE_SUFFIXES):
-        return _Tok("ADJ", w)
-    if len(w) > 4 and w.endswith("ly") and not w.endswith(("ily", "lly", "fly")):
-        return _Tok("ADV", w)
-    if len(w) > 4 and w.endswith("y") and w[-2] not in "aeiouylr" and not w.endswith("ity") \
-            and w not in W.Y_NOUNS:
-        return _Tok("ADJ", w)
-    return _Tok("NOUN", w)
-
-
-def _plural(w: str) -> bool:
-    return w in ("people", "men", "women", "children", "they") or (w.endswith("s") and not w.endswith("ss"))
-
-
-def _lex(words: list[str]) -> list[_Tok]:
-    """Tags with context: participles, "that", "one", side words, plain verbs."""
-    raw = _first_pass(words)
-    out: list[_Tok] = []
-    for i, t in enumerate(raw):
-        prev = out[-1].kind if out else ""
-        nxt = raw[i + 1].kind if i + 1 < len(raw) else ""
-        k = t.kind
-        inside = prev in _NP_INSIDE or prev == ""
-        if k == "THAT":
-            k = "REL" if prev in ("NOUN", "ONE", "PRON") else ("DET" if t.text == "that" or nxt in _NOUNISH
-                                                               else "REL")
-        elif k == "ONE":
-            k = "NUM" if nxt in ("NOUN", "ADJ", "ING", "ED") and prev not in ("ADJ", "POSW") else "NOUN"
-        elif k == "SIDE":
-            if prev in ("NOUN", "PRON") or (t.text not in ("left", "right") and nxt not in _NOUNISH):
-                k = "ED" if t.text == "left" and prev in ("NOUN", "PRON") else (
-                    "ADV" if t.text == "right" else "NOUN")
-                k = "VERB" if k == "ED" else k
-            else:
-                k = "POSW"
-        elif k in ("ING", "ED", "VERBS"):
-            if inside and nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC"):
-                k = "ADJ"
-            elif prev in ("DET", "ADJ", "POSS") and k != "VERBS":
-                k = "NOUN"
-            else:
-                k = "VERB"
-        elif k == "VERBC":
-            p = out[-1].text if out else ""
-            k = "VERB" if prev in ("NOUN", "PRON", "REL", "AUX", "CONJ") and (_plural(p) or prev == "REL") \
-                and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
-        elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
-            k = "REF"               # "the cup nearest the lamp"
-        elif k == "ADJ" and t.text in W.NOUNY_ADJECTIVES and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
-                                                                       "VERBC", "CONJ", "SIDE"):
-            k = "NOUN"
-        out.append(_Tok(k, t.text, t.extra, t.rank))
-    return out
-
-
 # --- chunking ------------------------------------------------------------------------------------
-def _chunk(toks: list[_Tok]) -> tuple[list[list[_Tok]], list[_NP]]:
+def _chunk(toks: list[W.Tok]) -> tuple[list[list[W.Tok]], list[_NP]]:
     """Splits into links[0], nps[0], links[1], nps[1], ..., links[n] (links[i] precedes nps[i])."""
-    links: list[list[_Tok]] = [[]]
+    links: list[list[W.Tok]] = [[]]
     nps: list[_NP] = []
     i = 0
     while i < len(toks):
@@ -266,7 +78,7 @@ def _chunk(toks: list[_Tok]) -> tuple[list[list[_Tok]], list[_NP]]:
     return links, nps
 
 
-def _noun_phrase(toks: list[_Tok], i: int) -> tuple[_NP | None, int]:
+def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
     np = _NP()
     start = i
     if toks[i].kind in ("PRON", "ME"):
@@ -289,7 +101,7 @@ def _noun_phrase(toks: list[_Tok], i: int) -> tuple[_NP | None, int]:
             pass
         elif k == "CONJ" and np.attrs and not np.words and i + 1 < len(toks) and toks[i + 1].kind == "ADJ" \
                 and (i + 2 >= len(toks) or toks[i + 2].kind in ("ADJ", "NOUN", "CONJ")):
-            pass
+            np.listed = True        # an attribute list ("red and white")
         elif k == "NOUN":
             np.words.append(t.text)
         else:
@@ -300,9 +112,9 @@ def _noun_phrase(toks: list[_Tok], i: int) -> tuple[_NP | None, int]:
     # materials modifying a noun are attributes; the last word is the head
     while len(np.words) > 1 and np.words[0] in W.MATERIALS:
         np.attrs.append(np.words.pop(0))
-    if not np.words and np.attrs and np.attrs[-1] in W.NOUNY_ADJECTIVES and not np.kinds:
+    if not np.words and np.attrs and np.attrs[-1] in W.NOUNY_ADJECTIVES and not np.kinds and not np.listed:
         np.words.append(np.attrs.pop())
-    np.quant = bool(np.words) and np.words[-1] in W.QUANTITY_NOUNS
+    np.quant = bool(np.words) and normalise_name(np.words[-1]) in W.QUANTITY_NOUNS
     return np, i
 
 
@@ -357,14 +169,14 @@ class _Builder:
         return LanguageGraph(self.text, tuple(self.nodes), tuple(self.edges), tuple(self.pos), target)
 
 
-def _link_parts(link: list[_Tok]) -> dict[str, list[_Tok]]:
-    parts: dict[str, list[_Tok]] = {}
+def _link_parts(link: list[W.Tok]) -> dict[str, list[W.Tok]]:
+    parts: dict[str, list[W.Tok]] = {}
     for t in link:
         parts.setdefault(t.kind, []).append(t)
     return parts
 
 
-def _predicate(link: list[_Tok]) -> str:
+def _predicate(link: list[W.Tok]) -> str:
     words = [t.text for t in link if t.kind == "VERB"]
     if len(words) > 1 and words[0] in ("has", "have", "had"):
         words = words[1:]
@@ -383,8 +195,8 @@ def parse(text: str) -> LanguageGraph:
 
 
 def _parse(text: str) -> LanguageGraph:
-    words = _strip_command(_words(text))
-    links, nps = _chunk(_lex(words))
+    words = W.strip_command(W.split_words(text))
+    links, nps = _chunk(W.tag(words))
     # "one of the cups", "the biggest of the cups", "a bunch of birds": the later phrase is the head
     i = 0
     while i + 1 < len(nps):
@@ -419,9 +231,10 @@ def _parse(text: str) -> LanguageGraph:
             skip_next = False
             continue
         parts = _link_parts(link)
-        s = prev if "REL" in parts else subj
-        if "REL" in parts:
-            subj, group = prev, [prev]
+        rel = [t.text for t in parts.get("REL", [])]
+        s = prev if rel and rel[0] != "who" else subj
+        if rel:
+            subj, group = s, [s]
         for t in parts.get("POS", []) + parts.get("DIR", []):
             b.position(s, t.extra, t.kind == "DIR")
         if "NEG" in parts:
@@ -438,6 +251,7 @@ def _parse(text: str) -> LanguageGraph:
         if np.headless and not np.has_det and ("AUX" in parts or "REL" in parts or "CONJ" in parts or "VERB" in parts) \
                 and "PREP" not in parts:
             b.attrs(s, np)              # "the cup that is green", "green and white"
+            last = []
             continue
         if "ME" in parts and not pred:
             continue
@@ -451,7 +265,7 @@ def _parse(text: str) -> LanguageGraph:
                 b.attrs(prev, np)               # "with her mouth open"
                 continue
             o = b.add(np)
-            if nxt_pred and any(t.kind == "VERB" for t in nxt) and i + 1 >= len(nps):
+            if nxt_pred and any(t.kind in ("VERB", "AUX") for t in nxt) and i + 1 >= len(nps):
                 b.edge(o, nxt_pred, prev)   # "the backpack the man is wearing"
                 skip_next = True
             else:

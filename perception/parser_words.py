@@ -1,10 +1,14 @@
-"""Word lists for the rule-based language scene graph parser (:mod:`perception.parser`).
+"""Word lists and word tagging for the rule-based language scene graph parser (:mod:`perception.parser`).
 
 Hand-written closed classes (determiners, prepositions, auxiliaries), a list of common adjectives
-and verbs of scene descriptions, and the multiword phrases the parser reads as one token. Open
-classes are only hints: a word no list knows is read as a noun.
+and verbs of scene descriptions, and the multiword phrases read as one token. Open classes are
+only hints: a word no list knows is read as a noun. At the end: :func:`split_words`,
+:func:`strip_command` and :func:`tag`, which turn text into tagged tokens (:class:`Tok`).
 """
 from __future__ import annotations
+
+import re
+from dataclasses import dataclass
 
 from .lexicon import COLOURS
 
@@ -46,12 +50,13 @@ PRONOUNS = frozenset("it them they itself".split())
 SPEAKER = frozenset("me us you i myself".split())
 ADVERBS = frozenset(
     "very really quite slightly partly mostly fully almost just also still too so rather fairly "
-    "somewhat extremely completely partially totally mainly right directly currently".split())
+    "somewhat extremely completely partially totally mainly right directly currently out away "
+    "together apart here alone outdoors indoors upstairs downstairs".split())
 # "a bunch of birds" is the birds: these heads give way to the noun after "of"
 QUANTITY_NOUNS = frozenset(
     "bunch group pair couple lot lots herd flock row pile stack set bits bit number variety kind "
     "type sort collection cluster crowd bundle handful series array assortment team swarm "
-    "most rest plenty dozen alot mound".split())
+    "most rest plenty dozen alot mound pile".split())
 # "a cup of coffee" keeps ``of``; other "X of Y" read as Y having X ("the seat of the toilet")
 CONTAINER_NOUNS = frozenset(
     "cup glass bowl bottle plate box jar bag basket can mug pot pan tray bucket carton pack packet "
@@ -243,3 +248,204 @@ ED_NOUNS = frozenset(
     "bed shed sled red seed weed reed bread thread speed steed need breed hundred feed shred "
     "bobsled embed sacred naked wicked creed greed tweed flatbed seabed hotbed sunbed "
     "roadbed riverbed flowerbed".split())
+
+
+# === tokenising and tagging (used by perception.parser) ========================================
+
+_MAX_WORDS = 200
+_CLEAN = re.compile(r"[^a-z0-9' \-]+")
+_IS_AFTER = frozenset("it that there here where what who which this he she".split())
+NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
+_NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
+
+
+@dataclass(frozen=True)
+class Tok:
+    """One tagged token; ``kind`` is NOUN, ADJ, DET, NUM, ORD, POSW, PREP, POS, DIR, REF, VERB, AUX, REL, CONJ,
+    NEG, PRON, ME, POSS or ADV."""
+
+    kind: str
+    text: str
+    extra: str = ""      # positional kind, or predicate text of a preposition
+    rank: int = 1
+
+
+# --- words -------------------------------------------------------------------------------------
+def split_words(text: str) -> list[str]:
+    t = str(text).lower().replace("\u2019", "'").replace("n't", " not")
+    t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
+    out: list[str] = []
+    for w in t.split():
+        w = w.strip("-")
+        if w.startswith("'"):
+            if w == "'s" and out:
+                out.append("is" if out[-1] in _IS_AFTER else "'s")
+            continue
+        w = w.rstrip("'")
+        if w.endswith("'s") and len(w) > 2:
+            base = w[:-2]
+            out.extend((base, "is" if base in _IS_AFTER else "'s"))
+            continue
+        if w in ("'d", "'re", "'m", "'ll", "'ve"):
+            continue
+        out.append(w.replace("'", ""))
+        if len(out) >= _MAX_WORDS:
+            break
+    return out
+
+
+def _match(words: list[str], i: int, table: dict, longest: int = 6):
+    for n in range(min(longest, len(words) - i), 0, -1):
+        key = tuple(words[i:i + n])
+        if key in table:
+            return n, table[key]
+    return 0, None
+
+
+def strip_command(words: list[str]) -> list[str]:
+    changed = True
+    while changed and words:
+        changed = False
+        for p in COMMAND_PREFIXES:
+            if tuple(words[:len(p)]) == p:
+                words, changed = words[len(p):], True
+                break
+        for p in TRAILING_WORDS:
+            if len(words) > len(p) and tuple(words[-len(p):]) == p:
+                words, changed = words[:-len(p)], True
+                break
+    return words
+
+
+# --- tagging -----------------------------------------------------------------------------------
+def _first_pass(words: list[str]) -> list[Tok]:
+    toks: list[Tok] = []
+    i = 0
+    while i < len(words):
+        w = words[i]
+        if w == "in" and words[i + 1:i + 2] in (["color"], ["colour"]):
+            i += 2
+            continue
+        for table, kind in ((REFERENCE_PHRASES, "REF"), (FROM_PHRASES, "DIR")):
+            n, val = _match(words, i, table)
+            if n:
+                break
+        if not n:
+            n_pos, k_pos = _match(words, i, POSITION_PHRASES)
+            n_prep, p_prep = _match(words, i, PREPOSITIONS)
+            after = _tag_word(words[i + n_pos]).kind if i + n_pos < len(words) and not (
+                _match(words, i + n_pos, PREPOSITIONS)[0] or _match(words, i + n_pos, POSITION_PHRASES)[0]) else ""
+            if n_pos and n_pos >= n_prep and not (n_pos == 1 and w in SIDE_WORDS) \
+                    and not (after in ("NOUN", "ADJ", "ONE") and n_prep):
+                n, kind, val = n_pos, "POS", k_pos
+            elif n_prep:
+                n, kind, val = n_prep, "PREP", p_prep
+        if n and kind == "PREP" and n == 1:
+            m = 2 if words[i + 1:i + 2] == ["the"] else 1
+            if words[i + m:i + m + 1] and words[i + m] in PLACE_NOUNS and words[i + m + 1:i + m + 2] == ["of"]:
+                n = m + 2                   # "at the base of", "on the edge of"
+                val = " ".join(words[i:i + n])
+        if n:
+            toks.append(Tok(kind, " ".join(words[i:i + n]), val))
+            i += n
+            continue
+        if i + 1 < len(words) and (w, words[i + 1]) in COMPOUND_NOUNS:
+            toks.append(Tok("NOUN", f"{w} {words[i + 1]}"))
+            i += 2
+            continue
+        if w in COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in COLOURS:
+            toks.append(Tok("ADJ", f"{w} {words[i + 1]}"))
+            i += 2
+            continue
+        toks.append(_tag_word(w))
+        i += 1
+    return toks
+
+
+def _tag_word(w: str) -> Tok:
+    if w == "'s":
+        return Tok("POSS", w)
+    if w in ("that", "which"):
+        return Tok("THAT", w)
+    if w in ("one", "ones"):
+        return Tok("ONE", "one")
+    if w in SIDE_WORDS:
+        return Tok("SIDE", w, POSITION_WORDS[w])
+    if w in POSITION_WORDS:
+        return Tok("POSW", w, POSITION_WORDS[w])
+    if w in ORDINALS:
+        return Tok("ORD", w, rank=ORDINALS[w])
+    for kind, words in (("DET", DETERMINERS), ("NUM", NUMBERS), ("AUX", AUXILIARIES),
+                        ("REL", RELATIVES), ("CONJ", CONJUNCTIONS), ("NEG", NEGATIONS),
+                        ("PRON", PRONOUNS), ("ME", SPEAKER), ("ADV", ADVERBS)):
+        if w in words:
+            return Tok(kind, w)
+    if w.isdigit():
+        return Tok("NUM", w)
+    if w in HARD_VERBS:
+        return Tok("ED" if not w.endswith("s") or w.endswith("ss") else "VERBS", w)
+    if w in PLAIN_VERBS:
+        return Tok("VERBC", w)
+    if w in ADJECTIVES:
+        return Tok("ADJ", w)
+    if len(w) > 4 and w.endswith("ing") and w not in ING_NOUNS:
+        return Tok("ING", w)
+    if len(w) > 4 and w.endswith("ed") and w not in ED_NOUNS:
+        return Tok("ED", w)
+    if len(w) > 5 and w.endswith(ADJECTIVE_SUFFIXES):
+        return Tok("ADJ", w)
+    if len(w) > 4 and w.endswith("ly") and not w.endswith(("ily", "lly", "fly")):
+        return Tok("ADV", w)
+    if len(w) > 4 and w.endswith("y") and w[-2] not in "aeiouylr" and not w.endswith("ity") \
+            and w not in Y_NOUNS:
+        return Tok("ADJ", w)
+    return Tok("NOUN", w)
+
+
+def _plural(w: str) -> bool:
+    return w in ("people", "men", "women", "children", "they") or (w.endswith("s") and not w.endswith("ss"))
+
+
+def tag(words: list[str]) -> list[Tok]:
+    """Tags with context: participles, "that", "one", side words, plain verbs."""
+    raw = _first_pass(words)
+    out: list[Tok] = []
+    for i, t in enumerate(raw):
+        prev = out[-1].kind if out else ""
+        nxt = raw[i + 1].kind if i + 1 < len(raw) else ""
+        k = t.kind
+        inside = prev in NP_INSIDE or prev == ""
+        if k == "THAT":
+            k = "REL" if prev in ("NOUN", "ONE", "PRON") else ("DET" if t.text == "that" or nxt in _NOUNISH
+                                                               else "REL")
+        elif k == "ONE":
+            k = "NUM" if nxt in ("NOUN", "ADJ", "ING", "ED") and prev not in ("ADJ", "POSW") else "NOUN"
+        elif k == "SIDE":
+            if prev in ("NOUN", "PRON") or (t.text not in ("left", "right") and nxt not in _NOUNISH):
+                k = "ED" if t.text == "left" and prev in ("NOUN", "PRON") else (
+                    "ADV" if t.text == "right" else "NOUN")
+                k = "VERB" if k == "ED" else k
+            else:
+                k = "POSW"
+        elif k in ("ING", "ED", "VERBS"):
+            if inside and nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC"):
+                k = "ADJ"
+            elif prev in ("DET", "ADJ", "POSS") and k != "VERBS":
+                k = "NOUN"
+            else:
+                k = "VERB"
+        elif k == "VERBC":
+            p = out[-1].text if out else ""
+            k = "VERB" if prev in ("NOUN", "PRON", "REL", "AUX", "CONJ") and (_plural(p) or prev == "REL") \
+                and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
+        elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
+            k = "REF"               # "the cup nearest the lamp"
+        elif k == "NOUN" and prev == "NOUN" and nxt == "DET" and t.text.endswith("s") \
+                and not t.text.endswith("ss") and not _plural(out[-1].text):
+            k = "VERB"
+        elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
+                                                                and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
+                                                                       "VERBC", "CONJ", "SIDE"):
+            k = "NOUN"
+        out.append(Tok(k, t.text, t.extra, t.rank))
+    return out

@@ -79,7 +79,7 @@ def lemma(word: str) -> str:
             stem = w[: -len(suffix)]
             if suffix == "ed" and stem.endswith("i"):
                 return stem[:-1] + "y"
-            if len(stem) > 2 and stem[-1] == stem[-2] and stem[-1] not in "lsz":
+            if len(stem) > 2 and stem[-1] == stem[-2] and stem[-1] not in "lsfz":
                 return stem[:-1]
             return _restore_e(stem)
     if len(w) > 3 and w.endswith("s") and not w.endswith(("ss", "us", "is")):

@@ -300,3 +300,53 @@ def test_fast():
     for _ in range(200):
         parse(text)
     assert (time.perf_counter() - t) / 200 < 1e-3
+
+
+@pytest.mark.parametrize("text, edges, target", [
+    ("the cup on the left wall", {("cup", "on", "wall")}, "cup"),
+    ("the paper the doughnut is on", {("doughnut", "on", "paper")}, "paper"),
+    ("the sidewalk that the people are walking on", {("person", "walking on", "sidewalk")}, "sidewalk"),
+    ("the knife in the man's hand", {("knife", "in", "hand"), ("man", "has", "hand")}, "knife"),
+    ("a dog chases the horse", {("dog", "chases", "horse")}, "dog"),
+    ("the man sitting on the bench who is wearing a hat",
+     {("man", "sitting on", "bench"), ("man", "wearing", "hat")}, "man"),
+    ("the bottle at the edge of the table", {("bottle", "at the edge of", "table")}, "bottle"),
+    ("the cup with its handle broken", {("cup", "with", "handle")}, "cup"),
+])
+def test_more_forms(text, edges, target):
+    g = parse(text)
+    assert triples(g) == edges and g.nodes[g.target].name == target
+
+
+def test_side_word_before_a_noun_is_positional_on_that_noun():
+    g = parse("the book on the top shelf")
+    assert triples(g) == {("book", "on", "shelf")}
+    assert pos(g) == [("shelf", "top", 1, None)]
+    assert parse("the cup with its handle broken").nodes[1] == Node("handle", ("broken",))
+
+
+def test_attribute_list_after_a_verb():
+    g = parse("leaves on the trees are red, yellow and orange")
+    assert g.nodes[0] == Node("leaf", ("red", "yellow", "orange")) and triples(g) == {("leaf", "on", "tree")}
+
+
+def test_closest_to_me_and_in_front_of_me():
+    assert pos(parse("the bottle in front of me")) == [("bottle", "closest", 1, None)]
+    assert pos(parse("pick up the bottle that is closest to the sink")) == [("bottle", "closest", 1, "sink")]
+    g = parse("the second bottle from the right on the shelf")
+    assert pos(g) == [("bottle", "rightmost", 2, None)] and triples(g) == {("bottle", "on", "shelf")}
+
+
+def test_benchmark_exits_2_without_shared(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_parser.py"
+    spec = importlib.util.spec_from_file_location("bench_parser", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    bench.SHARED = tmp_path / "no-shared"
+    assert bench.main([]) == 2
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and "not found" in out[0]
+    assert bench.norm_predicate("is sitting in") == "sit in"
+    assert bench.norm_triplet("Coffee Cups", "parked on", "Tables") == ("coffee cup", "park on", "table")
