@@ -253,7 +253,8 @@ ED_NOUNS = frozenset(
 # === tokenising and tagging (used by perception.parser) ========================================
 
 _MAX_WORDS = 200
-_CLEAN = re.compile(r"[^a-z0-9' \-]+")
+_CLEAN = re.compile(r"[^a-z0-9' ]+")   # hyphens too: speech has none ("t-shirt" == "t shirt")
+_MOST = re.compile(r"\b(left|right|top|bottom) most\b")
 _IS_AFTER = frozenset("it that there here where what who which this he she".split())
 NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
 _NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
@@ -274,6 +275,7 @@ class Tok:
 def split_words(text: str) -> list[str]:
     t = str(text).lower().replace("\u2019", "'").replace("n't", " not")
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
+    t = _MOST.sub(r"\1most", t)           # "left-most", "left most" -> "leftmost"
     out: list[str] = []
     for w in t.split():
         w = w.strip("-")

@@ -350,3 +350,9 @@ def test_benchmark_exits_2_without_shared(tmp_path, capsys):
     assert len(out) == 1 and "not found" in out[0]
     assert bench.norm_predicate("is sitting in") == "sit in"
     assert bench.norm_triplet("Coffee Cups", "parked on", "Tables") == ("coffee cup", "park on", "table")
+
+
+@pytest.mark.parametrize("text", ["the left-most cup", "the left most cup", "the Leftmost cup!"])
+def test_leftmost_spellings(text):
+    g = parse(text)
+    assert g.nodes == (Node("cup"),) and g.positionals == (Positional(0, "leftmost", 1),)
