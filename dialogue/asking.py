@@ -102,10 +102,10 @@ def phrase_options(candidates: list[ObjectId], scene: SceneGraph,
     objs = {oid: scene.object(oid) for oid in candidates}
     texts = {oid: describe(objs[oid], chosen[oid]) for oid in candidates}
     dup = Counter(texts.values())
+    groups = {t: [objs[o] for o in candidates if texts[o] == t] for t, n in dup.items() if n > 1}
     for oid in candidates:
-        if dup[texts[oid]] > 1:
-            same = [objs[o] for o in candidates if texts[o] == texts[oid]]
-            texts[oid] = f"{texts[oid]} {_position_word(objs[oid], same)}"
+        if texts[oid] in groups:
+            texts[oid] = f"{texts[oid]} {_position_word(objs[oid], groups[texts[oid]])}"
     dup = Counter(texts.values())
     for i, oid in enumerate(candidates):
         if dup[texts[oid]] > 1:

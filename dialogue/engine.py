@@ -16,7 +16,7 @@ from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import Option
+from .asking import describe
 from .candidates import Candidate, MatchResult, resolve_positional
 from .channel import Expectation, Prompt, PromptKind, Utterance
 from .matching import match_default, matching_objects
@@ -221,7 +221,7 @@ class DialogueEngine:
         cmd.asked.append(tuple(o.text for o in move.options))
         self._fire("ask")
         kind: PromptKind = "question" if move.kind == "choice" else "validation"
-        events.append(Event("asked", {"kind": move.kind, "text": move.text, "options": [o.text for o in move.options],
+        events.append(Event("asked", {"question": move.kind, "text": move.text, "options": [o.text for o in move.options],
                                       "option_ids": [o.object_id for o in move.options], "number": cmd.questions}))
         return Turn((Prompt(move.text, kind, tuple(o.text for o in move.options)),), tuple(events),
                     self._expect_reply(move))
@@ -234,7 +234,7 @@ class DialogueEngine:
             self._fire("found")
             events.append(Event("grounded", {"object_id": object_id, "name": result.name, "box_xywh": list(result.box_xywh or ()),
                                              "questions": result.questions}))
-            prompt = Prompt(f"OK, {result.attributes[0] + ' ' if result.attributes else ''}{result.name}.", "result")
+            prompt = Prompt(f"OK, {describe(self.scene.object(object_id), None)}.", "result")
         elif status == "cancelled":
             self._fire("cancel")
             events.append(Event("cancelled", {"questions": result.questions}))
@@ -262,7 +262,7 @@ class DialogueEngine:
         move = cmd.move
         question = "choice" if move.kind == "choice" else "validation"
         reply = understand_reply(text, question, len(move.options), self.parse)
-        events = [heard, Event("reply", {"kind": reply.kind, "index": reply.index, "text": text})]
+        events = [heard, Event("reply", {"reply": reply.kind, "index": reply.index, "text": text})]
         if reply.kind == "quit":
             return self._end("quit", events)
         if reply.kind == "cancel":
@@ -354,6 +354,9 @@ class DialogueEngine:
             raise RuntimeError("no command in progress")
         cmd.misunderstood += 1
         events.append(Event("not_understood", {"count": cmd.misunderstood}))
+        if cmd.questions >= self.options.max_questions:
+            return self._finish("too_many_questions", events,
+                                prompt=Prompt("I'm sorry, I still don't know which one you mean.", "not_found"))
         if cmd.misunderstood > 1:
             return self._finish("not_understood", events,
                                 prompt=Prompt("Sorry, I didn't understand. Let's start again.", "not_found"))
@@ -365,7 +368,7 @@ class DialogueEngine:
         else:
             hint = "Please say yes or no."
         cmd.questions += 1
-        events.append(Event("asked", {"kind": move.kind, "text": f"{hint} {move.text}", "hint": True,
+        events.append(Event("asked", {"question": move.kind, "text": f"{hint} {move.text}", "hint": True,
                                       "options": [o.text for o in move.options], "number": cmd.questions}))
         return Turn((Prompt(f"{hint} {move.text}", "hint", tuple(o.text for o in move.options)),), tuple(events),
                     self._expect_reply(move))

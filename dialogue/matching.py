@@ -90,7 +90,11 @@ def _incremental(edge: Edge, graph: LanguageGraph, scene: SceneGraph, sim: Simil
         attr = _match_attribute(edge, graph, pred, scene, sim)
         trace.append(f"matchAttribute: {len(attr)} edges")
         return (attr or pred), True
-    return (pred or sub), True
+    if pred:
+        return pred, True
+    # no predicate matches: keep the subject matches, still narrowed by the subject's attributes
+    # (how the paper's "green cup under the table" reaches "the green cup on the table")
+    return _match_attribute(edge, graph, sub, scene, sim) or sub, True
 
 
 def _edge_exact(edge: Edge, graph: LanguageGraph, r: Relation, scene: SceneGraph, sim: Similarity) -> bool:

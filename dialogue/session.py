@@ -29,7 +29,8 @@ class SessionLog:
         self._t0 = time.monotonic()
 
     def write(self, kind: str, data: dict) -> dict:
-        record = {"t_s": round(time.monotonic() - self._t0, 4), "kind": kind, **data}
+        record = {"t_s": round(time.monotonic() - self._t0, 4), "kind": kind}
+        record.update((k, v) for k, v in data.items() if k not in record)
         if self._fh is not None:
             self._fh.write(json.dumps(record, default=str) + "\n")
             self._fh.flush()

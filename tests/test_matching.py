@@ -1,0 +1,130 @@
+"""The reasoning and ask modules on the paper's examples, with the real parser and embeddings."""
+from __future__ import annotations
+
+from conftest import make_scene
+from dialogue.asking import find_relation, phrase_options
+from dialogue.matching import match_default, match_object, match_paper
+from dialogue.policy import next_move
+from dialogue.options import DialogueOptions
+from perception.parser import parse
+
+
+def test_match_object_returns_edges_on_the_table(paper_scene, sim):
+    graph = parse("cat on the table")
+    edges = match_object(graph.edges[0], graph, list(paper_scene.relations), paper_scene, sim)
+    texts = {(paper_scene.object(r.subject_id).name, r.predicate, paper_scene.object(r.object_id).name) for r in edges}
+    assert ("plate", "on", "table") in texts and ("lamp", "next to", "table") in texts
+    assert all(t[2] == "table" for t in texts)
+
+
+def test_paper_cat_on_the_table_asks_among_what_is_at_the_table(paper_scene, sim):
+    # no cat is on the table: Algorithm 1 finds the table edges, no subject match, asks over them
+    result = match_paper(parse("the cat on the table"), paper_scene, sim)
+    assert {2, 3, 4, 6}.issubset(set(result.ids))
+    assert not any(c.exact for c in result.candidates)
+
+
+def test_three_white_plates_are_asked_apart_by_distinct_relations(paper_scene, sim):
+    for policy in ("paper", "default"):
+        opts = DialogueOptions(policy=policy)
+        result = (match_paper if policy == "paper" else match_default)(parse("grab the white plate"), paper_scene, sim)
+        assert sorted(result.ids) == [2, 3, 4]
+        move = next_move(list(result.candidates), result, parse("the white plate"), paper_scene, opts, set())
+        assert move.kind == "choice"
+        texts = [o.text for o in move.options]
+        assert len(set(texts)) == 3, texts
+        assert any("cat" in t for t in texts) and any("lamp" in t for t in texts) and any("fork" in t for t in texts)
+
+
+def test_find_relation_picks_the_least_shared_edge(paper_scene):
+    chosen = find_relation([2, 3, 4], paper_scene)
+    assert chosen == {2: ("near", "cat"), 3: ("next to", "lamp"), 4: ("next to", "fork")}
+
+
+def test_yellow_thing_on_the_table_reaches_the_yellow_cup(paper_scene, sim):
+    result = match_default(parse("the yellow thing on the table"), paper_scene, sim)
+    assert result.ids == [8] and result.candidates[0].exact
+    paper = match_paper(parse("the yellow thing on the table"), paper_scene, sim)
+    assert 8 in paper.ids
+
+
+def test_two_edges_intersect_on_the_subject(sim):
+    scene = make_scene(
+        [(1, "bag", ["black"], (100, 100, 40, 40)), (2, "car", [], (50, 50, 300, 200)),
+         (3, "bag", ["red"], (150, 100, 40, 40)), (4, "bag", ["black"], (400, 100, 40, 40)),
+         (5, "car", [], (380, 50, 300, 200)), (6, "bag", ["black"], (600, 400, 40, 40))],
+        [(1, "in", 2), (1, "next to", 3), (4, "in", 5), (6, "next to", 3)])
+    graph = parse("black bag in the car next to the red bag")
+    assert len(graph.edges) == 2
+    assert match_paper(graph, scene, sim).ids == [1]
+    assert match_default(graph, scene, sim).ids == [1]
+
+
+def test_colours_never_cross(sim, demo):
+    assert sim.attribute("green", ("red",)).how == "contradiction"
+    assert sim.attribute("grey", ("gray",)).ok
+    result = match_default(parse("the green cup"), demo, sim)
+    assert result.ids == [4]
+    result = match_default(parse("the yellow cup"), demo, sim)
+    assert sorted(result.ids) == [4, 5, 6] and not any(c.exact for c in result.candidates)
+
+
+def test_synonyms_and_embeddings(sim, demo):
+    assert match_default(parse("the couch"), demo, sim).ids == [1]          # lexicon synonym
+    assert match_default(parse("grab the mug on the sofa"), demo, sim).ids == [6]
+    assert sim.name("couch", ["sofa"]).ok and sim.cosine("sofa", "couch") > 0.8
+    assert not sim.name("table", ["chair"]).ok
+
+
+def test_duplicate_annotations_are_one_candidate(sim):
+    scene = make_scene([(1, "cup", ["red"], (100, 100, 50, 50)), (2, "mug", [], (102, 101, 50, 50)),
+                        (3, "cup", ["blue"], (300, 100, 50, 50))], [])
+    result = match_default(parse("the cup"), scene, sim)
+    assert sorted(result.ids) == [1, 3] and result.candidates[0].duplicates == (2,)
+    assert sorted(match_paper(parse("the cup"), scene, sim).ids) == [1, 3]
+
+
+def test_positional_words_resolve_from_boxes(sim, demo):
+    assert match_default(parse("the leftmost cup"), demo, sim).ids == [6]
+    assert match_default(parse("the cup on the right"), demo, sim).ids == [5]
+    assert match_default(parse("the second cup from the left"), demo, sim).ids == [4]
+    assert match_default(parse("the biggest cup"), demo, sim).ids == [5]
+    assert match_default(parse("the cup closest to the laptop"), demo, sim).ids == [5]
+    # the paper's algorithm has no positional reasoning: it asks
+    assert len(match_paper(parse("the leftmost cup"), demo, sim).ids) == 3
+
+
+def test_validation_when_the_only_candidate_matches_approximately(paper_scene, sim):
+    for policy in ("paper", "default"):
+        graph = parse("the green cup under the table")
+        m = (match_paper if policy == "paper" else match_default)(graph, paper_scene, sim)
+        move = next_move(list(m.candidates), m, graph, paper_scene, DialogueOptions(policy=policy), set())
+        assert move.kind == "validate", (policy, m.ids)
+        assert move.text == "Do you mean the green cup on the table?"
+
+
+def test_nothing_matches(sim, demo):
+    graph = parse("the banana")
+    m = match_default(graph, demo, sim)
+    move = next_move([], m, graph, demo, DialogueOptions(), set())
+    assert move.kind == "not_found"
+    assert move.text.startswith("I can't see a banana. I can see: a sofa, a table")
+
+
+def test_options_are_distinct_even_without_relations(sim):
+    scene = make_scene([(1, "cup", [], (10, 10, 20, 20)), (2, "cup", [], (300, 10, 20, 20))], [])
+    texts = [o.text for o in phrase_options([1, 2], scene)]
+    assert texts == ["the cup on the left", "the cup on the right"]
+
+
+def test_labels_are_embedded_once(sim, demo):
+    from dialogue import similarity
+
+    sim.warm({"sofa", "cup"})
+    before = similarity.cache_size()
+    for _ in range(3):
+        match_default(parse("the couch next to the lamp"), demo, sim)
+    after_first = similarity.cache_size()
+    for _ in range(3):
+        match_default(parse("the couch next to the lamp"), demo, sim)
+    assert similarity.cache_size() == after_first >= before

@@ -1,0 +1,89 @@
+"""Every reply form the assistant understands, with the real parser."""
+from __future__ import annotations
+
+import pytest
+
+from dialogue.replies import normalise_utterance, understand_reply
+from perception.parser import parse
+
+
+def kind(text, question="choice", n=3):
+    r = understand_reply(text, question, n, parse)
+    return r.kind, r.index
+
+
+@pytest.mark.parametrize("text", ["yes", "Yeah", "yep", "sure", "correct", "that's it", "Yes, that's right.", "yup",
+                                  "ok", "exactly", "that one"])
+def test_yes_forms(text):
+    assert kind(text, "validation", 1) == ("yes", None)
+
+
+@pytest.mark.parametrize("text", ["no", "nope", "not that one", "wrong", "No.", "nah", "incorrect"])
+def test_no_forms(text):
+    assert kind(text, "validation", 1)[0] == "no"
+
+
+@pytest.mark.parametrize("text, index", [
+    ("first", 0), ("the first one", 0), ("the second one", 1), ("Second.", 1), ("third", 2), ("the last one", 2),
+    ("last", 2), ("the middle one", 1), ("two", 1), ("number two", 1), ("2", 1), ("2.", 1), ("option 3", 2),
+    ("one", 0), ("number one", 0), ("won", 0), ("to", 1), ("too", 1), ("for", None), ("three", 2), ("tree", 2),
+    ("the 2nd", 1), ("uh the second one please", 1),
+])
+def test_ordinals_and_numbers_in_a_choice(text, index):
+    if index is None:  # "for" means four: out of range with three options
+        assert kind(text)[0] != "choice"
+    else:
+        assert kind(text) == ("choice", index)
+
+
+def test_four_homophone_with_four_options():
+    assert kind("for", n=4) == ("choice", 3)
+    assert kind("number four", n=4) == ("choice", 3)
+
+
+def test_homophones_only_count_in_a_choice_context():
+    assert kind("to", "validation", 1)[0] != "choice"
+
+
+@pytest.mark.parametrize("text", ["none of them", "neither", "None.", "none of those", "no", "neither of them"])
+def test_none_of_them(text):
+    assert kind(text)[0] == "none"
+
+
+@pytest.mark.parametrize("text", ["repeat", "say that again", "Pardon?", "what", "can you repeat that"])
+def test_repeat(text):
+    assert kind(text)[0] == "repeat"
+
+
+@pytest.mark.parametrize("text", ["cancel", "stop", "never mind", "forget it", "Stop."])
+def test_cancel(text):
+    assert kind(text)[0] == "cancel"
+
+
+@pytest.mark.parametrize("text, name", [("the one on the sofa", "one"), ("the red one", "one"),
+                                        ("on the sofa", "one"), ("the left one", "one"), ("the mug", "mug"),
+                                        ("the cup next to the laptop", "cup")])
+def test_descriptions(text, name):
+    r = understand_reply(text, "choice", 3, parse)
+    assert r.kind == "describe" and r.graph is not None and r.graph.target_node().name == name
+
+
+@pytest.mark.parametrize("text", ["grab the laptop", "bring me the remote", "can you give me the book", "where is the lamp"])
+def test_new_command_instead_of_an_answer(text):
+    assert kind(text)[0] == "new_command"
+
+
+def test_yes_or_no_with_a_description():
+    r = understand_reply("no, the red one", "validation", 1, parse)
+    assert r.kind == "no" and r.graph is not None and r.graph.target_node().attributes == ("red",)
+    assert kind("yes the second one") == ("choice", 1)
+
+
+@pytest.mark.parametrize("text", ["", "   ", "the", "?!?", "um", "the one"])
+def test_not_understood(text):
+    assert kind(text)[0] in ("unknown", "empty")
+
+
+def test_normalise_utterance():
+    assert normalise_utterance("Two.") == "two"
+    assert normalise_utterance("  The SECOND one!! ") == "the second one"

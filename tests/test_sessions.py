@@ -1,0 +1,196 @@
+"""Whole scripted sessions through the text channel: the sequence of events for clear, vague,
+wrong, positional and multi-edge commands, every reply path, and bad input."""
+from __future__ import annotations
+
+import io
+import json
+
+import pytest
+
+from conftest import VG_SCENES, need_shared
+
+
+def flow(report):
+    """The engine's events without the prompts said."""
+    return report.kinds(said=False)
+
+
+def said(report):
+    return [p.text for p in report.prompts]
+
+
+def test_clear_command_grounds_without_asking(run_session, demo):
+    r = run_session(demo, ["grab the white cup next to the laptop"])
+    assert flow(r) == ["heard", "parsed", "matched", "grounded", "ended"]
+    assert r.results[0].object_id == 5 and r.results[0].questions == 0
+
+
+def test_vague_command_asks_and_a_description_answers(run_session, demo):
+    r = run_session(demo, ["grab the cup", "the one on the sofa"])
+    assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
+    assert said(r)[0] == ("Do you mean the green cup on the table, the white cup next to the laptop, "
+                          "or the red cup on the sofa?")
+    assert r.results[0].object_id == 6 and r.results[0].questions == 1
+
+
+@pytest.mark.parametrize("answer, expected", [("the second one", 5), ("two", 5), ("number three", 6), ("first", 4),
+                                              ("the last one", 6), ("the red one", 6), ("the green one", 4),
+                                              ("the one next to the laptop", 5), ("the left one", 6), ("to", 5)])
+def test_every_answer_form_picks_its_option(run_session, demo, answer, expected):
+    r = run_session(demo, ["the cup", answer])
+    assert r.results[0].status == "grounded" and r.results[0].object_id == expected
+
+
+def test_wrong_attribute_says_so_and_asks(run_session, demo):
+    r = run_session(demo, ["the yellow cup", "the red one"])
+    assert said(r)[0].startswith("I can't see a yellow cup. Do you mean the green cup on the table")
+    assert r.results[0].object_id == 6
+
+
+def test_wrong_object_is_not_found(run_session, demo):
+    r = run_session(demo, ["bring me the banana"])
+    assert flow(r) == ["heard", "parsed", "matched", "not_found", "ended"]
+    assert said(r)[0].startswith("I can't see a banana. I can see: a sofa, a table, a laptop, three cups")
+    assert r.results[0].status == "not_found"
+
+
+def test_positional_command_resolves_from_boxes(run_session, demo):
+    r = run_session(demo, ["the leftmost cup", "the book on the right", "the second cup from the left"])
+    assert [x.object_id for x in r.results] == [6, 13, 4]
+    assert all(x.questions == 0 for x in r.results)
+
+
+def test_multi_edge_command(run_session, demo):
+    r = run_session(demo, ["the cup on the table next to the laptop"])
+    assert r.results[0].object_id == 5 and r.results[0].questions == 0
+
+
+def test_validation_yes_and_no(run_session, paper_scene):
+    r = run_session(paper_scene, ["the green cup under the table", "yes"])
+    assert said(r)[0] == "Do you mean the green cup on the table?"
+    assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
+    assert r.results[0].object_id == 9
+    r = run_session(paper_scene, ["the green cup under the table", "no"])
+    assert r.results[0].status == "not_found" and said(r)[-1].startswith("Then I can't find the green cup.")
+
+
+def test_none_of_them_and_rejected_all(run_session, demo):
+    r = run_session(demo, ["the cup", "none of them"])
+    assert r.results[0].status == "not_found"
+
+
+def test_repeat_says_the_question_again(run_session, demo):
+    r = run_session(demo, ["the plate", "say that again", "the one on the shelf"])
+    assert said(r)[0] == said(r)[1] and r.results[0].object_id == 14
+    assert r.results[0].questions == 1
+
+
+def test_cancel(run_session, demo):
+    r = run_session(demo, ["the cup", "never mind"])
+    assert flow(r)[-2:] == ["cancelled", "ended"] and r.results[0].status == "cancelled"
+
+
+def test_new_command_instead_of_an_answer(run_session, demo):
+    r = run_session(demo, ["the cup", "grab the laptop"])
+    assert [x.object_id for x in r.results] == [3]
+    r = run_session(demo, ["the cup", "the remote"])
+    assert [x.object_id for x in r.results] == [9]
+
+
+def test_not_understood_is_re_asked_once_with_a_hint_then_ends(run_session, demo):
+    r = run_session(demo, ["the cup", "blah blah", "zzz"])
+    assert said(r)[1].startswith("Please say first, second or third, or none of them. Do you mean")
+    assert flow(r).count("not_understood") == 2
+    assert r.results[0].status == "not_understood"
+
+
+def test_question_limit(run_session, demo):
+    r = run_session(demo, ["the cup", "blah"], max_questions=1)
+    assert r.results[0].status == "too_many_questions"
+
+
+def test_empty_and_huge_and_gibberish_input(run_session, demo):
+    r = run_session(demo, ["", "   ", "x" * 10_000, "qwzx vbnm", "the cup", "the first one"])
+    texts = said(r)
+    assert texts[0] == texts[1] == "I didn't catch that. What should I get?"
+    assert texts[2].startswith("That was too long")
+    assert texts[3].startswith("I can't see a")
+    assert r.results[-1].object_id == 4
+
+
+def test_reply_when_no_question_is_open(run_session, demo):
+    r = run_session(demo, ["yes", "the second one"])
+    assert said(r) == ["There is no open question. What should I get?"] * 2
+    assert not r.results
+
+
+def test_eof_in_the_middle_of_a_question_is_logged(run_session, demo, tmp_path):
+    log = tmp_path / "log.jsonl"
+    r = run_session(demo, ["the cup"], log=log)
+    assert r.results[0].status == "no_reply"
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    kinds = [x["kind"] for x in records]
+    assert kinds[0] == "session" and kinds[-3:] == ["not_found", "ended", "result"]
+    assert any(x["kind"] == "ended" and x["reason"] == "end of input" for x in records)
+    assert any(x["kind"] == "asked" for x in records)
+
+
+def test_quit_ends_the_session(run_session, demo):
+    r = run_session(demo, ["quit", "the cup"])
+    assert flow(r) == ["heard", "ended"]
+
+
+def test_paper_policy_session(run_session, paper_scene):
+    r = run_session(paper_scene, ["the white plate", "the one next to the lamp"], policy="paper")
+    assert r.results[0].object_id == 3 and r.results[0].questions == 1
+
+
+def test_ingress_policy_offers_one_at_a_time(run_session, demo):
+    r = run_session(demo, ["the cup", "no", "no"], policy="ingress")
+    assert all(p.startswith("Do you mean the") and " or " not in p for p in said(r)[:2])
+    assert r.results[0].status == "grounded" and r.results[0].questions == 2  # the last one left is taken
+
+
+def test_text_channel_over_streams(engine_for, demo):
+    from assistant.channels import TextChannel
+    from dialogue.session import Session
+
+    out = io.StringIO()
+    Session(demo, TextChannel(io.StringIO("the cup\nthe second one\n"), out), engine=engine_for(demo)).run()
+    text = out.getvalue()
+    assert "assistant: Do you mean the green cup on the table" in text and "assistant: OK, the white cup." in text
+
+
+# --- Visual Genome scene graphs (ideal scene graphs) -----------------------------------------
+@pytest.fixture(scope="module")
+def vg():
+    need_shared(VG_SCENES)
+    from perception.loaders import load_scene
+
+    return {i: load_scene(VG_SCENES, image_id=i) for i in (1, 2, 4, 5)}
+
+
+def test_vg_clear(run_session, vg):
+    r = run_session(vg[4], ["the chair next to the table"])
+    assert r.results[0].object_id == 1060303 and r.results[0].questions == 0
+    r = run_session(vg[2], ["the red car"])
+    assert r.results[0].object_id == 1023836
+
+
+def test_vg_vague_asks_with_distinct_options(run_session, vg):
+    r = run_session(vg[2], ["the tree next to the road", "the second one"])
+    options = r.results[0].options_asked[0]
+    assert len(options) == 3 and len(set(options)) == 3
+    assert r.results[0].object_id == 5075
+
+
+def test_vg_wrong_and_not_found(run_session, vg):
+    r = run_session(vg[4], ["the banana on the couch"])
+    assert r.results[0].questions >= 1 or r.results[0].status == "not_found"
+    r = run_session(vg[4], ["the giraffe"])
+    assert r.results[0].status == "not_found"
+
+
+def test_vg_multi_edge_and_predicate_case(run_session, vg):
+    r = run_session(vg[5], ["the chair against the wall", "the one near the desk"])
+    assert r.results[0].object_id == 1060348
