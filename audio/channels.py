@@ -210,8 +210,9 @@ class LiveChannel:
         pre: deque = deque(maxlen=max(1, int(0.3 * rate / 512)))   # keep the onset
         got: list[np.ndarray] = []
         heard_s = 0.0
+        blocks = self.source()
         try:
-            for block in self.source():
+            for block in blocks:
                 block = to_mono_16k(np.asarray(block, dtype=np.float32), rate) if rate != 16000 else block
                 heard_s += len(block) / 16000.0
                 ep.feed(block)
@@ -227,6 +228,10 @@ class LiveChannel:
                     break
         except KeyboardInterrupt:
             return None, False
+        finally:
+            close = getattr(blocks, "close", None)
+            if close is not None:
+                close()                 # stops the microphone stream right away
         if not got:
             return np.zeros(0, dtype=np.float32), True
         return np.concatenate(got).astype(np.float32), False

@@ -373,3 +373,30 @@ def test_recorded_channel_end_of_script_is_none(tmp_path):
     ch = RecordedChannel(tmp_path, recognisers=(rec, rec))
     assert ch.hear(Expectation("reply", replies=("yes", "no"))).text == "yes"
     assert ch.hear(Expectation("reply")) is None and ch.ended.startswith("script ended")
+
+
+def test_options_and_protocol(tmp_path):
+    import dataclasses
+
+    from audio import Recogniser, make_recognisers
+    o = SpeechOptions()
+    assert o.replies_with == "whisper" and o.silence_s == 0.6
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        o.backend = "vosk"
+    for bad in (dict(silence_s=0), dict(no_speech_timeout_s=-1), dict(reply_backend="x"), dict(rate_wpm=0)):
+        with pytest.raises(ValueError, match="expected"):
+            SpeechOptions(**bad)
+    pytest.importorskip("pocketsphinx")
+    cmd, rep = make_recognisers(SpeechOptions(reply_backend="pocketsphinx"))
+    assert isinstance(cmd, Recogniser) and isinstance(rep, Recogniser)
+    assert (cmd.name, rep.name) == ("whisper", "pocketsphinx")
+
+
+def test_bench_without_data_exits_2(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    script = Path(__file__).resolve().parents[1] / "scripts" / "bench_speech.py"
+    res = subprocess.run([sys.executable, str(script), "--data", str(tmp_path / "none")],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and "no speech data" in res.stderr
