@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""Start-up time and memory of the text-mode assistant.
+
+* **Time to ready**: ``.venv/bin/assistant --no-log`` is started with pipes; the clock runs from
+  the spawn until its first prompt (the greeting, "What should I get?") is read from its stdout.
+  Then "quit" is written and the process exits; its peak RSS comes from ``os.wait4`` (the rusage of
+  that one child). Median (and min/max) over ``--runs`` runs.
+* **Breakdown**: a fresh ``python`` subprocess does the start-up steps one after the other and
+  times each (interpreter start, from the parent's spawn clock; import numpy; torch; sentence_transformers; the project's modules;
+  loading the sentence model; loading the demo scene and building the DialogueEngine, which embeds
+  its labels), with the peak RSS after each step. Median per step over ``--breakdown-runs``.
+  ``project alone`` imports the project's modules in a fresh interpreter without torch first.
+
+    .venv/bin/python scripts/bench_startup.py [--quick] [--runs 5] [--json PATH]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import selectors
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+VENV_BIN = ROOT / ".venv" / "bin"
+READY_TEXT = "What should I get"
+PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.parser"
+
+STEPS_CODE = r"""
+import json, resource, sys, time
+out = [["interpreter start (spawn to first line)", (time.time() - float(sys.argv[1])) * 1000,
+        resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024]]
+t0 = time.perf_counter()
+def mark(name):
+    global t0
+    t = time.perf_counter(); out.append([name, (t - t0) * 1000, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024]); t0 = t
+import numpy; mark("import numpy")
+import torch; mark("import torch")
+import sentence_transformers; mark("import sentence_transformers")
+import %s; mark("import project modules")
+from dialogue.similarity import Similarity
+sim = Similarity(); sim._model(); mark("load sentence model")
+from assistant.options import demo_scene_path
+from perception.loaders import load_scene
+from dialogue.engine import DialogueEngine
+DialogueEngine(load_scene(demo_scene_path()), sim=sim); mark("demo scene + DialogueEngine (embed labels)")
+print("STEPS" + json.dumps(out))
+""" % PROJECT_MODULES
+
+
+def python_exe() -> str:
+    exe = VENV_BIN / "python"
+    return str(exe) if exe.exists() else sys.executable
+
+
+def time_to_ready(timeout_s: float) -> dict:
+    """Spawn the assistant, wait for its first prompt, quit; seconds to ready and peak RSS (MB)."""
+    exe = VENV_BIN / "assistant"
+    if not exe.exists():
+        raise RuntimeError(f"{exe} not found (run scripts/setup.sh or pip install -e .)")
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([str(exe), "--no-log"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=str(ROOT))
+    ready_s, seen = None, []
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    try:
+        while ready_s is None and time.perf_counter() - t0 < timeout_s:
+            if not sel.select(timeout=0.5):
+                if proc.poll() is not None:
+                    break
+                continue
+            line = proc.stdout.readline()
+            if not line:
+                break
+            seen.append(line)
+            if READY_TEXT in line:
+                ready_s = time.perf_counter() - t0
+        if ready_s is not None:
+            proc.stdin.write("quit\n")
+            proc.stdin.flush()
+        proc.stdin.close()
+    except BrokenPipeError:
+        pass
+    finally:
+        sel.close()
+    usage, deadline = None, time.perf_counter() + 30
+    while proc.returncode is None and time.perf_counter() < deadline:
+        try:
+            pid, status, ru = os.wait4(proc.pid, os.WNOHANG)   # not proc.poll(): it would reap without rusage
+        except ChildProcessError:                              # already reaped above
+            break
+        if pid:
+            proc.returncode, usage = os.waitstatus_to_exitcode(status), ru
+        else:
+            time.sleep(0.05)
+    if proc.returncode is None:
+        proc.kill()
+        proc.wait()
+        raise RuntimeError("the assistant did not exit after 'quit'")
+    err = proc.stderr.read()
+    if ready_s is None:
+        tail = (err.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"no first prompt within {timeout_s:.0f} s (exit {proc.returncode}): {tail}")
+    total_s = time.perf_counter() - t0
+    return {"ready_s": ready_s, "total_s": total_s, "exit": proc.returncode,
+            "peak_rss_mb": usage.ru_maxrss / 1024 if usage is not None else None}
+
+
+def breakdown_once() -> list[list]:
+    r = subprocess.run([python_exe(), "-c", STEPS_CODE, repr(time.time())], capture_output=True, text=True, cwd=str(ROOT),
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=300)
+    line = next((ln for ln in r.stdout.splitlines() if ln.startswith("STEPS")), None)
+    if r.returncode != 0 or line is None:
+        raise RuntimeError(f"breakdown failed: {(r.stderr.strip().splitlines() or ['?'])[-1]}")
+    return json.loads(line[5:])
+
+
+def project_alone_ms() -> float:
+    code = f"import time; t=time.perf_counter(); import {PROJECT_MODULES}; print((time.perf_counter()-t)*1000)"
+    r = subprocess.run([python_exe(), "-c", code], capture_output=True, text=True, cwd=str(ROOT),
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    if r.returncode != 0:
+        raise RuntimeError(f"project import failed: {(r.stderr.strip().splitlines() or ['?'])[-1]}")
+    return float(r.stdout.strip().splitlines()[-1])
+
+
+def heavy_in_project_alone() -> list[str]:
+    """Top-level packages a plain project import pulls in that are heavy (torch etc.)."""
+    code = f"import sys; import {PROJECT_MODULES}; print(' '.join(m for m in ('torch','sentence_transformers','transformers','cv2','faster_whisper','vosk') if m in sys.modules))"
+    r = subprocess.run([python_exe(), "-c", code], capture_output=True, text=True, cwd=str(ROOT),
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    return r.stdout.split() if r.returncode == 0 else ["?"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--runs", type=int, default=None, help="assistant start-ups (default 5; --quick 3)")
+    ap.add_argument("--breakdown-runs", type=int, default=None, help="breakdown subprocesses (default 3; --quick 1)")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds to wait for the first prompt")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", type=Path, help="write the figures as JSON here")
+    args = ap.parse_args(argv)
+    runs = args.runs or (3 if args.quick else 5)
+    b_runs = args.breakdown_runs or (1 if args.quick else 3)
+    try:
+        ready = [time_to_ready(args.timeout) for _ in range(runs)]
+        steps_runs = [breakdown_once() for _ in range(b_runs)]
+        alone = statistics.median(project_alone_ms() for _ in range(b_runs))
+        heavy = heavy_in_project_alone()
+    except (RuntimeError, OSError, subprocess.TimeoutExpired) as exc:
+        print(f"bench_startup: {exc}", file=sys.stderr)
+        return 2
+    rs = [r["ready_s"] for r in ready]
+    rss = [r["peak_rss_mb"] for r in ready if r["peak_rss_mb"] is not None]
+    names = [s[0] for s in steps_runs[0]]
+    steps = [{"step": n, "ms": statistics.median(run[i][1] for run in steps_runs),
+              "peak_rss_mb": statistics.median(run[i][2] for run in steps_runs)} for i, n in enumerate(names)]
+    total_ms = sum(s["ms"] for s in steps)
+    summary = {"runs": runs, "ready_s_median": statistics.median(rs), "ready_s_min": min(rs), "ready_s_max": max(rs),
+               "peak_rss_mb_median": statistics.median(rss) if rss else None, "per_run": ready,
+               "breakdown_runs": b_runs, "breakdown": steps, "breakdown_total_ms": total_ms,
+               "project_alone_import_ms": alone, "heavy_modules_in_project_import": heavy}
+
+    print(f"\nStart-up of `.venv/bin/assistant --no-log` (text mode, piped), {runs} runs\n")
+    print("| time to first prompt p50 (s) | min | max | peak RSS p50 (MB) |")
+    print("|---:|---:|---:|---:|")
+    print(f"| {summary['ready_s_median']:.2f} | {min(rs):.2f} | {max(rs):.2f} | "
+          f"{summary['peak_rss_mb_median']:.0f} |" if rss else "| - |")
+    print(f"\nBreakdown (fresh interpreter, steps in order, median of {b_runs})\n")
+    print("| step | ms | share | peak RSS after (MB) |")
+    print("|---|---:|---:|---:|")
+    for s in steps:
+        print(f"| {s['step']} | {s['ms']:.0f} | {100 * s['ms'] / total_ms:.0f}% | {s['peak_rss_mb']:.0f} |")
+    print(f"| **sum** | {total_ms:.0f} | 100% | |")
+    print(f"\n- project modules imported alone (no torch first): {alone:.0f} ms; heavy packages they pull in: "
+          f"{', '.join(heavy) if heavy else 'none'}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,34 @@
+"""Smoke test of the benchmark scripts: they run and write valid JSON (no timing assertions)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_bench_grounding_quick_tiny_scene_writes_json(tmp_path):
+    out = tmp_path / "grounding.json"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_grounding.py"), "--quick", "--lexical",
+                        "--sizes", "6", "--commands", "3", "--json", str(out)],
+                       capture_output=True, text=True, cwd=str(ROOT), timeout=120)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert [row["objects"] for row in data["rows"]] == [6, 6, 6]
+    assert {row["policy"] for row in data["rows"]} == {"default", "paper", "ingress"}
+    assert all(row["edges"] > 0 and row["commands"] == 3 for row in data["rows"])
+    assert "| policy | objects |" in r.stdout
+
+
+def test_synthetic_scene_is_deterministic():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import bench_grounding as bg
+
+    a, b = bg.make_scene(50, 3), bg.make_scene(50, 3)
+    assert a == b and len(a.objects) == 50 and len(a.relations) == 75
+    names = [o.name for o in a.objects]
+    assert max(names.count(n) for n in set(names)) > 2
+    assert all(0 <= o.box_xywh[0] and o.box_xywh[0] + o.box_xywh[2] <= 1280 for o in a.objects)
+    assert bg.make_commands(a, 5, 1) == bg.make_commands(b, 5, 1)
