@@ -20,6 +20,12 @@ _INVERSE = {"on": "under", "on top of": "under", "under": "on", "above": "below"
             "parked on": "under", "along": "along", "at": "at"}
 
 
+# how a predicate reads inside a noun phrase ("the building has the window" -> "with the window")
+_SAY = {"has": "with", "have": "with", "wears": "wearing", "wear": "wearing", "holds": "holding", "carries": "carrying",
+        "is on": "on", "are on": "on", "is in": "in", "sits on": "sitting on", "contains": "containing",
+        "belonging to": "of", "are fully": "with", "have been": "with", "says": "saying"}
+
+
 @dataclass(frozen=True)
 class Option:
     """One option of a question: the candidate object and how it was named."""
@@ -84,7 +90,7 @@ def describe(obj: SceneObject, relation: tuple[str, str] | None, with_attribute:
         words.append(attr)
     words.append(obj.name)
     if relation is not None:
-        words.extend([relation[0], "the", relation[1]])
+        words.extend([_SAY.get(relation[0], relation[0]), "the", relation[1]])
     return " ".join(words)
 
 

@@ -8,7 +8,7 @@ from perception.language import LanguageGraph, Positional
 from perception.lexicon import hypernym_covers, synonyms_of
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, iou
 
-__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional"]
+__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,32 @@ def resolve_positional(pos: Positional, cands: list[Candidate], scene: SceneGrap
             ranked.reverse()
         return ranked[k][0] if 0 <= k < len(ranked) else None
     return None
+
+
+def resolve_positionals(positionals: list[Positional], cands: list[Candidate], scene: SceneGraph,
+                        references: dict[int, list[ObjectId]] | None = None) -> Candidate | None:
+    """Several positional words together ("the top right window"): each ranks the candidates, the
+    one with the smallest summed rank wins; a tie is left to a question."""
+    if not cands or not positionals:
+        return None
+    if len(positionals) == 1:
+        return resolve_positional(positionals[0], cands, scene, (references or {}).get(0))
+    total = {c.object_id: 0 for c in cands}
+    for i, pos in enumerate(positionals):
+        order = []
+        remaining = list(cands)
+        while remaining:  # the full ranking under this word: pick the first, repeat
+            first = resolve_positional(Positional(pos.node, pos.kind, 1, pos.reference), remaining, scene,
+                                       (references or {}).get(i))
+            if first is None:
+                return None
+            order.append(first.object_id)
+            remaining = [c for c in remaining if c.object_id != first.object_id]
+        for rank, oid in enumerate(order):
+            total[oid] += abs(rank - (pos.rank - 1))
+    best = min(total.values())
+    winners = [c for c in cands if total[c.object_id] == best]
+    return winners[0] if len(winners) == 1 else None
 
 
 def target_positionals(graph: LanguageGraph) -> list[Positional]:

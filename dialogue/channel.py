@@ -47,11 +47,13 @@ class Utterance:
 
 @dataclass(frozen=True)
 class Prompt:
-    """Something the assistant says. ``options`` are the option phrases of a choice question."""
+    """Something the assistant says. ``options`` are the option phrases of a question and
+    ``option_ids`` the scene objects they name (for annotated pictures and simulated users)."""
 
     text: str
     kind: PromptKind = "info"
     options: tuple[str, ...] = ()
+    option_ids: tuple = ()
 
 
 @runtime_checkable

@@ -17,12 +17,12 @@ from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
 from .asking import describe
-from .candidates import Candidate, MatchResult, resolve_positional
+from .candidates import Candidate, MatchResult, resolve_positionals
 from .channel import Expectation, Prompt, PromptKind, Utterance
 from .matching import match_default, matching_objects
 from .options import DialogueOptions
 from .policy import Move, drop, match, narrow_to, next_move
-from .replies import COMMAND_VERBS, Reply, choice_words, understand_reply
+from .replies import Reply, choice_words, normalise_utterance, understand_reply
 from .result import GroundingResult
 from .similarity import Similarity
 
@@ -79,10 +79,28 @@ class _Command:
     candidates: list[Candidate]
     questions: int = 0
     misunderstood: int = 0
+    rejections: int = 0
     offset: int = 0
     validated: set = field(default_factory=set)
     move: Move | None = None
     asked: list = field(default_factory=list)
+
+
+def _quoted_option(text: str, options) -> ObjectId | None:
+    """An answer that repeats words of exactly one option ("the one on the floor on the left")."""
+    words = normalise_utterance(text).split()
+    while words and words[0] in ("the", "one", "a", "that", "this"):
+        words = words[1:]
+    if len(words) < 2:
+        return None
+    phrase = " " + " ".join(words) + " "
+    hits = [o.object_id for o in options if phrase in " " + normalise_utterance(o.text) + " "]
+    return hits[0] if len(hits) == 1 else None
+
+
+def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
+    return Prompt(move.text if text is None else text, kind, tuple(o.text for o in move.options),
+                  tuple(o.object_id for o in move.options))
 
 
 class _Model:
@@ -208,7 +226,8 @@ class DialogueEngine:
         if cmd is None:
             raise RuntimeError("no command in progress")
         move = next_move(cmd.candidates, cmd.match, cmd.graph, self.scene, self.options, cmd.validated, cmd.offset,
-                         rejected=bool(cmd.match.candidates) and not cmd.candidates)
+                         rejected=bool(cmd.match.candidates) and not cmd.candidates,
+                         rejected_some=len(cmd.candidates) < len(cmd.match.candidates) and cmd.rejections > 0)
         if move.kind == "ground" and move.object_id is not None:
             return self._finish("grounded", events, move.object_id)
         if move.kind == "not_found":
@@ -223,8 +242,7 @@ class DialogueEngine:
         kind: PromptKind = "question" if move.kind == "choice" else "validation"
         events.append(Event("asked", {"question": move.kind, "text": move.text, "options": [o.text for o in move.options],
                                       "option_ids": [o.object_id for o in move.options], "number": cmd.questions}))
-        return Turn((Prompt(move.text, kind, tuple(o.text for o in move.options)),), tuple(events),
-                    self._expect_reply(move))
+        return Turn((_question(move, kind),), tuple(events), self._expect_reply(move))
 
     def _finish(self, status: str, events: list[Event], object_id: ObjectId | None = None,
                 prompt: Prompt | None = None) -> Turn:
@@ -269,8 +287,8 @@ class DialogueEngine:
             return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
         if reply.kind == "repeat":
             self._fire("reask")
-            return Turn((Prompt(move.text, "question" if question == "choice" else "validation",
-                                tuple(o.text for o in move.options)),), tuple(events), self._expect_reply(move))
+            return Turn((_question(move, "question" if question == "choice" else "validation"),), tuple(events),
+                        self._expect_reply(move))
         if reply.kind == "new_command" or (reply.kind == "describe" and self._is_new_command(reply, move)):
             events.append(Event("ignored", {"reason": "new command instead of an answer"}))
             return self._restart(events, text)
@@ -286,6 +304,7 @@ class DialogueEngine:
             cmd.offset = 0
             return self._advance(events)
         if picked == "rejected":
+            cmd.rejections += 1
             cmd.candidates = drop(cmd.candidates, {o.object_id for o in move.options})
             if reply.graph is not None and cmd.candidates:  # "no, the red one"
                 narrowed = self._describe(reply.graph, [c.object_id for c in cmd.candidates])
@@ -317,6 +336,9 @@ class DialogueEngine:
         if reply.kind == "yes" and len(move.options) == 1:
             return move.options[0].object_id
         if reply.kind == "describe" and reply.graph is not None:
+            quoted = _quoted_option(reply.text, move.options)
+            if quoted is not None:
+                return quoted
             ids = self._describe(reply.graph, [o.object_id for o in move.options])
             return ids if ids else "unknown"
         return "unknown"
@@ -330,10 +352,11 @@ class DialogueEngine:
         ids = [c.object_id for c in result.candidates if c.object_id in among]
         for c in result.candidates:
             ids.extend(d for d in c.duplicates if d in among and d not in ids)
-        for pos in graph.positionals:
-            refs = [o.id for o in matching_objects(graph.nodes[pos.reference], self.scene, self.sim)] \
-                if pos.reference is not None else None
-            pick = resolve_positional(pos, [Candidate(i) for i in ids], self.scene, refs)
+        positionals = [p for p in graph.positionals if p.node == graph.target]
+        if positionals and ids:
+            refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], self.scene, self.sim)]
+                    for i, p in enumerate(positionals) if p.reference is not None}
+            pick = resolve_positionals(positionals, [Candidate(i) for i in ids], self.scene, refs)
             if pick is not None:
                 return [pick.object_id]
         return ids
@@ -370,5 +393,4 @@ class DialogueEngine:
         cmd.questions += 1
         events.append(Event("asked", {"question": move.kind, "text": f"{hint} {move.text}", "hint": True,
                                       "options": [o.text for o in move.options], "number": cmd.questions}))
-        return Turn((Prompt(f"{hint} {move.text}", "hint", tuple(o.text for o in move.options)),), tuple(events),
-                    self._expect_reply(move))
+        return Turn((_question(move, "hint", f"{hint} {move.text}"),), tuple(events), self._expect_reply(move))

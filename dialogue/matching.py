@@ -15,10 +15,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import predicate_group
+from perception.lexicon import REGION_NOUNS, predicate_group
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
-from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positional, target_positionals
+from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
 from .similarity import Similarity, WordMatch
 
 __all__ = ["match_paper", "match_default", "match_object", "matching_objects"]
@@ -201,11 +201,30 @@ def _evaluate(obj: SceneObject, name: WordMatch, graph: LanguageGraph, scene: Sc
                      relation=first_rel, notes=tuple(notes))
 
 
+def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:
+    """ "the bowl in the top right corner": an edge to a region of the picture that no object is
+    named after becomes positional words on the target ("top", "rightmost")."""
+    drop, moved = set(), []
+    for i, e in enumerate(graph.edges):
+        if e.subject != graph.target:
+            continue
+        node = graph.nodes[e.object]
+        if node.name in REGION_NOUNS and not any(sim.name(node.name, o.names).how == "exact" for o in scene.objects):
+            drop.add(i)
+            moved.extend(replace(p, node=graph.target) for p in graph.positionals if p.node == e.object)
+    if not drop:
+        return graph
+    edges = tuple(e for i, e in enumerate(graph.edges) if i not in drop)
+    keep = tuple(p for p in graph.positionals if not any(p.node == graph.edges[i].object for i in drop))
+    return replace(graph, edges=edges, positionals=keep + tuple(moved))
+
+
 def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, duplicate_iou: float = 0.7,
                   resolve_positions: bool = True) -> MatchResult:
     """Score every object against the whole command and keep the best tier."""
     if graph.is_empty:
         return MatchResult((), trace=("empty command",))
+    graph = fold_regions(graph, scene, sim)
     node = graph.target_node()
     trace: list[str] = []
     pool = [(o, sim.name(node.name, o.names)) for o in scene.objects]
@@ -218,24 +237,34 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         # the paper's exception: no object has that name, so match the rest of the command
         missing = node.name
         cands = [_evaluate(o, WordMatch(0.0, "none"), graph, scene, sim) for o, _ in pool]
+        # evidence: every edge reaches the right object (maybe under another predicate) and at
+        # least one edge or attribute was actually found
         said = len(node.attributes) + sum(1 for e in graph.edges if graph.target in (e.subject, e.object))
-        cands = [c for c in cands if said and c.tier[0] == 0 and c.tier[1] + c.tier[2] < said]
+        cands = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
         trace.append(f"no '{node.name}': {len(cands)} objects fit the rest of the command")
     if not cands:
         return MatchResult((), missing_name=missing, trace=tuple(trace), stage="none")
     best = min(c.tier for c in cands)
-    kept = sorted((c for c in cands if c.tier == best), key=lambda c: -c.score)
+    positionals = target_positionals(graph) if resolve_positions else []
+    if positionals:
+        # a positional word is stronger evidence than an unknown attribute or a missing edge
+        # predicate: it chooses among every candidate that contradicts least
+        least = min(c.tier[0] for c in cands)
+        kept = sorted((c for c in cands if c.tier[0] == least), key=lambda c: (c.tier, -c.score))
+    else:
+        kept = sorted((c for c in cands if c.tier == best), key=lambda c: -c.score)
     trace.append(f"best tier {best}: {len(kept)} of {len(cands)}")
     kept = merge_duplicates(kept, scene, duplicate_iou)
     resolved = False
-    if resolve_positions:
-        for pos in target_positionals(graph):
-            refs = None
-            if pos.reference is not None:
-                refs = [o.id for o in matching_objects(graph.nodes[pos.reference], scene, sim)]
-            pick = resolve_positional(pos, kept, scene, refs)
-            trace.append(f"positional {pos.kind}#{pos.rank}: {'resolved' if pick else 'unresolved'}")
-            if pick is not None:
-                kept, resolved = [pick], True
+    if positionals:
+        refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
+                for i, p in enumerate(positionals) if p.reference is not None}
+        pick = resolve_positionals(positionals, kept, scene, refs)
+        trace.append(f"positional {'+'.join(f'{p.kind}#{p.rank}' for p in positionals)}: "
+                     f"{'resolved' if pick else 'unresolved'}")
+        if pick is not None:
+            kept, resolved = [pick], True
+        else:
+            kept = [c for c in kept if c.tier == min(k.tier for k in kept)]
     return MatchResult(tuple(kept), missing_name=missing, trace=tuple(trace), positional_resolved=resolved,
                        stage="objects")

@@ -78,14 +78,20 @@ def _lead(result: MatchResult, graph: LanguageGraph) -> str | None:
     if all(c.tier[0] > 0 for c in result.candidates):
         node = graph.target_node()
         phrase = " ".join((*node.attributes, node.name))
+        missing_edges = [e for e in graph.edges if e.subject == graph.target]
+        if missing_edges and all("not " not in n for c in result.candidates for n in c.notes):
+            e = missing_edges[0]  # the attributes fit: it is the relation that is not there
+            other = graph.nodes[e.object]
+            phrase += f" {e.predicate} the {' '.join((*other.attributes, other.name))}"
         return f"I can't see {'an' if phrase[:1] in 'aeiou' else 'a'} {phrase}."
     return None
 
 
 def next_move(cands: list[Candidate], result: MatchResult, graph: LanguageGraph, scene: SceneGraph,
-              options: DialogueOptions, validated: set[ObjectId], offset: int = 0, rejected: bool = False) -> Move:
-    """Decide what to do with the remaining candidates (best first); ``rejected``: the person
-    has turned down every candidate offered so far."""
+              options: DialogueOptions, validated: set[ObjectId], offset: int = 0, rejected: bool = False,
+              rejected_some: bool = False) -> Move:
+    """Decide what to do with the remaining candidates (best first). ``rejected``: the person
+    turned down every candidate; ``rejected_some``: some, so a last one left is confirmed first."""
     if not cands:
         said = result.missing_name or (" ".join((*graph.target_node().attributes, graph.target_node().name))
                                        if not graph.is_empty else None)
@@ -98,7 +104,7 @@ def next_move(cands: list[Candidate], result: MatchResult, graph: LanguageGraph,
         return Move("validate", validation_question(opt), top.object_id, (opt,))
     if len(cands) == 1:
         c = cands[0]
-        if (c.exact and result.missing_name is None) or c.object_id in validated:
+        if (c.exact and result.missing_name is None and not rejected_some) or c.object_id in validated:
             return Move("ground", object_id=c.object_id)
         opt = phrase_options([c.object_id], scene, {c.object_id: c.relation})[0]
         if options.policy == "paper" and c.relation is not None:

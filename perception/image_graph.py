@@ -40,7 +40,7 @@ import cv2
 import numpy as np
 
 from .detector import Detection, Detector, as_bgr
-from .lexicon import normalise_name
+from .lexicon import everyday_names, normalise_name
 from .scene import Relation, SceneGraph, SceneObject
 
 __all__ = ["ImageGraphOptions", "build_scene_graph", "scene_from_image", "geometric_relations",
@@ -121,7 +121,7 @@ def build_scene_graph(image_bgr: np.ndarray | None, detections: Sequence[Detecti
     objects = []
     for i, (d, name, box) in enumerate(zip(detections, names, boxes)):
         attrs = (colour_names(image, box, opts) if image is not None else ()) + sizes[i]
-        objects.append(SceneObject(id=i + 1, name=name, box_xywh=box, attributes=attrs,
+        objects.append(SceneObject(id=i + 1, name=name, box_xywh=box, attributes=attrs, aliases=everyday_names(name),
                                    score=round(float(d.score), 4)))
     relations = geometric_relations(objects, opts)
     size_wh = (int(image.shape[1]), int(image.shape[0])) if image is not None else None

@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 
 __all__ = [
-    "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "REGION_NOUNS", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -73,6 +73,9 @@ def normalise_name(text: str) -> str:
 # --- synonyms and hypernyms of object names -----------------------------------------------------
 _SYNONYM_SETS = [
     {"sofa", "couch", "settee", "futon", "loveseat"},
+    {"man", "guy", "gentleman", "dude", "fellow", "male"}, {"woman", "lady", "female"},
+    {"child", "kid"}, {"person", "human", "individual", "someone", "somebody"},
+    {"glasses", "sunglasses", "spectacles", "eyeglasses", "shades"},
     {"cup", "mug", "coffee cup", "teacup", "tea cup", "coffee mug"},
     {"glass", "wine glass", "drinking glass", "tumbler"},
     {"laptop", "notebook computer", "laptop computer"},
@@ -195,7 +198,7 @@ _PREDICATE_GROUPS: dict[str, set[str]] = {
     "above": {"above", "over", "hanging above", "on top of"},
     "left of": {"left of", "to the left of", "on the left of", "left"},
     "right of": {"right of", "to the right of", "on the right of", "right"},
-    "wearing": {"wearing", "wears", "wear", "dressed in", "in", "has on"},
+    "wearing": {"wearing", "wears", "wear", "dressed in", "in", "has on", "with"},
     "has": {"has", "have", "with", "having", "containing", "contains", "holding", "carrying"},
     "holding": {"holding", "holds", "hold", "carrying", "carries", "carry", "has"},
     "against": {"against", "leaning on", "leaning against", "next to"},
@@ -228,3 +231,35 @@ def predicates_opposite(a: str, b: str) -> bool:
     if ga & gb:
         return False
     return any((x in ga and y in gb) or (y in ga and x in gb) for x, y in _OPPOSITES)
+
+
+# --- what people call a detector's classes -------------------------------------------------------
+# COCO class -> the everyday names a person uses for it; a detector's objects carry them as aliases
+_EVERYDAY: dict[str, tuple[str, ...]] = {
+    "person": ("man", "woman", "boy", "girl", "guy", "lady", "kid", "child", "people", "baby", "gentleman",
+               "player", "someone", "human"),
+    "couch": ("sofa", "settee"), "dining table": ("table", "desk", "kitchen table", "counter"),
+    "tv": ("monitor", "screen", "television", "display"), "cup": ("mug", "glass", "coffee cup", "teacup"),
+    "wine glass": ("glass", "cup", "goblet"), "cell phone": ("phone", "mobile", "smartphone", "telephone"),
+    "laptop": ("computer", "notebook"), "remote": ("remote control", "controller", "clicker"),
+    "potted plant": ("plant", "flower pot", "houseplant"), "oven": ("stove", "cooker", "range"),
+    "refrigerator": ("fridge",), "bottle": ("water bottle", "jar"), "bowl": ("dish",),
+    "motorcycle": ("motorbike",), "bicycle": ("bike",), "teddy bear": ("teddy", "bear", "stuffed animal", "toy"),
+    "handbag": ("bag", "purse"), "backpack": ("bag", "rucksack"), "suitcase": ("bag", "luggage"),
+    "chair": ("seat", "stool"), "bed": ("mattress",), "toilet": ("loo",), "sink": ("basin",),
+    "book": ("notebook",), "clock": ("watch",), "vase": ("pot",), "donut": ("doughnut",), "sports ball": ("ball",),
+    "hot dog": ("hotdog", "sausage"), "car": ("automobile",), "truck": ("lorry",), "airplane": ("plane",),
+    "mouse": ("computer mouse",), "keyboard": ("computer keyboard",), "knife": ("blade",), "spoon": ("teaspoon",),
+    "dog": ("puppy",), "cat": ("kitten", "kitty"), "cake": ("pastry",), "scissors": ("scissor",),
+}
+
+
+def everyday_names(class_name: str) -> tuple[str, ...]:
+    """The names people use for a detector class ("couch" -> sofa; "person" -> man, woman, ...)."""
+    return _EVERYDAY.get(class_name, ())
+
+
+# words for regions of the picture rather than objects ("the bowl in the top right corner")
+REGION_NOUNS = frozenset({"corner", "side", "edge", "end", "back", "front", "middle", "center", "centre",
+                          "background", "foreground", "picture", "image", "photo", "top", "bottom", "left", "right",
+                          "row", "part", "area", "view", "scene", "frame"})

@@ -26,6 +26,8 @@ COMMAND_PREFIXES: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) f
     "where is", "where are", "where's", "which is", "what is", "it is", "it's", "that's",
     "this is", "there is", "there are", "there's", "here is", "here's", "is", "are", "it was",
     "i see", "do you see", "can you see",
+    "go to", "go over to", "move to", "drive to", "walk to", "head to", "navigate to", "come to",
+    "look at", "turn to", "face", "approach", "touch", "push", "open", "check",
 )), key=len, reverse=True))
 TRAILING_WORDS: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) for p in (
     "please", "thanks", "thank you", "for me", "now", "right now", "over there", "there", "up",
@@ -105,7 +107,9 @@ _POS_PHRASES = {
     "bottom": ("at the bottom", "on the bottom", "at bottom", "down low", "underneath it all"),
     "middle": ("in the middle", "in the center", "in the centre", "at the center", "at the centre",
                "in middle", "in center", "in between them", "in the very middle"),
-    "farthest": ("in the back", "at the back", "in the rear", "at the rear", "in back", "in the background"),
+    "farthest": ("in the back", "at the back", "in the rear", "at the rear", "in back", "in the background",
+                 "further away", "farther away", "further down", "farther down", "further back", "farther back",
+                 "further along", "in the distance"),
     "closest": ("in the front", "at the front", "in front", "in the foreground", "up front"),
 }
 POSITION_PHRASES: dict[tuple[str, ...], str] = {

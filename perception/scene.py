@@ -112,9 +112,26 @@ def describe_scene(scene: SceneGraph, limit: int = 12) -> list[str]:
         counts[o.name] = counts.get(o.name, 0) + 1
     out = []
     for name, n in list(counts.items())[:limit]:
-        out.append(f"{_number_word(n)} {name}s" if n > 1 and not name.endswith("s") else
-                   (f"{_article(name)} {name}" if n == 1 else f"{_number_word(n)} {name}"))
+        out.append(f"{_article(name)} {name}" if n == 1 else f"{_number_word(n)} {plural(name)}")
     return out
+
+
+_PLURALS = {"man": "men", "woman": "women", "person": "people", "child": "children", "foot": "feet", "mouse": "mice",
+            "knife": "knives", "shelf": "shelves", "leaf": "leaves", "tooth": "teeth", "sheep": "sheep", "fish": "fish"}
+
+
+def plural(name: str) -> str:
+    """English plural of a (normalised) name's last word: "wine glass" -> "wine glasses"."""
+    head, _, last = name.rpartition(" ")
+    if last in _PLURALS:
+        p = _PLURALS[last]
+    elif last.endswith(("s", "x", "z", "ch", "sh")):
+        p = last if last in ("glasses", "pants", "jeans", "clothes", "shorts", "scissors") else last + "es"
+    elif last.endswith("y") and last[-2:-1] not in "aeiou":
+        p = last[:-1] + "ies"
+    else:
+        p = last + "s"
+    return f"{head} {p}" if head else p
 
 
 def _article(word: str) -> str:

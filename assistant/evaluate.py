@@ -1,0 +1,269 @@
+"""``assistant eval``: the paper's experiment as a harness.
+
+Every case runs through the same dialogue engine and channel interface as text mode, answered by
+a :class:`~assistant.simuser.SimulatedUser`; several policies run side by side. Success: the
+grounded box has IoU >= 0.5 with the target's (or, for a null target, the assistant says it
+cannot find it). Questions: the prompts that asked something.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from dialogue.channel import Channel
+from dialogue.options import POLICIES, DialogueOptions
+from perception.scene import BoxXYWH, SceneGraph, iou
+
+from .channels import ScriptedChannel
+from .simuser import SimulatedUser
+from .suite import CATEGORIES, Case, SuiteError, load_suite
+
+__all__ = ["CaseResult", "Evaluation", "evaluate", "main"]
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    case_id: str
+    policy: str
+    category: str
+    command: str
+    status: str                      # grounded / not_found / ... / skipped
+    success: bool
+    questions: int
+    grounded_box: BoxXYWH | None = None
+    target_box: BoxXYWH | None = None
+    iou: float | None = None
+    failure: str = ""                # not detected / grounded wrongly / gave up / asked too much / ...
+    transcript: tuple[tuple[str, str], ...] = ()
+    detection: dict = field(default_factory=dict)
+    skipped_reason: str = ""
+
+    def to_json(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass
+class Evaluation:
+    results: list[CaseResult]
+    policies: list[str]
+    settings: dict
+
+    def rows(self, policy: str) -> list[CaseResult]:
+        return [r for r in self.results if r.policy == policy and r.status != "skipped"]
+
+    def summary(self, policy: str) -> dict:
+        rows = self.rows(policy)
+        out = {"policy": policy, "cases": len(rows), "success_rate": _rate(rows), "mean_questions": _mean_q(rows),
+               "by_category": {}, "histogram": _histogram(rows), "failures": {}}
+        for cat in CATEGORIES:
+            sub = [r for r in rows if r.category == cat]
+            if sub:
+                out["by_category"][cat] = {"cases": len(sub), "success_rate": _rate(sub), "mean_questions": _mean_q(sub)}
+        for r in rows:
+            if not r.success:
+                out["failures"][r.failure] = out["failures"].get(r.failure, 0) + 1
+        return out
+
+    def skipped(self) -> list[CaseResult]:
+        return [r for r in self.results if r.status == "skipped" and r.policy == self.policies[0]]
+
+
+def _rate(rows: list[CaseResult]) -> float:
+    return round(sum(r.success for r in rows) / len(rows), 4) if rows else 0.0
+
+
+def _mean_q(rows: list[CaseResult]) -> float:
+    return round(sum(r.questions for r in rows) / len(rows), 3) if rows else 0.0
+
+
+def _histogram(rows: list[CaseResult]) -> dict[str, int]:
+    h = {"0": 0, "1": 0, "2": 0, "3+": 0}
+    for r in rows:
+        h[str(r.questions) if r.questions < 3 else "3+"] += 1
+    return h
+
+
+class _Scenes:
+    """Scene graphs per source, built once (photos go through the detector once per image)."""
+
+    def __init__(self) -> None:
+        self._cache: dict[tuple[str, str], SceneGraph | str] = {}
+
+    def get(self, case: Case) -> SceneGraph | str:
+        key = (str(case.source), str(case.image_id))
+        if key not in self._cache:
+            self._cache[key] = self._build(case)
+        return self._cache[key]
+
+    @staticmethod
+    def _build(case: Case) -> SceneGraph | str:
+        if not case.source.exists():
+            return f"missing {case.kind} file {case.source}"
+        try:
+            if case.image is not None:
+                from perception.image_graph import scene_from_image
+
+                return scene_from_image(str(case.image))
+            from perception.loaders import load_scene
+
+            return load_scene(case.source, case.image_id)
+        except Exception as exc:  # one line per unusable scene, the run goes on
+            return f"cannot build the scene: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+
+
+def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed: int = 0,
+             channel_factory: Callable[[ScriptedChannel], Channel] | None = None) -> CaseResult:
+    from dialogue.engine import DialogueEngine
+    from dialogue.session import Session
+
+    if case.image is None and case.target is not None and not scene.has(case.target):
+        return _skip(case, options.policy, f"target {case.target} is not in the scene")
+    target_box = case.target_box if case.image is not None else (
+        scene.object(case.target).box_xywh if case.target is not None else None)
+    user = SimulatedUser(scene, target_box, seed=seed)
+    scripted = ScriptedChannel([case.command], replier=user)
+    channel = channel_factory(scripted) if channel_factory else scripted
+    report = Session(scene, channel, engine=DialogueEngine(scene, options, sim=sim)).run(max_commands=1)
+    result = report.results[0] if report.results else None
+    transcript = tuple(("user" if e.kind == "heard" else "assistant", str(e.data.get("text", "")))
+                       for e in report.events if e.kind in ("heard", "said"))
+    status = result.status if result else "no_result"
+    questions = result.questions if result else 0
+    box = result.box_xywh if result and result.grounded else None
+    overlap = iou(box, target_box) if box and target_box else None
+    if target_box is None:
+        success = status == "not_found"
+    else:
+        success = overlap is not None and overlap >= 0.5
+    detection = {}
+    if case.image is not None:
+        best = max((iou(o.box_xywh, target_box) for o in scene.objects), default=0.0) if target_box else None
+        detection = {"objects": len(scene.objects), "relations": len(scene.relations),
+                     "target_best_iou": None if best is None else round(best, 3),
+                     "target_detected": None if best is None else best >= 0.5,
+                     "detections": [[o.name, round(o.score or 0, 2), [round(v) for v in o.box_xywh]] for o in scene.objects]}
+    failure = "" if success else _failure(status, target_box, box, detection)
+    return CaseResult(case.id, options.policy, case.category, case.command, status, success, questions,
+                      box, target_box, None if overlap is None else round(overlap, 3), failure, transcript, detection)
+
+
+def _failure(status: str, target_box, box, detection: dict) -> str:
+    if detection.get("target_detected") is False:
+        return "not detected"
+    if target_box is None:
+        return "grounded something that is not there" if box is not None else "never said it is not there"
+    if box is not None:
+        return "grounded wrongly"
+    if status in ("too_many_questions", "not_understood"):
+        return "asked too much"
+    return "gave up"
+
+
+def _skip(case: Case, policy: str, reason: str) -> CaseResult:
+    return CaseResult(case.id, policy, case.category, case.command, "skipped", False, 0, skipped_reason=reason)
+
+
+def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | None = None, seed: int = 0,
+             progress: Callable[[str], None] | None = None,
+             channel_factory: Callable[[ScriptedChannel], Channel] | None = None) -> Evaluation:
+    from dataclasses import replace
+
+    from dialogue.similarity import Similarity
+
+    base = base or DialogueOptions()
+    sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
+    scenes = _Scenes()
+    results: list[CaseResult] = []
+    total = len(cases) * len(policies)
+    done = 0
+    for policy in policies:
+        options = replace(base, policy=policy)
+        for i, case in enumerate(cases):
+            scene = scenes.get(case)
+            if isinstance(scene, str):
+                results.append(_skip(case, policy, scene))
+            else:
+                results.append(run_case(case, scene, options, sim, seed=seed + i, channel_factory=channel_factory))
+            done += 1
+            if progress:
+                r = results[-1]
+                mark = "skip" if r.status == "skipped" else ("ok" if r.success else "FAIL")
+                progress(f"[{done}/{total}] {policy:8s} {case.id}: {mark}")
+    return Evaluation(results, policies, {**base.as_dict(), "seed": seed})
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="assistant eval", description="Run evaluation suites with a simulated user.")
+    p.add_argument("suites", nargs="+", help="suite files (JSON lines)")
+    p.add_argument("--policy", default="default,paper,ingress",
+                   help=f"comma-separated policies among {', '.join(POLICIES)} (default: all three)")
+    p.add_argument("--scenes", help="base folder for relative scene/image paths (default: each suite's folder)")
+    p.add_argument("--report", default="eval-out/report.json", help="JSON report with every case's transcript")
+    p.add_argument("--plot", default="eval-out/questions_histogram.png", help="histogram PNG of questions per command")
+    p.add_argument("--threshold", type=float, default=0.8)
+    p.add_argument("--max-questions", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--category", action="append", help="only cases of this category (repeatable)")
+    p.add_argument("--limit", type=int, help="only the first N cases")
+    p.add_argument("--failures", type=int, default=15, help="failures listed with transcripts on the terminal")
+    p.add_argument("--spoken", action="store_true", help="speak every command and reply with espeak-ng and recognise it")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .report import failures_text, markdown_table, write_histogram, write_json
+
+    args = build_parser().parse_args(argv)
+    policies = [p.strip() for p in args.policy.split(",") if p.strip()]
+    bad = [p for p in policies if p not in POLICIES]
+    if bad or not policies:
+        print(f"assistant eval: expected policies among {', '.join(POLICIES)}, got {args.policy!r}", file=sys.stderr)
+        return 2
+    try:
+        cases = [c for s in args.suites for c in load_suite(s, args.scenes)]
+        base = DialogueOptions(similarity_threshold=args.threshold, max_questions=args.max_questions)
+    except (SuiteError, ValueError) as exc:
+        print(f"assistant eval: {exc}", file=sys.stderr)
+        return 2
+    if args.category:
+        cases = [c for c in cases if c.category in args.category]
+    if args.limit:
+        cases = cases[: args.limit]
+    factory = None
+    if args.spoken:
+        try:
+            from .spoken import spoken_channel_factory
+
+            factory = spoken_channel_factory()
+        except Exception as exc:
+            print(f"assistant eval: --spoken is unavailable: {str(exc).splitlines()[0]}", file=sys.stderr)
+            return 2
+    t0 = time.monotonic()
+    progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    from dialogue.similarity import SimilarityError
+
+    try:
+        ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory)
+    except SimilarityError as exc:
+        print(f"assistant eval: {exc}", file=sys.stderr)
+        return 2
+    ev.settings["spoken"] = bool(args.spoken)
+    print(markdown_table(ev))
+    text = failures_text(ev, args.failures)
+    if text:
+        print("\nFailures:\n" + text)
+    try:
+        write_json(ev, args.report)
+        write_histogram(ev, args.plot)
+    except OSError as exc:
+        print(f"assistant eval: {exc}", file=sys.stderr)
+        return 2
+    print(f"\n{len(cases)} case(s) x {len(policies)} polic{'y' if len(policies) == 1 else 'ies'} in "
+          f"{time.monotonic() - t0:.1f} s; report: {args.report}; histogram: {args.plot}")
+    return 0
