@@ -1,9 +1,14 @@
-"""Command line: ``assistant`` runs text mode on the demo scene (or ``--scene FILE``)."""
+"""Command line.
+
+``assistant`` runs a session (text mode on the bundled demo scene by default); ``--scene``,
+``--image`` or ``--camera`` choose what it looks at; ``--live`` or ``--recorded`` how it hears.
+``assistant eval SUITE...`` runs evaluation suites; ``assistant scene --image F`` writes the
+scene graph the assistant sees.
+"""
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 from typing import TextIO
@@ -19,24 +24,41 @@ class CliError(Exception):
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="assistant", description="Offline assistant that finds the object you mean "
-                                "(IGSG scene-graph grounding with clarifying questions).")
-    p.add_argument("--scene", help="scene file (project JSON or Visual Genome); default: the bundled demo scene")
-    p.add_argument("--image-id", help="image id in a scene file holding several images")
-    p.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")
-    p.add_argument("--threshold", type=float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
-    p.add_argument("--max-questions", type=int, default=5, help="questions per command before giving up")
-    p.add_argument("--sentence-model", default="", help="sentence-transformers model directory (default: packaged MiniLM)")
-    p.add_argument("--lexical", action="store_true", help="match by the lexicon only, without sentence embeddings")
-    p.add_argument("--output", help="append result JSON lines to this file instead of standard output")
-    p.add_argument("--log", help="session log (JSON lines); default under ~/.local/state/igsg-assistant/")
-    p.add_argument("--no-log", action="store_true", help="keep no session log")
-    p.add_argument("--quiet", action="store_true", help="no greeting and no start-up lines")
+                                "(IGSG scene-graph grounding with clarifying questions). Subcommands: "
+                                "'assistant eval SUITE...', 'assistant scene --image FILE'.")
+    src = p.add_argument_group("what it looks at (default: the bundled demo scene)")
+    src.add_argument("--scene", help="scene file (project JSON or Visual Genome)")
+    src.add_argument("--image-id", help="image id in a scene file holding several images")
+    src.add_argument("--image", help="a photo: objects from the detector, relations from geometry")
+    src.add_argument("--camera", help="camera index (OpenCV) or a video file: a fresh frame per command")
+    src.add_argument("--score-min", type=float, default=0.3, help="detector score threshold (default 0.3)")
+    src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
+    g = p.add_argument_group("grounding")
+    g.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")
+    g.add_argument("--threshold", type=float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
+    g.add_argument("--max-questions", type=int, default=5, help="questions per command before giving up")
+    g.add_argument("--sentence-model", default="", help="sentence-transformers model directory (default: packaged MiniLM)")
+    g.add_argument("--lexical", action="store_true", help="match by the lexicon only, without sentence embeddings")
+    io = p.add_argument_group("hearing and speaking (default: text over stdin/stdout)")
+    io.add_argument("--live", action="store_true", help="microphone in, questions spoken; falls back to text")
+    io.add_argument("--recorded", metavar="SCRIPT", help="a session script: a folder of WAVs or a JSON/YAML list "
+                    "(the command, then each reply)")
+    io.add_argument("--audio-out", help="folder for spoken prompts (WAV) and the transcript in recorded mode")
+    io.add_argument("--asr", default="whisper", help="recogniser: whisper (default), pocketsphinx, vosk")
+    io.add_argument("--reply-asr", help="recogniser for answers (default: the same)")
+    io.add_argument("--asr-model", help="model directory for the recogniser")
+    io.add_argument("--vosk-model", help="Vosk model directory (or $ASSISTANT_VOSK_MODEL)")
+    io.add_argument("--silence-s", type=float, default=0.6, help="live: silence that ends an utterance")
+    io.add_argument("--no-speech-timeout-s", type=float, default=8.0, help="live: re-ask after this long with no speech")
+    io.add_argument("--tts-voice", help="espeak-ng voice for prompts (e.g. en-us, en-gb)")
+    io.add_argument("--tts-rate", type=int, help="speaking rate, words per minute")
+    io.add_argument("--no-repair", action="store_true", help="do not map misheard words to scene words")
+    out = p.add_argument_group("output")
+    out.add_argument("--output", help="append result JSON lines to this file instead of standard output")
+    out.add_argument("--log", help="session log (JSON lines); default under ~/.local/state/igsg-assistant/")
+    out.add_argument("--no-log", action="store_true", help="keep no session log")
+    out.add_argument("--quiet", action="store_true", help="no greeting and no start-up lines")
     return p
-
-
-def _fail(message: str) -> int:
-    print(f"assistant: {message}", file=sys.stderr)
-    return 2
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,28 +66,17 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] == "eval":
         from .evaluate import main as eval_main
         return eval_main(argv[1:])
+    if argv and argv[0] == "scene":
+        from .scene_cmd import main as scene_main
+        return scene_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
-        return _run_text(args)
+        return _run(args)
     except CliError as exc:
-        return _fail(str(exc))
+        print(f"assistant: {exc}", file=sys.stderr)
+        return 2
     except BrokenPipeError:
         return 0
-
-
-def _load_scene(args: argparse.Namespace):
-    from perception.loaders import SceneError, load_scene
-
-    from .options import demo_scene_path
-
-    path = Path(args.scene) if args.scene else demo_scene_path()
-    image_id = args.image_id
-    if image_id is not None and image_id.isdigit():
-        image_id = int(image_id)
-    try:
-        return load_scene(path, image_id)
-    except SceneError as exc:
-        raise CliError(str(exc)) from None
 
 
 def _options(args: argparse.Namespace) -> DialogueOptions:
@@ -76,26 +87,37 @@ def _options(args: argparse.Namespace) -> DialogueOptions:
         raise CliError(str(exc)) from None
 
 
-def _run_text(args: argparse.Namespace) -> int:
-    scene = _load_scene(args)
-    options = _options(args)
+def _run(args: argparse.Namespace) -> int:
     from dialogue.engine import DialogueEngine
     from dialogue.session import Session, SessionLog
-    from dialogue.similarity import SimilarityError
+    from dialogue.similarity import Similarity, SimilarityError
 
-    from .channels import TextChannel
     from .options import default_log_path
+    from .wiring import AnnotatingChannel, SceneSource, WiringError, make_channel
 
+    chosen = [x for x in ("scene", "image", "camera") if getattr(args, x)]
+    if len(chosen) > 1:
+        raise CliError(f"expected one of --scene, --image, --camera, got {', '.join('--' + c for c in chosen)}")
+    if args.live and args.recorded:
+        raise CliError("expected --live or --recorded, not both")
+    options = _options(args)
     try:
-        engine = DialogueEngine(scene, options)
-    except SimilarityError as exc:
+        source = SceneSource(args)
+        scene, image = source.next()
+        sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
+        engine = DialogueEngine(scene, options, sim=sim)
+        channel = make_channel(args)
+    except (WiringError, SimilarityError) as exc:
         raise CliError(str(exc)) from None
+    annotate = AnnotatingChannel(channel, args.annotate) if args.annotate else None
+    if annotate is not None:
+        annotate.show(scene, image)
+        channel = annotate
     log_path = None if args.no_log else Path(args.log) if args.log else default_log_path()
     try:
         log = SessionLog(log_path)
     except OSError as exc:
         raise CliError(f"cannot write the session log {log_path}: {exc}") from None
-    out: TextIO = sys.stdout
     result_file: TextIO | None = None
     if args.output:
         try:
@@ -107,17 +129,36 @@ def _run_text(args: argparse.Namespace) -> int:
               f"policy {options.policy}; log: {log_path or 'none'}", file=sys.stderr)
 
     def on_result(result) -> None:
+        if annotate is not None and result.grounded:
+            annotate.result(result.object_id)
         if result.grounded:
-            print(result.readable(), file=out)
-        target = result_file or out
+            print(result.readable(), flush=True)
+        target = result_file or sys.stdout
         target.write(json.dumps(result.to_json()) + "\n")
         target.flush()
 
-    greeting = None if args.quiet else "What should I get? (type a command; 'quit' to stop)"
-    session = Session(scene, TextChannel(), engine=engine, log=log, on_result=on_result, greeting=greeting)
+    greeting = None if args.quiet else "What should I get? (say or type a command; 'quit' to stop)"
     try:
-        session.run()
+        if not source.live:
+            Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting).run()
+        else:  # a fresh frame, and so a fresh scene graph, for every command
+            while True:
+                report = Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting,
+                                 close=False).run(max_commands=1)
+                if report.input_ended:
+                    break
+                greeting = None
+                try:
+                    scene, image = source.next()
+                except WiringError as exc:
+                    print(f"assistant: {exc}", file=sys.stderr)
+                    break
+                engine = DialogueEngine(scene, options, sim=sim)
+                if annotate is not None:
+                    annotate.show(scene, image)
     finally:
+        channel.close()
+        log.close()
         if result_file is not None:
             result_file.close()
     return 0

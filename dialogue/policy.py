@@ -62,9 +62,11 @@ def _match_ingress(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, opt
     named = [o for o in scene.objects if sim.name(node.name, o.names).ok]
     pool = named or list(scene.objects)
     command = " ".join(w for w in graph.text.lower().split())
+    captions = {o.id: _caption(o.id, scene) for o in pool}
+    sim.warm([command, *captions.values()])  # one batch, not one encode per object
     scored = []
     for o in pool:
-        cos = sim.cosine(command, _caption(o.id, scene)) if sim.use_embeddings else 0.0
+        cos = sim.cosine(command, captions[o.id]) if sim.use_embeddings else 0.0
         scored.append(Candidate(o.id, "exact" if named else "none", tier=(0, 0, 0) if named else (0, 1, 0), score=cos))
     scored.sort(key=lambda c: -c.score)
     merged = merge_duplicates(scored, scene, options.duplicate_iou)

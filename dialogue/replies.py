@@ -48,7 +48,8 @@ _NO = {"no", "nope", "nah", "wrong", "incorrect", "negative", "not that one", "n
        "thats wrong", "that's not the one", "thats not it", "the other one"}
 _NONE = {"none", "none of them", "neither", "neither of them", "none of those", "nothing", "not any of them",
          "none of these", "not those", "neither one", "no none of them", "no neither", "no one of them", "another one",
-         "a different one", "something else", "none of the above", "no none"}
+         "a different one", "something else", "none of the above", "no none", "no not those", "not any of those",
+         "no none of those", "no not any of them", "not these", "none of these ones", "no neither"}
 _REPEAT = {"repeat", "say that again", "again", "pardon", "what", "come again", "sorry", "huh", "repeat that",
            "can you repeat", "can you repeat that", "say again", "what did you say", "pardon me", "excuse me",
            "could you repeat that", "please repeat", "repeat please", "one more time", "i didn't hear you",

@@ -51,6 +51,11 @@ class SessionReport:
     prompts: tuple[Prompt, ...]
     results: tuple[GroundingResult, ...]
 
+    @property
+    def input_ended(self) -> bool:
+        """True when the session stopped because input ended or the person quit."""
+        return any(e.kind == "ended" for e in self.events)
+
     def kinds(self, *, said: bool = True) -> list[str]:
         return [e.kind for e in self.events if said or e.kind != "said"]
 
@@ -61,13 +66,14 @@ class Session:
     def __init__(self, scene: SceneGraph, channel: Channel, options: DialogueOptions | None = None,
                  log: SessionLog | None = None, engine: DialogueEngine | None = None,
                  on_result: Callable[[GroundingResult], None] | None = None, greeting: str | None = None,
-                 max_idle_turns: int = 5) -> None:
+                 max_idle_turns: int = 5, close: bool = True) -> None:
         self.engine = engine or DialogueEngine(scene, options)
         self.channel = channel
         self.log = log or SessionLog(None)
         self.on_result = on_result
         self.greeting = greeting
         self.max_idle_turns = max_idle_turns
+        self.close = close  # False: the channel and log stay open for another session (camera mode)
 
     def run(self, max_commands: int | None = None) -> SessionReport:
         events: list[Event] = []
@@ -114,6 +120,7 @@ class Session:
                 events.append(ev)
                 self.log.write(ev.kind, {**ev.data, "interrupted": True})
         finally:
-            self.channel.close()
-            self.log.close()
+            if self.close:
+                self.channel.close()
+                self.log.close()
         return SessionReport(tuple(events), tuple(prompts), tuple(results))

@@ -43,7 +43,7 @@ def locate_sentence_model(path: str | os.PathLike | None = None) -> Path:
 class WordMatch:
     """How well a command word matches a scene word: ``score`` in [0, 1] and ``how`` it matched.
 
-    ``how`` is one of exact, synonym, hypernym, generic, embedding, contradiction, unknown, none.
+    ``how`` is one of exact, alias, synonym, hypernym, generic, embedding, contradiction, unknown, none.
     """
 
     score: float
@@ -51,7 +51,7 @@ class WordMatch:
 
     @property
     def ok(self) -> bool:
-        return self.how in ("exact", "synonym", "hypernym", "generic", "embedding")
+        return self.how in ("exact", "alias", "synonym", "hypernym", "generic", "embedding")
 
 
 NONE = WordMatch(0.0, "none")
@@ -82,6 +82,11 @@ class Similarity:
             os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")
             try:
                 with contextlib.redirect_stderr(io.StringIO()):
+                    import torch
+
+                    # one thread: a single short phrase is 60x slower with two on a busy 2-core
+                    # machine (scripts/bench_grounding.py), batches lose little
+                    torch.set_num_threads(1)
                     from sentence_transformers import SentenceTransformer
                     model = SentenceTransformer(self.model_path, device="cpu")
             except ImportError:
@@ -124,8 +129,10 @@ class Similarity:
     def name(self, said: str, names: Iterable[str]) -> WordMatch:
         """The best match of a command noun against an object's name and aliases."""
         best = NONE
-        for n in names:
+        for i, n in enumerate(names):
             m = self._name_one(said, n)
+            if i > 0 and m.how == "exact":
+                m = WordMatch(0.97, "alias")  # an alias ranks just under the object's own name
             if m.score > best.score:
                 best = m
         return best

@@ -240,7 +240,7 @@ _EVERYDAY: dict[str, tuple[str, ...]] = {
                "player", "someone", "human"),
     "couch": ("sofa", "settee"), "dining table": ("table", "desk", "kitchen table", "counter"),
     "tv": ("monitor", "screen", "television", "display"), "cup": ("mug", "glass", "coffee cup", "teacup"),
-    "wine glass": ("glass", "cup", "goblet"), "cell phone": ("phone", "mobile", "smartphone", "telephone"),
+    "wine glass": ("glass", "goblet"), "cell phone": ("phone", "mobile", "smartphone", "telephone"),
     "laptop": ("computer", "notebook"), "remote": ("remote control", "controller", "clicker"),
     "potted plant": ("plant", "flower pot", "houseplant"), "oven": ("stove", "cooker", "range"),
     "refrigerator": ("fridge",), "bottle": ("water bottle", "jar"), "bowl": ("dish",),

@@ -57,9 +57,14 @@ class SceneGraph:
     image_id: ObjectId | None = None
     source: str = ""
     _index: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
+    _edges: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         self._index.update({o.id: o for o in self.objects})
+        for r in self.relations:
+            self._edges.setdefault(r.subject_id, []).append(r)
+            if r.object_id != r.subject_id:
+                self._edges.setdefault(r.object_id, []).append(r)
 
     def object(self, object_id: ObjectId) -> SceneObject:
         try:
@@ -71,8 +76,8 @@ class SceneGraph:
         return object_id in self._index
 
     def relations_of(self, object_id: ObjectId) -> tuple[Relation, ...]:
-        """Every relation in which the object is the subject or the object."""
-        return tuple(r for r in self.relations if r.subject_id == object_id or r.object_id == object_id)
+        """Every relation in which the object is the subject or the object (indexed, in scene order)."""
+        return tuple(self._edges.get(object_id, ()))
 
     def names(self) -> list[str]:
         """Distinct object names in scene order."""

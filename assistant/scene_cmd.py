@@ -1,0 +1,49 @@
+"""``assistant scene``: write the scene graph the assistant sees, as JSON and as a picture."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="assistant scene", description="Build the scene graph of a photo (or load a "
+                                "scene file) and write it as JSON and as an annotated picture.")
+    p.add_argument("--image", help="photo to detect objects in")
+    p.add_argument("--scene", help="or a scene file (project JSON or Visual Genome)")
+    p.add_argument("--image-id", help="image id in a scene file holding several images")
+    p.add_argument("--score-min", type=float, default=0.3, help="detector score threshold")
+    p.add_argument("--json", help="write the scene graph here (project format; loads back with --scene)")
+    p.add_argument("--png", help="write boxes, names and the relation list here (needs --image)")
+    args = p.parse_args(argv)
+    if bool(args.image) == bool(args.scene):
+        print("assistant scene: expected --image FILE or --scene FILE", file=sys.stderr)
+        return 2
+    from .wiring import SceneSource, WiringError
+
+    args.camera = None
+    try:
+        scene, image = SceneSource(args).next()
+    except WiringError as exc:
+        print(f"assistant scene: {exc}", file=sys.stderr)
+        return 2
+    from perception.annotate import draw_scene_graph, write_png, write_scene_json
+
+    if args.json:
+        write_scene_json(scene, args.json)
+    if args.png:
+        if image is None:
+            print("assistant scene: --png needs --image", file=sys.stderr)
+            return 2
+        write_png(args.png, draw_scene_graph(image, scene))
+    print(f"{len(scene.objects)} objects, {len(scene.relations)} relations")
+    for o in scene.objects:
+        score = f" {o.score:.2f}" if o.score is not None else ""
+        print(f"  {o.id}: {' '.join((*o.attributes, o.name))}{score} at {[round(v) for v in o.box_xywh]}")
+    for r in scene.relations[:60]:
+        print(f"  {scene.object(r.subject_id).name} #{r.subject_id} -{r.predicate}-> {scene.object(r.object_id).name} #{r.object_id}")
+    if args.json:
+        print(f"wrote {Path(args.json)}")
+    return 0

@@ -1,0 +1,67 @@
+"""``assistant eval --spoken``: every command and reply is spoken with espeak-ng (voices rotate)
+and passed through the recogniser, so the evaluation shows the cost of speech."""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+from dialogue.channel import Channel, Expectation, Prompt, Utterance
+
+__all__ = ["SpokenChannel", "spoken_channel_factory", "VOICES"]
+
+VOICES = ("en-us", "en-gb", "en-us+m3", "en-gb+f3")
+
+
+class SpokenChannel:
+    """Wraps a text channel (the simulated user): what it would type is synthesised, recognised
+    with the same biasing as live speech, repaired, and heard as speech."""
+
+    def __init__(self, inner: Channel, recognisers, work_dir: Path, voice: str, repair: bool = True) -> None:
+        self.inner = inner
+        self.recognisers = recognisers
+        self.work_dir = work_dir
+        self.voice = voice
+        self.repair = repair
+        self.count = 0
+
+    def hear(self, expect: Expectation) -> Utterance | None:
+        from audio import load_wav, repair_for, synthesise
+
+        said = self.inner.hear(expect)
+        if said is None or not said.text.strip():
+            return said
+        self.count += 1
+        wav = synthesise(said.text, self.work_dir / f"utt_{self.count:03d}.wav", voice=self.voice)
+        rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
+        tr = rec.transcribe(load_wav(wav), expect)
+        fixed = repair_for(tr.text, expect) if self.repair and tr.text else None
+        text = fixed.text if fixed else tr.text
+        return Utterance(text, source="speech", heard_text=tr.text, repairs=fixed.pairs if fixed else (),
+                         duration_s=tr.duration_s, info={"typed": said.text, "backend": tr.backend})
+
+    def say(self, prompt: Prompt) -> None:
+        self.inner.say(prompt)
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+def spoken_channel_factory(options=None) -> Callable[[Channel], Channel]:
+    """A factory for :func:`assistant.evaluate.evaluate`; loads the recognisers once."""
+    import shutil
+
+    from audio import SpeechOptions, make_recognisers
+
+    if shutil.which("espeak-ng") is None:
+        raise RuntimeError("espeak-ng is not installed (sudo apt-get install espeak-ng, or run scripts/setup.sh)")
+    opts = options or SpeechOptions()
+    recognisers = make_recognisers(opts)
+    work = Path(tempfile.mkdtemp(prefix="igsg-spoken-"))
+    state = {"n": 0}
+
+    def factory(inner: Channel) -> Channel:
+        state["n"] += 1
+        return SpokenChannel(inner, recognisers, work / f"case_{state['n']:04d}", VOICES[state["n"] % len(VOICES)],
+                             repair=opts.repair)
+    return factory

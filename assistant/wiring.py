@@ -1,0 +1,141 @@
+"""Wiring: where scenes come from (scene file, photo, camera) and which channel the dialogue
+talks through (text, live voice, recorded audio), plus annotated pictures."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+from dialogue.channel import Channel, Expectation, Prompt, Utterance
+from perception.scene import SceneGraph
+
+__all__ = ["WiringError", "SceneSource", "AnnotatingChannel", "make_channel", "speech_options"]
+
+
+class WiringError(Exception):
+    """A start-up problem, one line."""
+
+
+class SceneSource:
+    """A scene file or a photo gives one scene; a camera (or video file) a fresh one per command."""
+
+    def __init__(self, args: Any) -> None:
+        self.args = args
+        self.camera = None
+        self.image = None
+        self.live = args.camera is not None
+        if self.live:
+            from perception.camera import CameraError, ImageError, open_camera
+
+            try:
+                self.camera = open_camera(args.camera)
+            except (CameraError, ImageError) as exc:
+                raise WiringError(str(exc)) from None
+
+    def next(self) -> tuple[SceneGraph, Any]:
+        args = self.args
+        if args.image or self.camera is not None:
+            return self._from_pixels()
+        from perception.loaders import SceneError, load_scene
+
+        from .options import demo_scene_path
+
+        image_id = args.image_id
+        if image_id is not None and str(image_id).isdigit():
+            image_id = int(image_id)
+        try:
+            return load_scene(Path(args.scene) if args.scene else demo_scene_path(), image_id), None
+        except SceneError as exc:
+            raise WiringError(str(exc)) from None
+
+    def _from_pixels(self) -> tuple[SceneGraph, Any]:
+        from dataclasses import replace
+
+        from perception.camera import CameraError, ImageError, read_image
+        from perception.detector import CenterNetDetector, DetectorError, DetectorOptions
+        from perception.image_graph import scene_from_image
+
+        try:
+            detector = CenterNetDetector(options=DetectorOptions(score_min=self.args.score_min))
+            if self.camera is not None:
+                frame = self.camera.read()
+                scene = replace(scene_from_image(frame, detector), source=f"camera {self.args.camera}")
+                return scene, frame
+            image = read_image(self.args.image)
+            return replace(scene_from_image(image, detector), source=str(self.args.image),
+                           image_id=Path(self.args.image).stem), image
+        except (CameraError, ImageError, DetectorError, ValueError) as exc:
+            raise WiringError(str(exc).splitlines()[0]) from None
+
+
+class AnnotatingChannel:
+    """Passes everything through and writes a PNG for every question (options numbered as
+    named) and for every result (the grounded box highlighted)."""
+
+    def __init__(self, inner: Channel, out_dir: str | Path) -> None:
+        self.inner = inner
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.scene: SceneGraph | None = None
+        self.image = None
+        self.count = 0
+        self.written: list[Path] = []
+
+    def show(self, scene: SceneGraph, image) -> None:
+        self.scene, self.image = scene, image
+
+    def hear(self, expect: Expectation) -> Utterance | None:
+        return self.inner.hear(expect)
+
+    def say(self, prompt: Prompt) -> None:
+        if self.image is not None and self.scene is not None and prompt.option_ids:
+            from perception.annotate import draw_options, write_png
+
+            self.count += 1
+            path = self.out_dir / f"question_{self.count:03d}.png"
+            self.written.append(write_png(path, draw_options(self.image, self.scene, list(prompt.option_ids))))
+        self.inner.say(prompt)
+
+    def result(self, object_id) -> None:
+        if self.image is None or self.scene is None:
+            return
+        from perception.annotate import draw_result, write_png
+
+        self.count += 1
+        self.written.append(write_png(self.out_dir / f"result_{self.count:03d}.png",
+                                      draw_result(self.image, self.scene, object_id)))
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+def speech_options(args: Any):
+    from audio import SpeechOptions
+
+    try:
+        return SpeechOptions(backend=args.asr, reply_backend=args.reply_asr, model_path=args.asr_model,
+                             vosk_model=args.vosk_model, silence_s=args.silence_s,
+                             no_speech_timeout_s=args.no_speech_timeout_s, voice=args.tts_voice,
+                             rate_wpm=args.tts_rate, repair=not args.no_repair)
+    except ValueError as exc:
+        raise WiringError(str(exc)) from None
+
+
+def make_channel(args: Any) -> Channel:
+    from .channels import TextChannel
+
+    if args.recorded:
+        from audio import RecogniserError, RecordedChannel, ScriptError, make_recognisers
+
+        opts = speech_options(args)
+        try:
+            recognisers = make_recognisers(opts)
+            out_dir = Path(args.audio_out) if args.audio_out else Path(args.recorded).with_suffix("").parent / "recorded-out"
+            return RecordedChannel(args.recorded, options=opts, out_dir=out_dir, recognisers=recognisers)
+        except (RecogniserError, ScriptError) as exc:
+            raise WiringError(str(exc)) from None
+    if args.live:
+        from audio import open_live_channel
+
+        return open_live_channel(speech_options(args), TextChannel(), out=sys.stderr)
+    return TextChannel()

@@ -1,0 +1,115 @@
+"""The CLI's other inputs and channels, run in-process: photos, a camera (a video file made by
+the test), annotated pictures, the scene dump, live mode without a microphone, recorded audio."""
+from __future__ import annotations
+
+import io
+import json
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+
+from assistant.cli import main
+from conftest import SHARED, need_shared
+
+
+def drawn_picture():
+    """A red disc over a flat rectangle: the real detector sees a red kite in it."""
+    img = np.full((360, 480, 3), 235, np.uint8)
+    cv2.rectangle(img, (60, 200), (420, 330), (40, 90, 160), -1)
+    cv2.circle(img, (200, 160), 30, (30, 30, 200), -1)
+    return img
+
+
+def run(monkeypatch, capsys, args, stdin=""):
+    monkeypatch.setattr("sys.stdin", io.StringIO(stdin))
+    code = main([*args, "--no-log"])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def last_json(text):
+    return json.loads([line for line in text.splitlines() if line.startswith("{")][-1])
+
+
+def test_image_mode_grounds_and_annotates(tmp_path, monkeypatch, capsys):
+    photo = tmp_path / "drawn.png"
+    cv2.imwrite(str(photo), drawn_picture())
+    code, out, _ = run(monkeypatch, capsys, ["--image", str(photo), "--annotate", str(tmp_path / "pics")], "the red kite\n")
+    assert code == 0
+    result = last_json(out)
+    assert result["name"] == "kite" and result["image_size_wh"] == [480, 360] and result["image_id"] == "drawn"
+    pic = cv2.imread(str(next((tmp_path / "pics").glob("result_*.png"))))
+    assert pic.shape == (360, 480, 3)
+
+
+def test_coco_photo_question_has_distinguishable_options(tmp_path, monkeypatch, capsys):
+    photo = need_shared(SHARED / "data" / "coco" / "images" / "000000000164.jpg")
+    code, out, _ = run(monkeypatch, capsys, ["--image", str(photo), "--annotate", str(tmp_path)], "the cup\nthe first one\n")
+    assert code == 0
+    question = next(line for line in out.splitlines() if "Do you mean" in line)
+    result = last_json(out)
+    options = result["options_asked"][0]
+    assert len(options) >= 2 and len(set(options)) == len(options), question
+    assert result["status"] == "grounded" and result["name"] in ("cup", "wine glass")
+    assert list(tmp_path.glob("question_*.png")) and list(tmp_path.glob("result_*.png"))
+
+
+def test_camera_mode_reads_a_fresh_frame_per_command(tmp_path, monkeypatch, capsys):
+    video = tmp_path / "cam.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (480, 360))
+    for _ in range(30):
+        writer.write(drawn_picture())
+    writer.release()
+    code, out, _ = run(monkeypatch, capsys, ["--camera", str(video)], "the kite\nthe red kite\n")
+    assert code == 0
+    results = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    assert [r["name"] for r in results] == ["kite", "kite"]
+
+
+def test_scene_dump(tmp_path, capsys):
+    photo = tmp_path / "drawn.png"
+    cv2.imwrite(str(photo), drawn_picture())
+    assert main(["scene", "--image", str(photo), "--json", str(tmp_path / "g.json"), "--png", str(tmp_path / "g.png")]) == 0
+    from perception.loaders import load_scene
+
+    scene = load_scene(tmp_path / "g.json")
+    assert "kite" in scene.names() and cv2.imread(str(tmp_path / "g.png")) is not None
+    assert "kite" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--image", "/no/such.png"], "cannot read image"),
+    (["--camera", "/no/such.avi"], ""),
+    (["--image", "a.png", "--scene", "b.json"], "expected one of --scene, --image, --camera"),
+    (["--recorded", "/no/script.json"], ""),
+    (["--live", "--asr", "klingon"], "expected backend one of"),
+])
+def test_start_up_errors(monkeypatch, capsys, args, message):
+    code, _, err = run(monkeypatch, capsys, args)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and message in err and "Traceback" not in err
+
+
+def test_live_mode_without_a_microphone_uses_text(monkeypatch, capsys):
+    code, out, err = run(monkeypatch, capsys, ["--live"], "the cup\nthe second one\n")
+    assert code == 0
+    assert "using text input instead" in err and err.count("voice input unavailable") == 1
+    assert last_json(out)["object_id"] == 5
+
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
+def test_recorded_mode_from_synthesised_wavs(tmp_path, monkeypatch, capsys):
+    from audio import synthesise
+
+    wavs = [synthesise("the cup", tmp_path / "01.wav", voice="en-us"),
+            synthesise("the second one", tmp_path / "02.wav", voice="en-gb")]
+    script = tmp_path / "script.json"
+    script.write_text(json.dumps([w.name for w in wavs]))
+    out_dir = tmp_path / "out"
+    code, out, _ = run(monkeypatch, capsys, ["--recorded", str(script), "--audio-out", str(out_dir)])
+    assert code == 0
+    assert last_json(out)["object_id"] == 5
+    records = [json.loads(x) for x in (out_dir / "transcript.jsonl").read_text().splitlines()]
+    assert [r["event"] for r in records if r["event"] == "heard"] == ["heard", "heard"]
+    assert list(out_dir.glob("prompt_*.wav"))
