@@ -1,13 +1,12 @@
-"""The assistant's options: the dialogue's, plus where input, output and logs go."""
+"""Where the assistant finds its demo scene and writes its session logs."""
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+import os
+import time
 from importlib import resources
 from pathlib import Path
 
-from dialogue.options import DialogueOptions
-
-__all__ = ["AssistantOptions", "demo_scene_path", "default_log_path"]
+__all__ = ["demo_scene_path", "default_log_path"]
 
 
 def demo_scene_path() -> Path:
@@ -16,21 +15,6 @@ def demo_scene_path() -> Path:
 
 
 def default_log_path() -> Path:
-    import os
-    import time
-
+    """``$XDG_STATE_HOME/igsg-assistant/session-<time>-<pid>.jsonl`` (``~/.local/state`` by default)."""
     base = Path(os.environ.get("XDG_STATE_HOME", Path.home() / ".local" / "state")) / "igsg-assistant"
     return base / f"session-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.jsonl"
-
-
-@dataclass(frozen=True)
-class AssistantOptions:
-    dialogue: DialogueOptions = field(default_factory=DialogueOptions)
-    scene: str = ""
-    image_id: str | None = None
-    mode: str = "text"
-    output: str = ""
-    log: str = ""
-
-    def as_dict(self) -> dict:
-        return asdict(self)
