@@ -42,6 +42,7 @@ class MatchResult:
     trace: tuple[str, ...] = ()
     positional_resolved: bool = False
     stage: str = ""
+    fallback: tuple[Candidate, ...] = ()     # the next tier, offered when every candidate is turned down
     extra: dict = field(default_factory=dict, compare=False)
 
     @property

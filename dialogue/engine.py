@@ -6,7 +6,7 @@ wraps it in typed methods. The engine is pure: it takes utterances and returns a
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Callable
 
@@ -80,6 +80,8 @@ class _Command:
     questions: int = 0
     misunderstood: int = 0
     rejections: int = 0
+    rejected_ids: set = field(default_factory=set)
+    widened: bool = False
     offset: int = 0
     validated: set = field(default_factory=set)
     move: Move | None = None
@@ -227,7 +229,9 @@ class DialogueEngine:
             raise RuntimeError("no command in progress")
         move = next_move(cmd.candidates, cmd.match, cmd.graph, self.scene, self.options, cmd.validated, cmd.offset,
                          rejected=bool(cmd.match.candidates) and not cmd.candidates,
-                         rejected_some=len(cmd.candidates) < len(cmd.match.candidates) and cmd.rejections > 0)
+                         rejected_some=cmd.rejections > 0)
+        if cmd.widened and move.kind in ("choice", "validate") and move.text.startswith("Do you mean"):
+            move = replace(move, text="Then do you mean" + move.text[len("Do you mean"):])
         if move.kind == "ground" and move.object_id is not None:
             return self._finish("grounded", events, move.object_id)
         if move.kind == "not_found":
@@ -305,7 +309,13 @@ class DialogueEngine:
             return self._advance(events)
         if picked == "rejected":
             cmd.rejections += 1
+            cmd.rejected_ids |= {o.object_id for o in move.options}
             cmd.candidates = drop(cmd.candidates, {o.object_id for o in move.options})
+            if not cmd.candidates and cmd.match.fallback and not cmd.widened:
+                # every best candidate was turned down: offer the next tier once
+                cmd.widened = True
+                cmd.candidates = drop(list(cmd.match.fallback), cmd.rejected_ids)
+                events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
             if reply.graph is not None and cmd.candidates:  # "no, the red one"
                 narrowed = self._describe(reply.graph, [c.object_id for c in cmd.candidates])
                 if narrowed:

@@ -266,5 +266,9 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
             kept, resolved = [pick], True
         else:
             kept = [c for c in kept if c.tier == min(k.tier for k in kept)]
+    taken = {c.object_id for c in kept} | {d for c in kept for d in c.duplicates}
+    rest = sorted((c for c in cands if c.object_id not in taken and c.tier[0] <= best[0] + 1),
+                  key=lambda c: (c.tier, -c.score))
+    fallback = merge_duplicates(rest, scene, duplicate_iou) if not missing else []
     return MatchResult(tuple(kept), missing_name=missing, trace=tuple(trace), positional_resolved=resolved,
-                       stage="objects")
+                       stage="objects", fallback=tuple(fallback))

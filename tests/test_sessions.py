@@ -70,7 +70,11 @@ def test_validation_yes_and_no(run_session, paper_scene):
     assert said(r)[0] == "Do you mean the green cup on the table?"
     assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
     assert r.results[0].object_id == 9
-    r = run_session(paper_scene, ["the green cup under the table", "no"])
+    r = run_session(paper_scene, ["the green cup under the table", "no", "no"])
+    assert said(r)[1].startswith("Then do you mean")  # turned down: the next tier is offered once
+    assert "widened" in flow(r)
+    assert r.results[0].status == "not_found" and said(r)[-1].startswith("Then I can't find the green cup.")
+    r = run_session(paper_scene, ["the green cup under the table", "no"], policy="paper")
     assert r.results[0].status == "not_found" and said(r)[-1].startswith("Then I can't find the green cup.")
 
 
