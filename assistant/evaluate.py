@@ -67,6 +67,12 @@ class Evaluation:
         for r in rows:
             if not r.success:
                 out["failures"][r.failure] = out["failures"].get(r.failure, 0) + 1
+        images = [r for r in rows if r.detection]
+        if images:  # the paper's batch split: grounding given what the detector found
+            seen = [r for r in images if r.detection.get("target_detected") is not False]
+            out["image_cases"] = {"cases": len(images), "success_rate": _rate(images),
+                                  "target_detected": len(seen), "success_rate_when_detected": _rate(seen),
+                                  "mean_questions_when_detected": _mean_q(seen)}
         return out
 
     def skipped(self) -> list[CaseResult]:

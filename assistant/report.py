@@ -34,6 +34,14 @@ def markdown_table(ev: Evaluation, with_paper: bool = True) -> str:
         for name, rate, q in PAPER_ROWS:
             lines.append(f"| {name} | - | {rate:.3f} | {q:.2f} | " + " | ".join("-" for _ in CATEGORIES) + " | - |")
     out = "\n".join(lines)
+    detected = [(p, ev.summary(p).get("image_cases")) for p in ev.policies]
+    if any(d for _, d in detected):
+        out += "\n\nPhoto cases (scene graphs built by the detector):\n\n| policy | photo cases | success | target detected | " \
+               "success when detected | mean questions when detected |\n|---|---|---|---|---|---|"
+        for p, d in detected:
+            if d:
+                out += (f"\n| {p} | {d['cases']} | {d['success_rate']:.3f} | {d['target_detected']} | "
+                        f"{d['success_rate_when_detected']:.3f} | {d['mean_questions_when_detected']:.2f} |")
     splits = []
     for p in ev.policies:
         f = ev.summary(p)["failures"]
@@ -78,7 +86,8 @@ def write_histogram(ev: Evaluation, path: str | Path, width_px: int = 720, heigh
     left, right, top, bottom = 60, 20, 50, 60
     plot_w, plot_h = width_px - left - right, height_px - top - bottom
     buckets = ["0", "1", "2", "3+"]
-    cv2.putText(img, "Questions per command", (left, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (0, 0, 0), 2, cv2.LINE_AA)
+    cv2.putText(img, "Questions per command (share of commands)", (left, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.7,
+                (0, 0, 0), 2, cv2.LINE_AA)
     for k in range(0, 11, 2):  # y axis: share of commands
         y = top + plot_h - int(plot_h * k / 10)
         cv2.line(img, (left, y), (left + plot_w, y), (225, 225, 225), 1)

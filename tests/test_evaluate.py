@@ -150,7 +150,10 @@ def test_image_case_end_to_end_with_the_detection_split(tmp_path):
     assert "relations" in there.detection and "detections" in there.detection
     absent = next(r for r in ev.results if r.case_id == "absent")
     assert absent.success and absent.detection["target_best_iou"] is None
-    assert ev.summary("default")["failures"] == {"not detected": 1}
+    summary = ev.summary("default")
+    assert summary["failures"] == {"not detected": 1}
+    assert summary["image_cases"] == {"cases": 2, "success_rate": 0.5, "target_detected": 1,
+                                      "success_rate_when_detected": 1.0, "mean_questions_when_detected": 0.0}
 
 
 def test_photo_cases_on_coco_and_vg(tmp_path):
