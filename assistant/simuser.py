@@ -30,6 +30,12 @@ class SimulatedUser:
         self.rng = random.Random(seed)
         self.answers: list[str] = []
 
+    def _group_hit(self, members) -> float:
+        if self.target_box is None:
+            return 0.0
+        return max((iou(self.scene.object(m).box_xywh, self.target_box) for m in members if self.scene.has(m)),
+                   default=0.0)
+
     def _is_target(self, object_id) -> bool:
         if self.target_box is None or not self.scene.has(object_id):
             return False
@@ -43,6 +49,12 @@ class SimulatedUser:
         return answer
 
     def answer(self, prompt: Prompt) -> str:
+        if prompt.option_groups:  # "Which colour is it: the gray one, the brown one, ...?"
+            scores = [self._group_hit(g) for g in prompt.option_groups]
+            best = max(range(len(scores)), key=lambda i: scores[i])
+            if scores[best] < self.iou_min:
+                return self.rng.choice(_NONE)
+            return self.rng.choice([f"the {_ORD[best]} one", _NUM[best], prompt.options[best]])
         ids = list(prompt.option_ids)
         hits = [i for i, oid in enumerate(ids) if self._is_target(oid)]
         if len(ids) == 1:

@@ -93,7 +93,13 @@ class AnnotatingChannel:
 
             self.count += 1
             path = self.out_dir / f"question_{self.count:03d}.png"
-            self.written.append(write_png(path, draw_options(self.image, self.scene, list(prompt.option_ids))))
+            if prompt.option_groups:  # every member of a group option carries that option's number
+                ids = [m for g in prompt.option_groups for m in g]
+                numbers = [k + 1 for k, g in enumerate(prompt.option_groups) for _ in g]
+                picture = draw_options(self.image, self.scene, ids, numbers=numbers)
+            else:
+                picture = draw_options(self.image, self.scene, list(prompt.option_ids))
+            self.written.append(write_png(path, picture))
         self.inner.say(prompt)
 
     def result(self, object_id) -> None:

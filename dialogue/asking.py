@@ -6,10 +6,10 @@ from collections import Counter
 from dataclasses import dataclass
 
 from perception.lexicon import canonical_colour
-from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, describe_scene
+from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, describe_scene, plural
 
 __all__ = ["Option", "find_relation", "describe", "phrase_options", "choice_question", "validation_question",
-           "not_found_message", "join_or"]
+           "not_found_message", "join_or", "group_options", "group_question"]
 
 # how an edge reads from its object's side ("plate on table" -> the table "under the plate")
 _INVERSE = {"on": "under", "on top of": "under", "under": "on", "above": "below", "below": "above",
@@ -28,10 +28,16 @@ _SAY = {"has": "with", "have": "with", "wears": "wearing", "wear": "wearing", "h
 
 @dataclass(frozen=True)
 class Option:
-    """One option of a question: the candidate object and how it was named."""
+    """One option of a question: the candidate object and how it was named. A group option
+    ("the gray one" among 17 bottles) lists every object it stands for in ``members``."""
 
     object_id: ObjectId
     text: str
+    members: tuple[ObjectId, ...] = ()
+
+    @property
+    def ids(self) -> tuple[ObjectId, ...]:
+        return self.members or (self.object_id,)
 
 
 def _signature(rel: Relation, oid: ObjectId, scene: SceneGraph) -> tuple[str, str] | None:
@@ -156,3 +162,32 @@ def _a(name: str | None) -> str:
     if not name:
         return "that"
     return ("an " if name[0] in "aeiou" else "a ") + name
+
+
+def group_options(candidates: list[ObjectId], scene: SceneGraph, max_groups: int) -> list[Option] | None:
+    """Split many candidates into a few groups a person can pick from: by colour when every
+    candidate has one and there are 2..max_groups colours, else into left / middle / right."""
+    objs = [scene.object(i) for i in candidates]
+    colours = [canonical_colour(_colour(o) or "") for o in objs]
+    if all(colours) and 2 <= len(set(colours)) <= max_groups:
+        order = list(dict.fromkeys(colours))
+        return [Option(candidates[colours.index(c)], f"the {c} one",
+                       tuple(i for i, k in zip(candidates, colours) if k == c)) for c in order]
+    if len(objs) < 3:
+        return None
+    ranked = sorted(zip(candidates, objs), key=lambda io: io[1].center_xy[0])
+    n = len(ranked)
+    cuts = [ranked[: n // 3], ranked[n // 3: n - n // 3], ranked[n - n // 3:]]
+    names = ["the one on the left", "the one in the middle", "the one on the right"]
+    return [Option(part[0][0], name, tuple(i for i, _ in part)) for part, name in zip(cuts, names) if part]
+
+
+def group_question(options: list[Option], total: int, name: str, missing: str | None = None,
+                   lead: str | None = None) -> str:
+    head = f"I can't see {_a(missing)}. " if missing else ""
+    if lead:
+        head += lead + " "
+    what = plural(name)
+    kind = "Which colour is it" if options and options[0].text.startswith("the ") and not options[0].text.startswith(
+        "the one") else "Which one is it"
+    return f"{head}I can see {total} {what}. {kind}: {join_or([o.text for o in options])}?"

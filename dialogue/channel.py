@@ -48,12 +48,14 @@ class Utterance:
 @dataclass(frozen=True)
 class Prompt:
     """Something the assistant says. ``options`` are the option phrases of a question and
-    ``option_ids`` the scene objects they name (for annotated pictures and simulated users)."""
+    ``option_ids`` the scene objects they name (for annotated pictures and simulated users);
+    ``option_groups`` the objects each option stands for when options are groups ("the gray one")."""
 
     text: str
     kind: PromptKind = "info"
     options: tuple[str, ...] = ()
     option_ids: tuple = ()
+    option_groups: tuple[tuple, ...] = ()
 
 
 @runtime_checkable

@@ -16,7 +16,7 @@ from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import describe
+from .asking import Option, describe
 from .candidates import Candidate, MatchResult, resolve_positionals
 from .channel import Expectation, Prompt, PromptKind, Utterance
 from .matching import match_default, matching_objects
@@ -88,7 +88,7 @@ class _Command:
     asked: list = field(default_factory=list)
 
 
-def _quoted_option(text: str, options) -> ObjectId | None:
+def _quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
     """An answer that repeats words of exactly one option ("the one on the floor on the left")."""
     words = normalise_utterance(text).split()
     while words and words[0] in ("the", "one", "a", "that", "this"):
@@ -96,13 +96,14 @@ def _quoted_option(text: str, options) -> ObjectId | None:
     if len(words) < 2:
         return None
     phrase = " " + " ".join(words) + " "
-    hits = [o.object_id for o in options if phrase in " " + normalise_utterance(o.text) + " "]
+    hits = [o for o in options if phrase in " " + normalise_utterance(o.text) + " "]
     return hits[0] if len(hits) == 1 else None
 
 
 def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
+    groups = tuple(o.ids for o in move.options) if any(o.members for o in move.options) else ()
     return Prompt(move.text if text is None else text, kind, tuple(o.text for o in move.options),
-                  tuple(o.object_id for o in move.options))
+                  tuple(o.object_id for o in move.options), groups)
 
 
 class _Model:
@@ -309,8 +310,8 @@ class DialogueEngine:
             return self._advance(events)
         if picked == "rejected":
             cmd.rejections += 1
-            cmd.rejected_ids |= {o.object_id for o in move.options}
-            cmd.candidates = drop(cmd.candidates, {o.object_id for o in move.options})
+            cmd.rejected_ids |= {i for o in move.options for i in o.ids}
+            cmd.candidates = drop(cmd.candidates, {i for o in move.options for i in o.ids})
             if not cmd.candidates and cmd.match.fallback and not cmd.widened:
                 # every best candidate was turned down: offer the next tier once
                 cmd.widened = True
@@ -340,7 +341,8 @@ class DialogueEngine:
                 return move.options[0].object_id if ids else "unknown"
             return "unknown"
         if reply.kind == "choice" and reply.index is not None and reply.index < len(move.options):
-            return move.options[reply.index].object_id
+            chosen = move.options[reply.index]
+            return list(chosen.members) if chosen.members else chosen.object_id
         if reply.kind == "none":
             return "rejected"
         if reply.kind == "yes" and len(move.options) == 1:
@@ -348,8 +350,8 @@ class DialogueEngine:
         if reply.kind == "describe" and reply.graph is not None:
             quoted = _quoted_option(reply.text, move.options)
             if quoted is not None:
-                return quoted
-            ids = self._describe(reply.graph, [o.object_id for o in move.options])
+                return list(quoted.members) if quoted.members else quoted.object_id
+            ids = self._describe(reply.graph, [i for o in move.options for i in o.ids])
             return ids if ids else "unknown"
         return "unknown"
 

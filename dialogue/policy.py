@@ -16,7 +16,8 @@ from typing import Literal
 from perception.language import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import Option, choice_question, describe, not_found_message, phrase_options, validation_question
+from .asking import (Option, choice_question, describe, group_options, group_question, not_found_message,
+                     phrase_options, validation_question)
 from .candidates import Candidate, MatchResult
 from .matching import match_default, match_paper
 from .options import DialogueOptions
@@ -112,6 +113,12 @@ def next_move(cands: list[Candidate], result: MatchResult, graph: LanguageGraph,
         if options.policy == "paper" and c.relation is not None:
             opt = Option(c.object_id, _edge_text(c, scene))
         return Move("validate", validation_question(opt, result.missing_name, _lead(result, graph)), c.object_id, (opt,))
+    if options.policy == "default" and len(cands) > 2 * options.max_options:
+        groups = group_options([c.object_id for c in cands], scene, options.max_options)
+        if groups:
+            name = scene.object(cands[0].object_id).name
+            return Move("choice", group_question(groups, len(cands), name, result.missing_name, _lead(result, graph)),
+                        options=tuple(groups))
     batch = cands[offset:offset + options.max_options] or cands[:options.max_options]
     ids = [c.object_id for c in batch]
     if options.policy == "paper":

@@ -32,20 +32,25 @@ class AnnotateError(ValueError):
 
 
 def draw_options(image_bgr: np.ndarray, scene: SceneGraph, option_ids: Sequence[ObjectId],
-                 labels: Sequence[str] | None = None) -> np.ndarray:
+                 labels: Sequence[str] | None = None, numbers: Sequence[int] | None = None) -> np.ndarray:
     """Each option's box in its own colour with its number 1..n, in the order the question names them.
 
     ``labels`` (optional, one per option) are written after the number, e.g. "cup next to bowl".
+    ``numbers`` (optional, one per box) overrides the numbering, so that every box of a group
+    option ("the gray one") carries that option's number and colour.
     """
+    if numbers is not None and len(numbers) != len(option_ids):
+        raise AnnotateError(f"numbers: expected {len(option_ids)} (one per box), got {len(numbers)}")
     if labels is not None and len(labels) != len(option_ids):
         raise AnnotateError(f"labels: expected {len(option_ids)} (one per option), got {len(labels)}")
     out = as_bgr(image_bgr).copy()
     scale, thick = _text_scale(out)
     for k, oid in enumerate(option_ids):
         box = _box(scene, oid)
-        colour = OPTION_COLOURS_BGR[k % len(OPTION_COLOURS_BGR)]
+        n = numbers[k] if numbers is not None else k + 1
+        colour = OPTION_COLOURS_BGR[(n - 1) % len(OPTION_COLOURS_BGR)]
         _rect(out, box, colour, max(2, thick + 1))
-        text = f"{k + 1}" + (f" {labels[k]}" if labels is not None and labels[k] else "")
+        text = f"{n}" + (f" {labels[k]}" if labels is not None and labels[k] else "")
         _badge(out, text, box, colour, scale, thick)
     return out
 

@@ -198,3 +198,29 @@ def test_vg_wrong_and_not_found(run_session, vg):
 def test_vg_multi_edge_and_predicate_case(run_session, vg):
     r = run_session(vg[5], ["the chair against the wall", "the one near the desk"])
     assert r.results[0].object_id == 1060348
+
+
+def test_many_candidates_are_narrowed_by_colour_then_position(run_session):
+    from conftest import make_scene
+
+    colours = ["red", "blue", "green"]
+    objects = [(i, "bottle", [colours[i % 3]], (40 + 60 * i, 100, 30, 80)) for i in range(12)]
+    scene = make_scene(objects, [], size=(800, 400))
+    r = run_session(scene, ["the bottle", "the blue one", "the second one"])
+    assert said(r)[0] == "I can see 12 bottles. Which colour is it: the red one, the blue one, or the green one?"
+    assert said(r)[1].startswith("Do you mean the blue bottle")  # four blue ones: a plain choice now
+    assert r.results[0].object_id == 4 and r.results[0].questions == 2
+
+
+def test_simulated_user_answers_a_group_question(run_session):
+    from assistant.channels import ScriptedChannel
+    from assistant.simuser import SimulatedUser
+    from conftest import make_scene
+    from dialogue.engine import DialogueEngine
+    from dialogue.session import Session
+
+    objects = [(i, "bottle", ["red" if i < 10 else "blue"], (40 + 60 * i, 100, 30, 80)) for i in range(12)]
+    scene = make_scene(objects, [], size=(800, 400))
+    user = SimulatedUser(scene, scene.object(11).box_xywh, seed=3)
+    report = Session(scene, ScriptedChannel(["the bottle"], replier=user), engine=DialogueEngine(scene)).run(max_commands=1)
+    assert report.results[0].object_id == 11
