@@ -8,11 +8,9 @@ cannot find it). Questions: the prompts that asked something.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable
 
 from dialogue.channel import Channel

@@ -13,16 +13,15 @@ from typing import Callable
 from transitions import Machine
 
 from perception.language import LanguageGraph
-from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import Option, describe
-from .candidates import Candidate, MatchResult, resolve_positionals
+from .asking import describe
+from .candidates import Candidate, MatchResult
 from .channel import Expectation, Prompt, PromptKind, Utterance
-from .matching import match_default, matching_objects
 from .options import DialogueOptions
 from .policy import Move, drop, match, narrow_to, next_move
-from .replies import Reply, choice_words, normalise_utterance, understand_reply
+from .answers import describe_among, is_new_command, pick
+from .replies import choice_words, understand_reply
 from .result import GroundingResult
 from .similarity import Similarity
 
@@ -86,18 +85,6 @@ class _Command:
     validated: set = field(default_factory=set)
     move: Move | None = None
     asked: list = field(default_factory=list)
-
-
-def _quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
-    """An answer that repeats words of exactly one option ("the one on the floor on the left")."""
-    words = normalise_utterance(text).split()
-    while words and words[0] in ("the", "one", "a", "that", "this"):
-        words = words[1:]
-    if len(words) < 2:
-        return None
-    phrase = " " + " ".join(words) + " "
-    hits = [o for o in options if phrase in " " + normalise_utterance(o.text) + " "]
-    return hits[0] if len(hits) == 1 else None
 
 
 def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
@@ -251,7 +238,6 @@ class DialogueEngine:
 
     def _finish(self, status: str, events: list[Event], object_id: ObjectId | None = None,
                 prompt: Prompt | None = None) -> Turn:
-        cmd = self._cmd
         result = self._result(status, object_id)
         if status == "grounded":
             self._fire("found")
@@ -294,10 +280,10 @@ class DialogueEngine:
             self._fire("reask")
             return Turn((_question(move, "question" if question == "choice" else "validation"),), tuple(events),
                         self._expect_reply(move))
-        if reply.kind == "new_command" or (reply.kind == "describe" and self._is_new_command(reply, move)):
+        if reply.kind == "new_command" or (reply.kind == "describe" and is_new_command(reply, move, self.scene, self.sim)):
             events.append(Event("ignored", {"reason": "new command instead of an answer"}))
             return self._restart(events, text)
-        picked = self._pick(reply, move)
+        picked = pick(reply, move, self.scene, self.sim, self.options)
         if picked == "unknown":
             return self._not_understood(events, move)
         self._fire("answer")
@@ -318,7 +304,8 @@ class DialogueEngine:
                 cmd.candidates = drop(list(cmd.match.fallback), cmd.rejected_ids)
                 events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
             if reply.graph is not None and cmd.candidates:  # "no, the red one"
-                narrowed = self._describe(reply.graph, [c.object_id for c in cmd.candidates])
+                narrowed = describe_among(reply.graph, [c.object_id for c in cmd.candidates], self.scene, self.sim,
+                                          self.options)
                 if narrowed:
                     cmd.candidates = narrow_to(cmd.candidates, narrowed)
             cmd.offset = 0
@@ -329,59 +316,6 @@ class DialogueEngine:
         self._cmd = None
         turn = self._on_command(Event("heard", {"text": text, "restart": True}), text)
         return Turn(turn.prompts, (*events, *turn.events[1:]), turn.expect, turn.result, turn.ended)
-
-    def _pick(self, reply: Reply, move: Move) -> ObjectId | list | str:
-        if move.kind == "validate":
-            if reply.kind == "yes" or (reply.kind == "choice" and reply.index == 0):
-                return move.options[0].object_id
-            if reply.kind in ("no", "none"):
-                return "rejected"
-            if reply.kind == "describe" and reply.graph is not None:
-                ids = self._describe(reply.graph, [o.object_id for o in move.options])
-                return move.options[0].object_id if ids else "unknown"
-            return "unknown"
-        if reply.kind == "choice" and reply.index is not None and reply.index < len(move.options):
-            chosen = move.options[reply.index]
-            return list(chosen.members) if chosen.members else chosen.object_id
-        if reply.kind == "none":
-            return "rejected"
-        if reply.kind == "yes" and len(move.options) == 1:
-            return move.options[0].object_id
-        if reply.kind == "describe" and reply.graph is not None:
-            quoted = _quoted_option(reply.text, move.options)
-            if quoted is not None:
-                return list(quoted.members) if quoted.members else quoted.object_id
-            ids = self._describe(reply.graph, [i for o in move.options for i in o.ids])
-            return ids if ids else "unknown"
-        return "unknown"
-
-    def _describe(self, graph: LanguageGraph, among: list[ObjectId]) -> list[ObjectId]:
-        """The options a description fits ("the one on the sofa", "the red one", "the left one").
-
-        Matched over the whole scene, since relations reach objects outside the options, then
-        kept to the options; positional words pick among the options by their boxes."""
-        result = match_default(graph, self.scene, self.sim, self.options.duplicate_iou, resolve_positions=False)
-        ids = [c.object_id for c in result.candidates if c.object_id in among]
-        for c in result.candidates:
-            ids.extend(d for d in c.duplicates if d in among and d not in ids)
-        positionals = [p for p in graph.positionals if p.node == graph.target]
-        if positionals and ids:
-            refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], self.scene, self.sim)]
-                    for i, p in enumerate(positionals) if p.reference is not None}
-            pick = resolve_positionals(positionals, [Candidate(i) for i in ids], self.scene, refs)
-            if pick is not None:
-                return [pick.object_id]
-        return ids
-
-    def _is_new_command(self, reply: Reply, move: Move) -> bool:
-        """A description naming a thing none of the options is ("the laptop") is a new command."""
-        if reply.graph is None or reply.graph.is_empty:
-            return False
-        node = reply.graph.target_node()
-        if is_generic(node.name):
-            return False
-        names_ok = any(self.sim.name(node.name, self.scene.object(o.object_id).names).ok for o in move.options)
-        return not names_ok and any(self.sim.name(node.name, o.names).ok for o in self.scene.objects)
 
     def _not_understood(self, events: list[Event], move: Move) -> Turn:
         cmd = self._cmd

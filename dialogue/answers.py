@@ -1,0 +1,89 @@
+"""Answers to an open question: which option (or options) a reply picks.
+
+A reply that repeats an option's words picks it; a description ("the one on the sofa", "the red
+one", "the left one") is matched over the whole scene and kept to the options; a description
+naming something none of the options is counts as a new command."""
+from __future__ import annotations
+
+from perception.language import LanguageGraph
+from perception.lexicon import is_generic
+from perception.scene import ObjectId, SceneGraph
+
+from .asking import Option
+from .candidates import Candidate, resolve_positionals
+from .matching import match_default, matching_objects
+from .options import DialogueOptions
+from .policy import Move
+from .replies import Reply, normalise_utterance
+from .similarity import Similarity
+
+__all__ = ["pick", "describe_among", "is_new_command", "quoted_option"]
+
+
+def quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
+    """An answer that repeats words of exactly one option ("the one on the floor on the left")."""
+    words = normalise_utterance(text).split()
+    while words and words[0] in ("the", "one", "a", "that", "this"):
+        words = words[1:]
+    if len(words) < 2:
+        return None
+    phrase = " " + " ".join(words) + " "
+    hits = [o for o in options if phrase in " " + normalise_utterance(o.text) + " "]
+    return hits[0] if len(hits) == 1 else None
+
+
+def pick(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity,
+         options: DialogueOptions) -> ObjectId | list | str:
+    """What an answer picks: an object, a narrowed list of objects, "rejected" or "unknown"."""
+    if move.kind == "validate":
+        if reply.kind == "yes" or (reply.kind == "choice" and reply.index == 0):
+            return move.options[0].object_id
+        if reply.kind in ("no", "none"):
+            return "rejected"
+        if reply.kind == "describe" and reply.graph is not None:
+            ids = describe_among(reply.graph, [o.object_id for o in move.options], scene, sim, options)
+            return move.options[0].object_id if ids else "unknown"
+        return "unknown"
+    if reply.kind == "choice" and reply.index is not None and reply.index < len(move.options):
+        chosen = move.options[reply.index]
+        return list(chosen.members) if chosen.members else chosen.object_id
+    if reply.kind == "none":
+        return "rejected"
+    if reply.kind == "yes" and len(move.options) == 1:
+        return move.options[0].object_id
+    if reply.kind == "describe" and reply.graph is not None:
+        quoted = quoted_option(reply.text, move.options)
+        if quoted is not None:
+            return list(quoted.members) if quoted.members else quoted.object_id
+        ids = describe_among(reply.graph, [i for o in move.options for i in o.ids], scene, sim, options)
+        return ids if ids else "unknown"
+    return "unknown"
+
+def describe_among(graph: LanguageGraph, among: list[ObjectId], scene: SceneGraph, sim: Similarity,
+               options: DialogueOptions) -> list[ObjectId]:
+    """The options a description fits ("the one on the sofa", "the red one", "the left one").
+
+    Matched over the whole scene, since relations reach objects outside the options, then
+    kept to the options; positional words pick among the options by their boxes."""
+    result = match_default(graph, scene, sim, options.duplicate_iou, resolve_positions=False)
+    ids = [c.object_id for c in result.candidates if c.object_id in among]
+    for c in result.candidates:
+        ids.extend(d for d in c.duplicates if d in among and d not in ids)
+    positionals = [p for p in graph.positionals if p.node == graph.target]
+    if positionals and ids:
+        refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
+                for i, p in enumerate(positionals) if p.reference is not None}
+        pick = resolve_positionals(positionals, [Candidate(i) for i in ids], scene, refs)
+        if pick is not None:
+            return [pick.object_id]
+    return ids
+
+def is_new_command(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity) -> bool:
+    """A description naming a thing none of the options is ("the laptop") is a new command."""
+    if reply.graph is None or reply.graph.is_empty:
+        return False
+    node = reply.graph.target_node()
+    if is_generic(node.name):
+        return False
+    names_ok = any(sim.name(node.name, scene.object(o.object_id).names).ok for o in move.options)
+    return not names_ok and any(sim.name(node.name, o.names).ok for o in scene.objects)
