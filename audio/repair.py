@@ -42,6 +42,13 @@ _ANSWER_HOMOPHONES = {"to": "two", "too": "two", "for": "four", "fore": "four", 
 _VERB_MISHEARINGS = {"ramp": "grab", "crab": "grab", "grob": "grab", "grap": "grab", "grub": "grab",
                      "rob": "grab", "grabbed": "grab", "brink": "bring", "pig": "pick"}
 
+# "bring meet the cup": the object pronoun after a command verb, as recognisers mishear it
+_AFTER_VERB = {"meet": "me", "mee": "me", "knee": "me", "mi": "me", "mean": "me"}
+_VERBS = frozenset({"grab", "bring", "give", "get", "hand", "pass", "show", "fetch", "find", "tell"})
+# words a misheard span may become although they are protected themselves ("left post" -> leftmost)
+_EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "closest", "nearest", "farthest",
+                            "furthest", "biggest", "smallest", "largest"})
+
 try:  # the project's colour list, when the perception package is importable
     from perception.lexicon import COLOURS as _COLOURS
     PROTECTED_WORDS = PROTECTED_WORDS | frozenset(w for w in _COLOURS if " " not in w)
@@ -149,7 +156,7 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
     phrases = {normalise_transcript(v) for v in vocabulary} | answer_set
     phrases.discard("")
     known = {w for p in phrases for w in p.split()} | PROTECTED_WORDS
-    singles = sorted({p for p in phrases if " " not in p} - PROTECTED_WORDS)
+    singles = sorted(({p for p in phrases if " " not in p} - PROTECTED_WORDS) | _EXTRA_TARGETS)
     doubles = sorted({p for p in phrases if p.count(" ") == 1})
     out: list[str] = []
     pairs: list[tuple[str, str]] = []
@@ -157,6 +164,11 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
     while i < len(words):
         w = words[i]
         nxt = words[i + 1] if i + 1 < len(words) else None
+        if w in _AFTER_VERB and out and out[-1] in _VERBS:
+            pairs.append((w, _AFTER_VERB[w]))
+            out.append(_AFTER_VERB[w])
+            i += 1
+            continue
         if w not in known and nxt in _DETERMINERS and (i == 0 or out[-1] == "please"):
             # verb position ("ramp the ..."): never a scene noun; fix a known verb mishearing
             verb = _VERB_MISHEARINGS.get(w)

@@ -400,3 +400,14 @@ def test_bench_without_data_exits_2(tmp_path):
     res = subprocess.run([sys.executable, str(script), "--data", str(tmp_path / "none")],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and "no speech data" in res.stderr
+
+
+def test_repair_of_command_pronoun_and_positional_words():
+    from audio import repair_text
+
+    vocab = ["cup", "bag", "desk", "bike", "heater", "floor"]
+    assert repair_text("bring meet the black bag on the desk", vocab).text == "bring me the black bag on the desk"
+    assert repair_text("the left post bike", vocab).text == "the leftmost bike"
+    assert repair_text("the right lost cup", vocab).text == "the rightmost cup"
+    assert repair_text("meet the cup", vocab).text == "meet the cup"  # not after a command verb
+    assert repair_text("the left cup", vocab).text == "the left cup"
