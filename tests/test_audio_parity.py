@@ -30,17 +30,18 @@ def scene():
 
 
 def _run(scene, channel):
-    report = Session(scene, channel, DialogueOptions(use_embeddings=False)).run()
+    report = Session(scene, channel, DialogueOptions()).run()
     return report.kinds(), [r.object_id for r in report.results], report
 
 
+@pytest.mark.parametrize("voices", [("en-us", "en-gb"), ("en-gb", "en-us")], ids=["us-gb", "gb-us"])
 @pytest.mark.parametrize("command,reply", CASES)
-def test_speech_session_matches_text_session(scene, whisper, synth, tmp_path, command, reply):
+def test_speech_session_matches_text_session(scene, whisper, synth, tmp_path, command, reply, voices):
     from assistant.channels import ScriptedChannel
 
     text_kinds, text_objects, _ = _run(scene, ScriptedChannel([command, reply]))
     assert "asked" in text_kinds                     # the case really asks a question
-    wavs = [synth(command, "en-us"), synth(reply, "en-gb")]
+    wavs = [synth(command, voices[0]), synth(reply, voices[1])]
     channel = RecordedChannel(wavs, out_dir=tmp_path / "out", recognisers=(whisper, whisper))
     speech_kinds, speech_objects, report = _run(scene, channel)
     heard = [e.data.get("text") for e in report.events if e.kind == "heard"]
