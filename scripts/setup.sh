@@ -29,11 +29,16 @@ fi
 # torch first: a plain 'torch' requirement would pull a multi-GB CUDA build.
 if ! "$VENV/bin/python" -c "import torch" >/dev/null 2>&1; then
   echo "setup: installing torch (CPU)" >&2
-  "$VENV/bin/pip" install -q "torch==2.13.0"
+  "$VENV/bin/pip" install -q "torch==2.13.0" 2>&1 | grep -v "^WARNING: Location" >&2 || true
+  "$VENV/bin/python" -c "import torch" >/dev/null 2>&1 || { echo "setup: torch did not install" >&2; exit 1; }
 fi
 stamp="$VENV/.assistant-installed${EXTRAS:+-$EXTRAS}"
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   echo "setup: installing the project${EXTRAS:+ with [$EXTRAS]}" >&2
-  "$VENV/bin/pip" install -q -e ".${EXTRAS:+[$EXTRAS]}"
+  if ! "$VENV/bin/pip" install -q -e ".${EXTRAS:+[$EXTRAS]}" > "$VENV/setup.log" 2>&1; then
+    cat "$VENV/setup.log" >&2
+    echo "setup: installing the project failed (log above, also in $VENV/setup.log)" >&2
+    exit 1
+  fi
   touch "$stamp"
 fi
