@@ -31,6 +31,12 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--image-id", help="image id in a scene file holding several images")
     src.add_argument("--image", help="a photo: objects from the detector, relations from geometry")
     src.add_argument("--camera", help="camera index (OpenCV) or a video file: a fresh frame per command")
+    src.add_argument("--sgb", nargs=2, metavar=("PREDICTION", "INFO"),
+                     help="Scene-Graph-Benchmark output: custom_prediction.json custom_data_info.json "
+                          "(image index from --image-id, default 0)")
+    src.add_argument("--sgb-box-min", type=float, default=0.2, help="SGB: keep boxes scoring at least this")
+    src.add_argument("--sgb-rel-min", type=float, default=0.05, help="SGB: keep relations scoring at least this")
+    src.add_argument("--sgb-top-k", type=int, default=30, help="SGB: at most this many relations")
     src.add_argument("--score-min", type=float, default=0.3, help="detector score threshold (default 0.3)")
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
     g = p.add_argument_group("grounding")
@@ -95,9 +101,9 @@ def _run(args: argparse.Namespace) -> int:
     from .options import default_log_path
     from .wiring import AnnotatingChannel, SceneSource, WiringError, make_channel
 
-    chosen = [x for x in ("scene", "image", "camera") if getattr(args, x)]
+    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x)]
     if len(chosen) > 1:
-        raise CliError(f"expected one of --scene, --image, --camera, got {', '.join('--' + c for c in chosen)}")
+        raise CliError(f"expected one of --scene, --image, --camera, --sgb, got {', '.join('--' + c for c in chosen)}")
     if args.live and args.recorded:
         raise CliError("expected --live or --recorded, not both")
     options = _options(args)

@@ -36,6 +36,15 @@ class SceneSource:
         args = self.args
         if args.image or self.camera is not None:
             return self._from_pixels()
+        if getattr(args, "sgb", None):
+            from perception.importers import SGBImportError, load_sgb
+
+            try:
+                return load_sgb(args.sgb[0], args.sgb[1], args.image_id if args.image_id is not None else 0,
+                                box_score_min=args.sgb_box_min, rel_score_min=args.sgb_rel_min,
+                                top_k_rels=args.sgb_top_k), None
+            except SGBImportError as exc:
+                raise WiringError(str(exc)) from None
         from perception.loaders import SceneError, load_scene
 
         from .options import demo_scene_path

@@ -113,3 +113,20 @@ def test_recorded_mode_from_synthesised_wavs(tmp_path, monkeypatch, capsys):
     records = [json.loads(x) for x in (out_dir / "transcript.jsonl").read_text().splitlines()]
     assert [r["event"] for r in records if r["event"] == "heard"] == ["heard", "heard"]
     assert list(out_dir.glob("prompt_*.wav"))
+
+
+def test_scene_graph_benchmark_output_as_the_scene(tmp_path, monkeypatch, capsys):
+    classes = ["__background__", "cup", "table", "sofa"]
+    preds = {"0": {"bbox": [[100, 100, 140, 150], [50, 140, 500, 300], [400, 100, 440, 150], [520, 80, 780, 400]],
+                   "bbox_labels": [1, 2, 1, 3], "bbox_scores": [0.9, 0.8, 0.85, 0.7],
+                   "rel_pairs": [[0, 1], [2, 3]], "rel_labels": [1, 1], "rel_scores": [0.6, 0.5]}}
+    cv2.imwrite(str(tmp_path / "room.jpg"), np.zeros((600, 800, 3), np.uint8))  # SGB's own size: no rescaling
+    info = {"idx_to_files": [str(tmp_path / "room.jpg")], "ind_to_classes": classes,
+            "ind_to_predicates": ["__background__", "on"]}
+    (tmp_path / "p.json").write_text(json.dumps(preds))
+    (tmp_path / "i.json").write_text(json.dumps(info))
+    code, out, _ = run(monkeypatch, capsys, ["--sgb", str(tmp_path / "p.json"), str(tmp_path / "i.json")],
+                       "the cup on the sofa\n")
+    assert code == 0 and last_json(out)["object_id"] == 3
+    code, _, err = run(monkeypatch, capsys, ["--sgb", str(tmp_path / "p.json"), str(tmp_path / "nope.json")])
+    assert code == 2 and len(err.strip().splitlines()) == 1
