@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import REGION_NOUNS, predicate_group
+from perception.lexicon import REGION_NOUNS, kinds_alike, predicate_group
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
@@ -242,6 +242,12 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         said = len(node.attributes) + sum(1 for e in graph.edges if graph.target in (e.subject, e.object))
         cands = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
         trace.append(f"no '{node.name}': {len(cands)} objects fit the rest of the command")
+        if not cands:  # nothing fits the rest either: offer things of the same kind ("a cat" for "the dog")
+            alike = [(o, sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0) for o, _ in pool
+                     if any(kinds_alike(node.name, n) for n in o.names)]
+            cands = [replace(_evaluate(o, WordMatch(0.0, "none"), graph, scene, sim), score=cos)
+                     for o, cos in sorted(alike, key=lambda oc: -oc[1])]
+            trace.append(f"objects of the same kind as '{node.name}': {len(cands)}")
     if not cands:
         return MatchResult((), missing_name=missing, trace=tuple(trace), stage="none")
     best = min(c.tier for c in cands)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 
 __all__ = [
-    "everyday_names", "REGION_NOUNS", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "REGION_NOUNS", "kinds_alike", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -129,6 +129,15 @@ _HYPERNYMS: dict[str, set[str]] = {
     "book": {"books"},
 }
 GENERIC_NOUNS = frozenset({"thing", "object", "item", "one", "stuff", "something", "it", "that", "this", "ones"})
+
+
+def kinds_alike(a: str, b: str) -> bool:
+    """True when two different names are kinds of one thing ("dog" and "cat" are animals, "mug"
+    and "bowl" containers): what a person may have meant when the named one is not there."""
+    if a == b:
+        return False
+    groups = [g for g, members in _HYPERNYMS.items() if g not in ("glass", "mug", "monitor", "light", "book")]
+    return any(a in _HYPERNYMS[g] and b in _HYPERNYMS[g] for g in groups)
 
 
 def synonyms_of(name: str) -> set[str]:

@@ -224,3 +224,14 @@ def test_simulated_user_answers_a_group_question(run_session):
     user = SimulatedUser(scene, scene.object(11).box_xywh, seed=3)
     report = Session(scene, ScriptedChannel(["the bottle"], replier=user), engine=DialogueEngine(scene)).run(max_commands=1)
     assert report.results[0].object_id == 11
+
+
+def test_a_missing_kind_offers_the_same_kind_of_thing(run_session):
+    from conftest import make_scene
+
+    scene = make_scene([(1, "cat", ["gray"], (100, 100, 80, 60)), (2, "remote", ["black"], (300, 120, 60, 20))], [])
+    r = run_session(scene, ["the dog on the couch", "yes"])
+    assert said(r)[0].startswith("I can't see a dog. Do you mean the gray cat")
+    assert r.results[0].object_id == 1
+    r = run_session(scene, ["the banana"])
+    assert r.results[0].status == "not_found"
