@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--sgb-rel-min", type=float, default=0.05, help="SGB: keep relations scoring at least this")
     src.add_argument("--sgb-top-k", type=int, default=30, help="SGB: at most this many relations")
     src.add_argument("--score-min", type=float, default=0.3, help="detector score threshold (default 0.3)")
+    src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
+                     help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
     g = p.add_argument_group("grounding")
     g.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")

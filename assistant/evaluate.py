@@ -95,8 +95,9 @@ def _histogram(rows: list[CaseResult]) -> dict[str, int]:
 class _Scenes:
     """Scene graphs per source, built once (photos go through the detector once per image)."""
 
-    def __init__(self) -> None:
+    def __init__(self, detector=None) -> None:
         self._cache: dict[tuple[str, str], SceneGraph | str] = {}
+        self.detector = detector
 
     def get(self, case: Case) -> SceneGraph | str:
         key = (str(case.source), str(case.image_id))
@@ -104,15 +105,14 @@ class _Scenes:
             self._cache[key] = self._build(case)
         return self._cache[key]
 
-    @staticmethod
-    def _build(case: Case) -> SceneGraph | str:
+    def _build(self, case: Case) -> SceneGraph | str:
         if not case.source.exists():
             return f"missing {case.kind} file {case.source}"
         try:
             if case.image is not None:
                 from perception.image_graph import scene_from_image
 
-                return scene_from_image(str(case.image))
+                return scene_from_image(str(case.image), self.detector)
             from perception.loaders import load_scene
 
             return load_scene(case.source, case.image_id)
@@ -174,14 +174,15 @@ def _skip(case: Case, policy: str, reason: str) -> CaseResult:
 
 def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | None = None, seed: int = 0,
              progress: Callable[[str], None] | None = None,
-             channel_factory: Callable[[ScriptedChannel], Channel] | None = None) -> Evaluation:
+             channel_factory: Callable[[ScriptedChannel], Channel] | None = None, detector=None) -> Evaluation:
+    """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one)."""
     from dataclasses import replace
 
     from dialogue.similarity import Similarity
 
     base = base or DialogueOptions()
     sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
-    scenes = _Scenes()
+    scenes = _Scenes(detector)
     results: list[CaseResult] = []
     total = len(cases) * len(policies)
     done = 0
@@ -216,6 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, help="only the first N cases")
     p.add_argument("--failures", type=int, default=15, help="failures listed with transcripts on the terminal")
     p.add_argument("--spoken", action="store_true", help="speak every command and reply with espeak-ng and recognise it")
+    p.add_argument("--score-min", type=float, default=None, help="detector score threshold for photo cases")
+    p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
+                   help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
 
@@ -248,16 +252,23 @@ def main(argv: list[str] | None = None) -> int:
         except Exception as exc:
             print(f"assistant eval: --spoken is unavailable: {str(exc).splitlines()[0]}", file=sys.stderr)
             return 2
+    try:
+        detector = _detector(args.score_min, args.class_score_min)
+    except ValueError as exc:
+        print(f"assistant eval: {exc}", file=sys.stderr)
+        return 2
     t0 = time.monotonic()
     progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     from dialogue.similarity import SimilarityError
 
     try:
-        ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory)
+        ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory,
+                      detector=detector)
     except SimilarityError as exc:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2
     ev.settings["spoken"] = bool(args.spoken)
+    ev.settings["detector"] = {"score_min": args.score_min, "class_score_min": args.class_score_min}
     print(markdown_table(ev))
     text = failures_text(ev, args.failures)
     if text:
@@ -271,3 +282,27 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\n{len(cases)} case(s) x {len(policies)} polic{'y' if len(policies) == 1 else 'ies'} in "
           f"{time.monotonic() - t0:.1f} s; report: {args.report}; histogram: {args.plot}")
     return 0
+
+
+def parse_class_thresholds(items: list[str]) -> tuple[tuple[str, float], ...]:
+    """ "dining table=0.2" -> (("dining table", 0.2),); one clear error for anything else."""
+    out = []
+    for item in items:
+        name, sep, value = item.rpartition("=")
+        try:
+            out.append((name.strip(), float(value)))
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise ValueError(f"expected CLASS=SCORE (e.g. 'dining table=0.2'), got {item!r}")
+    return tuple(out)
+
+
+def _detector(score_min: float | None, class_items: list[str]):
+    if score_min is None and not class_items:
+        return None
+    from perception.detector import CenterNetDetector, DetectorOptions
+
+    base = DetectorOptions()
+    return CenterNetDetector(options=DetectorOptions(score_min=base.score_min if score_min is None else score_min,
+                                                     class_score_min=parse_class_thresholds(class_items)))

@@ -15,6 +15,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scene", help="or a scene file (project JSON or Visual Genome)")
     p.add_argument("--image-id", help="image id in a scene file holding several images")
     p.add_argument("--score-min", type=float, default=0.3, help="detector score threshold")
+    p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
+                   help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     p.add_argument("--json", help="write the scene graph here (project format; loads back with --scene)")
     p.add_argument("--png", help="write boxes, names and the relation list here (needs --image)")
     args = p.parse_args(argv)

@@ -64,8 +64,12 @@ class SceneSource:
         from perception.detector import CenterNetDetector, DetectorError, DetectorOptions
         from perception.image_graph import scene_from_image
 
+        from .evaluate import parse_class_thresholds
+
         try:
-            detector = CenterNetDetector(options=DetectorOptions(score_min=self.args.score_min))
+            detector = CenterNetDetector(options=DetectorOptions(
+                score_min=self.args.score_min,
+                class_score_min=parse_class_thresholds(getattr(self.args, "class_score_min", []))))
             if self.camera is not None:
                 frame = self.camera.read()
                 scene = replace(scene_from_image(frame, detector), source=f"camera {self.args.camera}")
