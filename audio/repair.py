@@ -45,7 +45,7 @@ _VERB_MISHEARINGS = {"ramp": "grab", "crab": "grab", "grob": "grab", "grap": "gr
 # "bring meet the cup": the object pronoun after a command verb, as recognisers mishear it
 _AFTER_VERB = {"meet": "me", "mee": "me", "knee": "me", "mi": "me", "mean": "me"}
 _VERBS = frozenset({"grab", "bring", "give", "get", "hand", "pass", "show", "fetch", "find", "tell"})
-# words a misheard span may become although they are protected themselves ("left post" -> leftmost)
+# words two misheard words may be joined into although they are protected ("left post" -> leftmost)
 _EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "closest", "nearest", "farthest",
                             "furthest", "biggest", "smallest", "largest"})
 
@@ -156,7 +156,7 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
     phrases = {normalise_transcript(v) for v in vocabulary} | answer_set
     phrases.discard("")
     known = {w for p in phrases for w in p.split()} | PROTECTED_WORDS
-    singles = sorted(({p for p in phrases if " " not in p} - PROTECTED_WORDS) | _EXTRA_TARGETS)
+    singles = sorted({p for p in phrases if " " not in p} - PROTECTED_WORDS)
     doubles = sorted({p for p in phrases if p.count(" ") == 1})
     out: list[str] = []
     pairs: list[tuple[str, str]] = []
@@ -203,7 +203,7 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
                     best = min(best or (9,), (s[0], mismatch, -2, s[1], cand))
         elif compound_ok:
             joined = w + nxt
-            for cand in singles:
+            for cand in (*singles, *sorted(_EXTRA_TARGETS)):   # extras only ever join two words
                 if edit_distance(joined, cand) <= 1 and len(cand) >= 5:
                     best = min(best or (9,), (0, 0, -2, edit_distance(joined, cand) / len(cand), cand))
         if best is None:

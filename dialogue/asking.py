@@ -187,7 +187,7 @@ def group_question(options: list[Option], total: int, name: str, missing: str | 
     head = f"I can't see {_a(missing)}. " if missing else ""
     if lead:
         head += lead + " "
-    what = plural(name)
+    what = plural(name) if name else "things that could fit"
     kind = "Which colour is it" if options and options[0].text.startswith("the ") and not options[0].text.startswith(
         "the one") else "Which one is it"
     return f"{head}I can see {total} {what}. {kind}: {join_or([o.text for o in options])}?"

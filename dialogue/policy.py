@@ -116,7 +116,8 @@ def next_move(cands: list[Candidate], result: MatchResult, graph: LanguageGraph,
     if options.policy == "default" and len(cands) > 2 * options.max_options:
         groups = group_options([c.object_id for c in cands], scene, options.max_options)
         if groups:
-            name = scene.object(cands[0].object_id).name
+            names = {scene.object(c.object_id).name for c in cands}
+            name = names.pop() if len(names) == 1 else ""
             return Move("choice", group_question(groups, len(cands), name, result.missing_name, _lead(result, graph)),
                         options=tuple(groups))
     batch = cands[offset:offset + options.max_options] or cands[:options.max_options]

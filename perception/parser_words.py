@@ -308,10 +308,34 @@ def _match(words: list[str], i: int, table: dict, longest: int = 6):
     return 0, None
 
 
+_SUBJECTS = frozenset("i we you they he she".split())
+_MODALS = frozenset("can could will would shall should need needs want wants like see know think have has got get "
+                    "'d 'll do did must may might just really".split())
+
+
+def _drop_speaker_clause(words: list[str]) -> list[str]:
+    """ "we need the red cup", "then i can drawer" (a recogniser's words): a leading pronoun and
+    its verbs are not the object; keep from the first determiner within four words, else drop
+    the pronoun and any modal or verb words after it."""
+    if not words or words[0] not in _SUBJECTS:
+        return words
+    for k in range(1, min(5, len(words))):
+        if words[k] in DETERMINERS:
+            return words[k:]
+    k = 1
+    while k < len(words) and words[k] in _MODALS:
+        k += 1
+    return words[k:] if k < len(words) else words
+
+
 def strip_command(words: list[str]) -> list[str]:
     changed = True
     while changed and words:
         changed = False
+        shorter = _drop_speaker_clause(words)
+        if shorter is not words:
+            words, changed = shorter, True
+            continue
         for p in COMMAND_PREFIXES:
             if tuple(words[:len(p)]) == p:
                 words, changed = words[len(p):], True

@@ -235,3 +235,12 @@ def test_a_missing_kind_offers_the_same_kind_of_thing(run_session):
     assert r.results[0].object_id == 1
     r = run_session(scene, ["the banana"])
     assert r.results[0].status == "not_found"
+
+
+def test_a_group_question_over_mixed_kinds_does_not_name_one_kind(run_session):
+    from conftest import make_scene
+
+    names = ["cup", "book", "plate"]
+    objects = [(i, names[i % 3], ["red" if i < 6 else "blue"], (40 + 60 * i, 100, 30, 80)) for i in range(12)]
+    r = run_session(make_scene(objects, [], size=(800, 400)), ["the thing"])
+    assert said(r)[0] == "I can see 12 things that could fit. Which colour is it: the red one or the blue one?"
