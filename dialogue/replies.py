@@ -115,7 +115,11 @@ def understand_reply(text: str, question: Literal["choice", "validation"], n_opt
         if inner.kind in ("choice", "describe"):
             return inner if lead in ("yes", "yeah", "yep") or question == "choice" else Reply("no", text, graph=inner.graph, index=inner.index)
         if inner.kind in ("yes", "no", "none"):
-            return Reply(inner.kind if inner.kind != "none" else ("no" if question == "validation" else "none"), text)
+            inner_kind = inner.kind if inner.kind != "none" else ("no" if question == "validation" else "none")
+            lead_kind = "yes" if lead in ("yes", "yeah", "yep") else ("no" if question == "validation" else "none")
+            if inner_kind != lead_kind:  # "yes, not that": contradicts itself, ask again
+                return Reply("unknown", text)
+            return Reply(inner_kind, text)
         return Reply("yes" if lead in ("yes", "yeah", "yep") else "no", text)
     graph = parse(text)
     if graph.is_empty:

@@ -87,3 +87,9 @@ def test_not_understood(text):
 def test_normalise_utterance():
     assert normalise_utterance("Two.") == "two"
     assert normalise_utterance("  The SECOND one!! ") == "the second one"
+
+
+def test_a_self_contradicting_answer_is_asked_again():
+    assert kind("yes not that", "validation", 1)[0] == "unknown"
+    assert kind("no nope", "validation", 1)[0] == "no"
+    assert kind("yes yes", "validation", 1)[0] == "yes"
