@@ -97,7 +97,7 @@ def _options(args: argparse.Namespace) -> DialogueOptions:
 
 def _run(args: argparse.Namespace) -> int:
     from dialogue.engine import DialogueEngine
-    from dialogue.session import Session, SessionLog
+    from dialogue.session import SessionLog
     from dialogue.similarity import Similarity, SimilarityError
 
     from .options import default_log_path
@@ -113,7 +113,8 @@ def _run(args: argparse.Namespace) -> int:
         source = SceneSource(args)
         scene, image = source.next()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
-        engine = DialogueEngine(scene, options, sim=sim)
+        sim.preload()  # the greeting need not wait for sentence-transformers; the first command does
+        engine = DialogueEngine(scene, options, sim=sim, warm_now=False)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
         raise CliError(str(exc)) from None
@@ -147,29 +148,40 @@ def _run(args: argparse.Namespace) -> int:
 
     greeting = None if args.quiet else "What should I get? (say or type a command; 'quit' to stop)"
     try:
-        if not source.live:
-            Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting).run()
-        else:  # a fresh frame, and so a fresh scene graph, for every command
-            while True:
-                report = Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting,
-                                 close=False).run(max_commands=1)
-                if report.input_ended:
-                    break
-                greeting = None
-                try:
-                    scene, image = source.next()
-                except WiringError as exc:
-                    print(f"assistant: {exc}", file=sys.stderr)
-                    break
-                engine = DialogueEngine(scene, options, sim=sim)
-                if annotate is not None:
-                    annotate.show(scene, image)
+        return _sessions(source, scene, image, engine, channel, annotate, log, options, sim, on_result, greeting)
+    except SimilarityError as exc:  # the model failed to load in the background
+        raise CliError(str(exc)) from None
     finally:
         channel.close()
         log.close()
         if result_file is not None:
             result_file.close()
-    return 0
+
+
+def _sessions(source, scene, image, engine, channel, annotate, log, options, sim, on_result, greeting) -> int:
+    """One session over a fixed scene; with a camera, one session per command, each on a new frame."""
+    from dialogue.engine import DialogueEngine
+    from dialogue.session import Session
+
+    from .wiring import WiringError
+
+    if not source.live:
+        Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting).run()
+        return 0
+    while True:
+        report = Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting,
+                         close=False).run(max_commands=1)
+        if report.input_ended:
+            return 0
+        greeting = None
+        try:
+            scene, image = source.next()
+        except WiringError as exc:
+            print(f"assistant: {exc}", file=sys.stderr)
+            return 0
+        engine = DialogueEngine(scene, options, sim=sim)
+        if annotate is not None:
+            annotate.show(scene, image)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -98,10 +98,11 @@ class _Model:
 
 
 class DialogueEngine:
-    """Pure dialogue core over one scene. ``parse`` is the language parser."""
+    """Pure dialogue core over one scene. ``parse`` is the language parser; ``warm_now=False``
+    embeds the scene's labels on the first command instead of now (while the model loads)."""
 
     def __init__(self, scene: SceneGraph, options: DialogueOptions | None = None, sim: Similarity | None = None,
-                 parse: Callable[[str], LanguageGraph] | None = None) -> None:
+                 parse: Callable[[str], LanguageGraph] | None = None, warm_now: bool = True) -> None:
         if parse is None:
             from perception.parser import parse as default_parse
             parse = default_parse
@@ -114,7 +115,15 @@ class DialogueEngine:
         self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
         self._cmd: _Command | None = None
-        self.sim.warm(self._scene_labels())
+        self._cold = True
+        if warm_now:
+            self._warm()
+
+    def _warm(self) -> None:
+        """Embed every label of the scene in one batch (once; the cache is per process)."""
+        if self._cold:
+            self.sim.warm(self._scene_labels())
+            self._cold = False
 
     # --- typed wrappers over the transitions table -------------------------------------------
     @property
@@ -191,6 +200,7 @@ class DialogueEngine:
 
     def _on_command(self, heard: Event, text: str) -> Turn:
         graph = self.parse(text)
+        self._warm()
         self._fire("command")
         events = [heard, Event("parsed", {"graph": graph.describe(), "target": graph.target_node().name if graph.nodes else None,
                                           "triplets": [list(t) for t in graph.triplets()]})]

@@ -5,9 +5,8 @@ embedded in one call. The sentence model is located by :func:`locate_sentence_mo
 """
 from __future__ import annotations
 
-import contextlib
-import io
 import os
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
@@ -57,6 +56,7 @@ class WordMatch:
 NONE = WordMatch(0.0, "none")
 _EMBED_CACHE: dict[str, np.ndarray] = {}
 _MODELS: dict[str, object] = {}
+_LOAD_LOCK = threading.Lock()
 
 
 class Similarity:
@@ -74,28 +74,44 @@ class Similarity:
         self._pair_cache: dict[tuple[str, str], float] = {}
 
     # --- embeddings ---------------------------------------------------------------------------
+    def preload(self) -> None:
+        """Start loading the sentence model in the background (importing sentence-transformers
+        takes seconds); the first embedding waits for it, and a failure is raised there."""
+        if self.use_embeddings and self.model_path not in _MODELS:
+            threading.Thread(target=self._preload, name="sentence-model", daemon=True).start()
+
+    def _preload(self) -> None:
+        try:
+            self._model()
+        except SimilarityError:
+            pass  # raised again, in the caller's thread, by the first embedding
+
     def _model(self):
         model = _MODELS.get(self.model_path)
-        if model is None:
-            os.environ.setdefault("HF_HUB_OFFLINE", "1")
-            os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
-            os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")
+        if model is not None:
+            return model
+        with _LOAD_LOCK:
+            model = _MODELS.get(self.model_path)
+            if model is not None:
+                return model
+            for key, value in (("HF_HUB_OFFLINE", "1"), ("TRANSFORMERS_OFFLINE", "1"), ("TOKENIZERS_PARALLELISM", "false"),
+                               ("HF_HUB_DISABLE_PROGRESS_BARS", "1"), ("TRANSFORMERS_VERBOSITY", "error")):
+                os.environ.setdefault(key, value)
             try:
-                with contextlib.redirect_stderr(io.StringIO()):
-                    import torch
+                import torch
 
-                    # one thread: a single short phrase is 60x slower with two on a busy 2-core
-                    # machine (scripts/bench_grounding.py), batches lose little
-                    torch.set_num_threads(1)
-                    from sentence_transformers import SentenceTransformer
-                    model = SentenceTransformer(self.model_path, device="cpu")
+                # one thread: a single short phrase is 60x slower with two on a busy 2-core
+                # machine (scripts/bench_grounding.py), batches lose little
+                torch.set_num_threads(1)
+                from sentence_transformers import SentenceTransformer
+                model = SentenceTransformer(self.model_path, device="cpu")
             except ImportError:
                 raise SimilarityError("sentence-transformers is missing: install it with "
                                       "'pip install sentence-transformers'") from None
             except Exception as exc:  # a broken model directory
                 raise SimilarityError(f"cannot load the sentence model from {self.model_path}: {exc}") from None
             _MODELS[self.model_path] = model
-        return model
+            return model
 
     def warm(self, labels: Iterable[str]) -> int:
         """Embed every label not yet cached, in one batch; returns how many were new."""

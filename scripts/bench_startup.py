@@ -2,7 +2,8 @@
 """Start-up time and memory of the text-mode assistant.
 
 * **Time to ready**: ``.venv/bin/assistant --no-log`` is started with pipes; the clock runs from
-  the spawn until its first prompt (the greeting, "What should I get?") is read from its stdout.
+  the spawn until its first prompt (the greeting, "What should I get?") is read from its stdout,
+  and until the answer to a first command typed at once ("the cup" -> "Do you mean ...?").
   Then "quit" is written and the process exits; its peak RSS comes from ``os.wait4`` (the rusage of
   that one child). Median (and min/max) over ``--runs`` runs.
 * **Breakdown**: a fresh ``python`` subprocess does the start-up steps one after the other and
@@ -28,6 +29,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 READY_TEXT = "What should I get"
+FIRST_COMMAND = "the cup"          # on the demo scene: asks "Do you mean the green cup ...?"
+ANSWER_TEXT = "Do you mean"
 PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.parser"
 
 STEPS_CODE = r"""
@@ -66,11 +69,11 @@ def time_to_ready(timeout_s: float) -> dict:
     t0 = time.perf_counter()
     proc = subprocess.Popen([str(exe), "--no-log"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env, cwd=str(ROOT))
-    ready_s, seen = None, []
+    ready_s, answer_s, seen = None, None, []
     sel = selectors.DefaultSelector()
     sel.register(proc.stdout, selectors.EVENT_READ)
     try:
-        while ready_s is None and time.perf_counter() - t0 < timeout_s:
+        while answer_s is None and time.perf_counter() - t0 < timeout_s:
             if not sel.select(timeout=0.5):
                 if proc.poll() is not None:
                     break
@@ -79,10 +82,14 @@ def time_to_ready(timeout_s: float) -> dict:
             if not line:
                 break
             seen.append(line)
-            if READY_TEXT in line:
+            if ready_s is None and READY_TEXT in line:
                 ready_s = time.perf_counter() - t0
+                proc.stdin.write(FIRST_COMMAND + "\n")   # typed at once: waits for the model if it still loads
+                proc.stdin.flush()
+            elif ready_s is not None and ANSWER_TEXT in line:
+                answer_s = time.perf_counter() - t0
         if ready_s is not None:
-            proc.stdin.write("quit\n")
+            proc.stdin.write("quit\nquit\n")
             proc.stdin.flush()
         proc.stdin.close()
     except BrokenPipeError:
@@ -108,7 +115,7 @@ def time_to_ready(timeout_s: float) -> dict:
         tail = (err.strip().splitlines() or ["no output"])[-1]
         raise RuntimeError(f"no first prompt within {timeout_s:.0f} s (exit {proc.returncode}): {tail}")
     total_s = time.perf_counter() - t0
-    return {"ready_s": ready_s, "total_s": total_s, "exit": proc.returncode,
+    return {"ready_s": ready_s, "first_answer_s": answer_s, "total_s": total_s, "exit": proc.returncode,
             "peak_rss_mb": usage.ru_maxrss / 1024 if usage is not None else None}
 
 
@@ -157,21 +164,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench_startup: {exc}", file=sys.stderr)
         return 2
     rs = [r["ready_s"] for r in ready]
+    ans = [r["first_answer_s"] for r in ready if r["first_answer_s"] is not None]
     rss = [r["peak_rss_mb"] for r in ready if r["peak_rss_mb"] is not None]
     names = [s[0] for s in steps_runs[0]]
     steps = [{"step": n, "ms": statistics.median(run[i][1] for run in steps_runs),
               "peak_rss_mb": statistics.median(run[i][2] for run in steps_runs)} for i, n in enumerate(names)]
     total_ms = sum(s["ms"] for s in steps)
     summary = {"runs": runs, "ready_s_median": statistics.median(rs), "ready_s_min": min(rs), "ready_s_max": max(rs),
+               "first_answer_s_median": statistics.median(ans) if ans else None,
                "peak_rss_mb_median": statistics.median(rss) if rss else None, "per_run": ready,
                "breakdown_runs": b_runs, "breakdown": steps, "breakdown_total_ms": total_ms,
                "project_alone_import_ms": alone, "heavy_modules_in_project_import": heavy}
 
     print(f"\nStart-up of `.venv/bin/assistant --no-log` (text mode, piped), {runs} runs\n")
-    print("| time to first prompt p50 (s) | min | max | peak RSS p50 (MB) |")
-    print("|---:|---:|---:|---:|")
-    print(f"| {summary['ready_s_median']:.2f} | {min(rs):.2f} | {max(rs):.2f} | "
+    print("| time to first prompt p50 (s) | min | max | first command answered p50 (s) | peak RSS p50 (MB) |")
+    print("|---:|---:|---:|---:|---:|")
+    first = f"{summary['first_answer_s_median']:.2f}" if ans else "-"
+    print(f"| {summary['ready_s_median']:.2f} | {min(rs):.2f} | {max(rs):.2f} | {first} | "
           f"{summary['peak_rss_mb_median']:.0f} |" if rss else "| - |")
+    print(f"\n(\"{FIRST_COMMAND}\" is typed as soon as the greeting appears; the sentence model loads in the "
+          "background meanwhile, so the first answer includes what is left of that load.)")
     print(f"\nBreakdown (fresh interpreter, steps in order, median of {b_runs})\n")
     print("| step | ms | share | peak RSS after (MB) |")
     print("|---|---:|---:|---:|")

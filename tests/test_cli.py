@@ -80,3 +80,13 @@ def test_eof_mid_question_ends_cleanly():
     p = run(["--no-log"], "the cup\n")
     assert p.returncode == 0
     assert json.loads(p.stdout.splitlines()[-1])["status"] == "no_reply"
+
+
+def test_a_broken_sentence_model_fails_in_one_line(tmp_path):
+    model = tmp_path / "model"
+    model.mkdir()
+    (model / "config.json").write_text("{not json")
+    p = run(["--no-log", "--sentence-model", str(model)], "the cup\n")
+    assert p.returncode == 2
+    err = [line for line in p.stderr.splitlines() if line.startswith("assistant:")]
+    assert len(err) == 1 and "cannot load the sentence model" in err[0] and "Traceback" not in p.stderr
