@@ -11,7 +11,7 @@ from perception.scene import ObjectId, SceneGraph
 
 from .asking import Option
 from .candidates import Candidate, resolve_positionals
-from .matching import match_default, matching_objects
+from .matching import fold_regions, match_default, matching_objects
 from .options import DialogueOptions
 from .policy import Move
 from .replies import Reply, normalise_utterance
@@ -64,7 +64,9 @@ def describe_among(graph: LanguageGraph, among: list[ObjectId], scene: SceneGrap
     """The options a description fits ("the one on the sofa", "the red one", "the left one").
 
     Matched over the whole scene, since relations reach objects outside the options, then
-    kept to the options; positional words pick among the options by their boxes."""
+    kept to the options; positional words pick among the options by their boxes, and a
+    positional that picks none of them ("the fourth one" of three) fits nothing."""
+    graph = fold_regions(graph, scene, sim)
     result = match_default(graph, scene, sim, options.duplicate_iou, resolve_positions=False)
     ids = [c.object_id for c in result.candidates if c.object_id in among]
     for c in result.candidates:
@@ -73,9 +75,8 @@ def describe_among(graph: LanguageGraph, among: list[ObjectId], scene: SceneGrap
     if positionals and ids:
         refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
                 for i, p in enumerate(positionals) if p.reference is not None}
-        pick = resolve_positionals(positionals, [Candidate(i) for i in ids], scene, refs)
-        if pick is not None:
-            return [pick.object_id]
+        chosen = resolve_positionals(positionals, [Candidate(i) for i in ids], scene, refs)
+        return [chosen.object_id] if chosen is not None else []
     return ids
 
 def is_new_command(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity) -> bool:

@@ -13,15 +13,17 @@ from typing import Callable
 from transitions import Machine
 
 from perception.language import LanguageGraph
+from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
+from .answers import describe_among, is_new_command, pick
 from .asking import describe
 from .candidates import Candidate, MatchResult
 from .channel import Expectation, Prompt, PromptKind, Utterance
+from .matching import match_default
 from .options import DialogueOptions
 from .policy import Move, drop, match, narrow_to, next_move
-from .answers import describe_among, is_new_command, pick
-from .replies import choice_words, understand_reply
+from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
 from .result import GroundingResult
 from .similarity import Similarity
 
@@ -116,6 +118,7 @@ class DialogueEngine:
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
         self._cmd: _Command | None = None
         self._cold = True
+        self._spoken = False
         if warm_now:
             self._warm()
 
@@ -161,6 +164,7 @@ class DialogueEngine:
         if utterance is None:
             return self._end("end of input")
         text = " ".join(utterance.text.split())
+        self._spoken = utterance.source == "speech"
         heard = Event("heard", {"text": text, "source": utterance.source, "state": self.state.value,
                                 **({"heard_text": utterance.heard_text} if utterance.heard_text is not None else {}),
                                 **({"repairs": [list(r) for r in utterance.repairs]} if utterance.repairs else {})})
@@ -169,7 +173,7 @@ class DialogueEngine:
                                   "That was too long for me. Please say it in a few words.")
         if self.state is State.WAITING_REPLY and self._cmd is not None and self._cmd.move is not None:
             return self._on_reply(heard, text)
-        if text.lower() in ("quit", "exit", "goodbye", "bye"):
+        if normalise_utterance(text) in QUIT_WORDS:
             return self._end("quit", [heard])
         if not text:
             return self._say_only([heard], "I didn't catch that. What should I get?")
@@ -180,8 +184,11 @@ class DialogueEngine:
 
     def _stray_reply(self, text: str) -> bool:
         """An answer ("yes", "the second one") typed when no question is open."""
-        reply = understand_reply(text, "choice", 6, self.parse)
-        return reply.kind in ("yes", "no", "choice", "none", "repeat", "cancel")
+        reply = understand_reply(text, "choice", 6, self.parse, spoken=self._spoken)
+        if reply.kind in ("yes", "no", "choice", "none", "exclude", "repeat", "cancel"):
+            return True
+        graph = self.parse(text)  # "the one on the left": an answer's words, no object named
+        return not graph.is_empty and graph.target_node().name in ("one", "ones")
 
     def _say_only(self, events: list[Event], text: str, kind: PromptKind = "hint") -> Turn:
         expect = self._expect_reply(self._cmd.move) if (self.state is State.WAITING_REPLY and self._cmd and self._cmd.move) \
@@ -280,8 +287,13 @@ class DialogueEngine:
             raise RuntimeError("no open question")
         move = cmd.move
         question = "choice" if move.kind == "choice" else "validation"
-        reply = understand_reply(text, question, len(move.options), self.parse)
+        reply = understand_reply(text, question, len(move.options), self.parse, self._option_nouns(move),
+                                 spoken=self._spoken)
         events = [heard, Event("reply", {"reply": reply.kind, "index": reply.index, "text": text})]
+        if reply.kind == "empty" and not self._spoken:  # a blank line: ask again, nothing counted
+            self._fire("reask")
+            return Turn((_question(move, "hint", f"I didn't catch that. {move.text}"),), tuple(events),
+                        self._expect_reply(move))
         if reply.kind == "quit":
             return self._end("quit", events)
         if reply.kind == "cancel":
@@ -293,6 +305,23 @@ class DialogueEngine:
         if reply.kind == "new_command" or (reply.kind == "describe" and is_new_command(reply, move, self.scene, self.sim)):
             events.append(Event("ignored", {"reason": "new command instead of an answer"}))
             return self._restart(events, text)
+        if reply.kind == "exclude":  # "not the green one": every offered option but that
+            excluded = pick(replace(reply, kind="choice" if reply.index is not None else "describe"), move, self.scene,
+                            self.sim, self.options)
+            if excluded == "unknown" or excluded == "rejected":
+                return self._not_understood(events, move)
+            gone = set(excluded) if isinstance(excluded, list) else {excluded}
+            rest = [i for o in move.options for i in o.ids if i not in gone]
+            if not rest:
+                return self._not_understood(events, move)
+            self._fire("answer")
+            cmd.rejections += 1
+            cmd.rejected_ids |= gone
+            cmd.candidates = narrow_to(cmd.candidates, rest) or cmd.candidates
+            if len(cmd.candidates) == 1:
+                return self._finish("grounded", events, cmd.candidates[0].object_id)
+            cmd.offset = 0
+            return self._advance(events)
         picked = pick(reply, move, self.scene, self.sim, self.options)
         if picked == "unknown":
             return self._not_understood(events, move)
@@ -301,6 +330,9 @@ class DialogueEngine:
         if isinstance(picked, list):  # a narrowed set of candidates
             if len(picked) == 1:
                 return self._finish("grounded", events, picked[0])
+            if set(picked) >= {i for o in move.options for i in o.ids} and len(move.options) > 1:
+                self._fire("reask")  # the answer fits every option: it chose nothing
+                return self._not_understood(events, move)
             cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
             cmd.offset = 0
             return self._advance(events)
@@ -313,14 +345,35 @@ class DialogueEngine:
                 cmd.widened = True
                 cmd.candidates = drop(list(cmd.match.fallback), cmd.rejected_ids)
                 events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
-            if reply.graph is not None and cmd.candidates:  # "no, the red one"
-                narrowed = describe_among(reply.graph, [c.object_id for c in cmd.candidates], self.scene, self.sim,
-                                          self.options)
-                if narrowed:
-                    cmd.candidates = narrow_to(cmd.candidates, narrowed)
+            if reply.graph is not None:  # "no, the red one": the correction says what they mean
+                corrected = self._corrected(reply.graph, cmd)
+                if corrected:
+                    cmd.candidates = corrected
+                    events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
             cmd.offset = 0
             return self._advance(events)
         return self._finish("grounded", events, picked)
+
+    def _corrected(self, graph: LanguageGraph, cmd: _Command) -> list[Candidate]:
+        """Candidates a correction describes: among those left, else over the whole scene under
+        the command's own noun ("no, the red one" -> the red cup), never one turned down."""
+        left = describe_among(graph, [c.object_id for c in cmd.candidates], self.scene, self.sim, self.options)
+        if left:
+            return narrow_to(cmd.candidates, left)
+        node = graph.target_node()
+        if is_generic(node.name) and not cmd.graph.is_empty:
+            graph = replace(graph, nodes=tuple(replace(n, name=cmd.graph.target_node().name) if i == graph.target else n
+                                               for i, n in enumerate(graph.nodes)))
+        found = match_default(graph, self.scene, self.sim, self.options.duplicate_iou)
+        return [c for c in found.candidates if c.object_id not in cmd.rejected_ids and c.tier[0] == 0]
+
+    def _option_nouns(self, move: Move) -> frozenset[str]:
+        words: set[str] = set()
+        for o in move.options:
+            for i in o.ids:
+                for n in self.scene.object(i).names:
+                    words.update(n.split())
+        return frozenset(words)
 
     def _restart(self, events: list[Event], text: str) -> Turn:
         self._cmd = None
@@ -347,6 +400,7 @@ class DialogueEngine:
         else:
             hint = "Please say yes or no."
         cmd.questions += 1
+        cmd.asked.append(tuple(o.text for o in move.options))
         events.append(Event("asked", {"question": move.kind, "text": f"{hint} {move.text}", "hint": True,
                                       "options": [o.text for o in move.options], "number": cmd.questions}))
         return Turn((_question(move, "hint", f"{hint} {move.text}"),), tuple(events), self._expect_reply(move))

@@ -7,8 +7,12 @@ from dialogue.replies import normalise_utterance, understand_reply
 from perception.parser import parse
 
 
-def kind(text, question="choice", n=3):
-    r = understand_reply(text, question, n, parse)
+HOMOPHONES = {"won", "to", "too", "tree", "for"}
+
+
+def kind(text, question="choice", n=3, spoken=None):
+    spoken = text in HOMOPHONES if spoken is None else spoken  # recogniser homophones: spoken replies only
+    r = understand_reply(text, question, n, parse, spoken=spoken)
     return r.kind, r.index
 
 
@@ -38,6 +42,8 @@ def test_ordinals_and_numbers_in_a_choice(text, index):
 
 def test_four_homophone_with_four_options():
     assert kind("for", n=4) == ("choice", 3)
+    assert kind("for", n=4, spoken=False)[0] != "choice"  # typed "for" is no number
+    assert kind("tree", spoken=False)[0] == "describe"      # typed "the tree" may be a tree
     assert kind("number four", n=4) == ("choice", 3)
 
 
@@ -93,3 +99,31 @@ def test_a_self_contradicting_answer_is_asked_again():
     assert kind("yes not that", "validation", 1)[0] == "unknown"
     assert kind("no nope", "validation", 1)[0] == "no"
     assert kind("yes yes", "validation", 1)[0] == "yes"
+
+
+@pytest.mark.parametrize("text, index", [("the first cup", 0), ("the second cup", 1), ("the third mug", 2)])
+def test_an_ordinal_with_the_options_noun_is_option_order(text, index):
+    r = understand_reply(text, "choice", 3, parse, option_nouns=frozenset({"cup", "mug"}))
+    assert (r.kind, r.index) == ("choice", index)
+
+
+@pytest.mark.parametrize("text, expected", [("I want the second one", ("choice", 1)), ("take the red one", ("describe", None)),
+                                            ("bring me the first one", ("choice", 0)), ("grab the laptop", ("new_command", None))])
+def test_a_command_verb_before_an_answer(text, expected):
+    r = understand_reply(text, "choice", 3, parse)
+    assert (r.kind, r.index if r.kind == "choice" else None) == expected
+
+
+def test_negation_and_alternatives():
+    r = understand_reply("not the green one", "choice", 3, parse)
+    assert r.kind == "exclude" and r.graph is not None
+    assert understand_reply("not the first one", "choice", 3, parse).kind == "exclude"
+    assert understand_reply("not the red one", "validation", 1, parse).kind == "no"
+    assert kind("the first or the second")[0] == "unknown"
+
+
+def test_unicode_is_folded():
+    from dialogue.replies import normalise_utterance
+
+    assert normalise_utterance("the cüp ☕") == "the cup"
+    assert normalise_utterance("ｔｈｅ ｓｅｃｏｎｄ") == "the second"

@@ -35,7 +35,8 @@ def test_vague_command_asks_and_a_description_answers(run_session, demo):
 
 @pytest.mark.parametrize("answer, expected", [("the second one", 5), ("two", 5), ("number three", 6), ("first", 4),
                                               ("the last one", 6), ("the red one", 6), ("the green one", 4),
-                                              ("the one next to the laptop", 5), ("the left one", 6), ("to", 5)])
+                                              ("the one next to the laptop", 5), ("the left one", 6),
+                                              ("the first cup", 4), ("I want the second one", 5)])
 def test_every_answer_form_picks_its_option(run_session, demo, answer, expected):
     r = run_session(demo, ["the cup", answer])
     assert r.results[0].status == "grounded" and r.results[0].object_id == expected
@@ -244,3 +245,39 @@ def test_a_group_question_over_mixed_kinds_does_not_name_one_kind(run_session):
     objects = [(i, names[i % 3], ["red" if i < 6 else "blue"], (40 + 60 * i, 100, 30, 80)) for i in range(12)]
     r = run_session(make_scene(objects, [], size=(800, 400)), ["the thing"])
     assert said(r)[0] == "I can see 12 things that could fit. Which colour is it: the red one or the blue one?"
+
+
+def test_recogniser_homophones_count_only_for_speech(engine_for, demo):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    engine.handle(Utterance("the cup", source="speech"))
+    turn = engine.handle(Utterance("to", source="speech"))
+    assert turn.result is not None and turn.result.object_id == 5
+    engine = engine_for(demo)
+    engine.handle(Utterance("the cup"))
+    turn = engine.handle(Utterance("to"))
+    assert turn.result is None and turn.prompts[0].kind == "hint"
+
+
+def test_replies_that_choose_nothing_are_asked_again(run_session, demo):
+    r = run_session(demo, ["the cup", "the fifth one", "the second one"])
+    assert said(r)[1].startswith("Please say first, second or third") and r.results[0].object_id == 5
+    r = run_session(demo, ["the cup", "not the green one", "the one on the sofa"])
+    assert "green" not in said(r)[1] and r.results[0].object_id == 6
+    r = run_session(demo, ["the cup", "", "the second one"])
+    assert said(r)[1].startswith("I didn't catch that.") and r.results[0].object_id == 5 and r.results[0].questions == 1
+    r = run_session(demo, ["the green cup under the sofa", "the second one", "yes"])  # one option: no "second"
+    assert said(r)[1].startswith("Please say yes or no.") and r.results[0].object_id == 4
+
+
+def test_a_correction_after_no_is_followed(run_session, paper_scene):
+    r = run_session(paper_scene, ["the green cup under the table", "no, the red one", "yes"])
+    assert "red cup" in said(r)[1] and r.results[0].object_id == 11
+
+
+def test_quit_in_any_spelling_and_a_one_without_a_question(run_session, demo):
+    assert flow(run_session(demo, ["Quit.", "the cup"])) == ["heard", "ended"]
+    assert flow(run_session(demo, ["good bye"])) == ["heard", "ended"]
+    r = run_session(demo, ["the one on the left"])
+    assert said(r) == ["There is no open question. What should I get?"] and not r.results
