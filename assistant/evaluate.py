@@ -67,10 +67,12 @@ class Evaluation:
                 out["failures"][r.failure] = out["failures"].get(r.failure, 0) + 1
         images = [r for r in rows if r.detection]
         if images:  # the paper's batch split: grounding given what the detector found
-            seen = [r for r in images if r.detection.get("target_detected") is not False]
+            seen = [r for r in images if r.detection.get("target_detected") is True]
+            absent = [r for r in images if r.detection.get("target_detected") is None]
             out["image_cases"] = {"cases": len(images), "success_rate": _rate(images),
                                   "target_detected": len(seen), "success_rate_when_detected": _rate(seen),
-                                  "mean_questions_when_detected": _mean_q(seen)}
+                                  "mean_questions_when_detected": _mean_q(seen),
+                                  "no_target": len(absent), "success_rate_no_target": _rate(absent)}
         return out
 
     def skipped(self) -> list[CaseResult]:
@@ -126,7 +128,7 @@ def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed:
     from dialogue.session import Session
 
     if case.image is None and case.target is not None and not scene.has(case.target):
-        return _skip(case, options.policy, f"target {case.target} is not in the scene")
+        return _skip(case, options.policy, f"target {case.target!r} is not in the scene")
     target_box = case.target_box if case.image is not None else (
         scene.object(case.target).box_xywh if case.target is not None else None)
     user = SimulatedUser(scene, target_box, seed=seed)

@@ -37,11 +37,12 @@ def markdown_table(ev: Evaluation, with_paper: bool = True) -> str:
     detected = [(p, ev.summary(p).get("image_cases")) for p in ev.policies]
     if any(d for _, d in detected):
         out += "\n\nPhoto cases (scene graphs built by the detector):\n\n| policy | photo cases | success | target detected | " \
-               "success when detected | mean questions when detected |\n|---|---|---|---|---|---|"
+               "success when detected | mean questions when detected | nothing to find: success |\n|---|---|---|---|---|---|---|"
         for p, d in detected:
             if d:
                 out += (f"\n| {p} | {d['cases']} | {d['success_rate']:.3f} | {d['target_detected']} | "
-                        f"{d['success_rate_when_detected']:.3f} | {d['mean_questions_when_detected']:.2f} |")
+                        f"{d['success_rate_when_detected']:.3f} | {d['mean_questions_when_detected']:.2f} | "
+                        f"{d['success_rate_no_target']:.3f} ({d['no_target']}) |")
     splits = []
     for p in ev.policies:
         f = ev.summary(p)["failures"]

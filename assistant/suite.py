@@ -73,7 +73,7 @@ def load_suite(path: str | Path, scenes_dir: str | Path | None = None) -> list[C
 
 
 def _case(raw: dict, where: str, base: Path) -> Case:
-    cid = str(raw.get("id") or where.rsplit(" ", 1)[-1])
+    cid = str(raw["id"]) if raw.get("id") is not None else where.rsplit(" ", 1)[-1]
     command = raw.get("command")
     if not isinstance(command, str) or not command.strip():
         raise SuiteError(f"{where}: expected a non-empty 'command', got {command!r}")
@@ -90,6 +90,10 @@ def _case(raw: dict, where: str, base: Path) -> Case:
         q = Path(value)
         return q if q.is_absolute() else (base / q)
 
+    for key in ("target", "image_id"):
+        value = raw.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, str))):
+            raise SuiteError(f"{where}: expected {key!r} to be an id (a number or a string) or null, got {value!r}")
     if has_scene:
         if "target" not in raw:
             raise SuiteError(f"{where}: expected 'target' (an object id, or null)")

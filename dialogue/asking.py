@@ -150,6 +150,8 @@ def validation_question(option: Option, missing: str | None = None, lead: str | 
 
 
 def not_found_message(name: str | None, scene: SceneGraph, rejected: bool = False) -> str:
+    if not scene.objects:
+        return f"I can't see {_a(name)}: I can't see any objects here." if name else "I can't see any objects here."
     seen = ", ".join(describe_scene(scene, limit=10))
     if rejected:
         what = f"Then I can't find the {name}." if name else "Then I can't find it."

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from perception.language import LanguageGraph, Positional
-from perception.lexicon import hypernym_covers, synonyms_of
+from perception.lexicon import canonical_colour, hypernym_covers, synonyms_of
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, iou
 
 __all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals"]
@@ -50,7 +50,14 @@ class MatchResult:
         return [c.object_id for c in self.candidates]
 
 
+def _colours(o: SceneObject) -> set[str]:
+    return {c for c in (canonical_colour(w) for a in o.attributes for w in (a, *a.split())) if c}
+
+
 def _same_kind(a: SceneObject, b: SceneObject) -> bool:
+    ca, cb = _colours(a), _colours(b)
+    if ca and cb and not ca & cb:
+        return False  # a red cup and a green cup in one box are two objects (or one seen two ways)
     an, bn = set(a.names), set(b.names)
     if an & bn:
         return True

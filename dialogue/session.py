@@ -97,8 +97,11 @@ class Session:
         try:
             while True:
                 utterance = self.channel.hear(expect)
-                idle = idle + 1 if utterance is not None and not utterance.text.strip() else 0
+                # silence from a microphone, again and again: stop rather than ask for ever
+                heard_nothing = utterance is not None and not utterance.text.strip() and utterance.source == "speech"
+                idle = idle + 1 if heard_nothing else 0
                 if idle > self.max_idle_turns:
+                    say(Prompt("I haven't heard anything for a while, so I'll stop.", "goodbye"))
                     utterance = None
                 turn = self.engine.handle(utterance)
                 for ev in turn.events:
@@ -119,6 +122,11 @@ class Session:
             for ev in turn.events:
                 events.append(ev)
                 self.log.write(ev.kind, {**ev.data, "interrupted": True})
+            if turn.result is not None:  # Ctrl-C in the middle of a question still reports the command
+                results.append(turn.result)
+                self.log.write("result", turn.result.to_json())
+                if self.on_result is not None:
+                    self.on_result(turn.result)
         finally:
             if self.close:
                 self.channel.close()

@@ -15,6 +15,7 @@ relationships with ``subject_id``/``object_id`` or nested ``subject``/``object``
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +68,8 @@ def scene_from_dict(data: Any, image_id: ObjectId | None = None, source: str = "
             raise SceneError(f"{source}: no image with id {image_id}; valid ids: {ids}")
         entry, index = matches[0]
     where = f"{source} (image {_entry_image_id(entry, index)})"
+    if not isinstance(entry.get("objects", []), list):
+        raise SceneError(f"{where}: expected an 'objects' list, got {type(entry.get('objects')).__name__}")
     if "relationships" in entry or any("object_id" in o for o in entry.get("objects", []) if isinstance(o, dict)):
         return _from_vg(entry, where, source, _entry_image_id(entry, index))
     return _from_project(entry, where, source, _entry_image_id(entry, index))
@@ -93,33 +96,49 @@ def _entry_image_id(entry: dict, index: int) -> ObjectId:
     return index
 
 
-def _image_size(entry: dict) -> tuple[int, int] | None:
+def _image_size(entry: dict, where: str) -> tuple[int, int] | None:
     size = entry.get("image_size_wh")
-    if isinstance(size, (list, tuple)) and len(size) == 2:
-        return (int(size[0]), int(size[1]))
+    pairs = []
+    if size is not None:
+        if not (isinstance(size, (list, tuple)) and len(size) == 2):
+            raise SceneError(f"{where}: expected image_size_wh as [width, height], got {size!r}")
+        pairs.append((size[0], size[1]))
     for holder in (entry, entry.get("image") if isinstance(entry.get("image"), dict) else {}):
         if "width" in holder and "height" in holder:
-            return (int(holder["width"]), int(holder["height"]))
+            pairs.append((holder["width"], holder["height"]))
+    for w, h in pairs[:1]:
+        if any(isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0 for v in (w, h)):
+            raise SceneError(f"{where}: expected a positive image width and height, got {[w, h]!r}")
+        return (int(w), int(h))
     return None
 
 
 def _box(raw: Any, where: str) -> tuple[float, float, float, float]:
     if not isinstance(raw, (list, tuple)) or len(raw) != 4:
         raise SceneError(f"{where}: expected box_xywh as [x, y, w, h], got {raw!r}")
-    try:
-        x, y, w, h = (float(v) for v in raw)
-    except (TypeError, ValueError):
-        raise SceneError(f"{where}: expected four numbers in box_xywh, got {raw!r}") from None
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
+        raise SceneError(f"{where}: expected four numbers in the box, got {raw!r}")
+    x, y, w, h = (float(v) for v in raw)
+    if not all(math.isfinite(v) for v in (x, y, w, h)):
+        raise SceneError(f"{where}: expected finite numbers in the box, got {raw!r}")
     if w <= 0 or h <= 0:
         raise SceneError(f"{where}: expected a positive box width and height, got {raw!r}")
     return (x, y, w, h)
 
 
-def _words(raw: Any) -> tuple[str, ...]:
+def _id(raw: Any, where: str) -> ObjectId:
+    if isinstance(raw, bool) or not isinstance(raw, (int, str)):
+        raise SceneError(f"{where}: expected an id that is a number or a string, got {raw!r}")
+    return raw
+
+
+def _words(raw: Any, where: str = "") -> tuple[str, ...]:
     if raw is None:
         return ()
     if isinstance(raw, str):
         raw = [raw]
+    if not isinstance(raw, (list, tuple)) or not all(isinstance(a, (str, int, float)) for a in raw):
+        raise SceneError(f"{where}: expected a word or a list of words, got {raw!r}")
     out: list[str] = []
     for a in raw:
         a = " ".join(str(a).lower().split())
@@ -132,19 +151,24 @@ def _from_project(entry: dict, where: str, source: str, image_id: ObjectId) -> S
     raw_objects = entry.get("objects")
     if not isinstance(raw_objects, list):
         raise SceneError(f"{where}: expected an 'objects' list, got {type(raw_objects).__name__}")
+    if not isinstance(entry.get("relations", []), list):
+        raise SceneError(f"{where}: expected a 'relations' list, got {type(entry.get('relations')).__name__}")
     objects: list[SceneObject] = []
     for i, o in enumerate(raw_objects):
         if not isinstance(o, dict):
             raise SceneError(f"{where}: object #{i} is not an object: {o!r}")
-        oid = o.get("id", i)
+        oid = _id(o.get("id", i), f"{where}: object #{i}")
         label = f"{where}: object #{i} (id {oid})"
+        if not isinstance(o.get("name", ""), str):
+            raise SceneError(f"{label}: expected a name that is a string, got {o.get('name')!r}")
         name = normalise_name(o.get("name", ""))
         if not name:
             raise SceneError(f"{label} has no name")
         if "box_xywh" not in o:
             raise SceneError(f"{label} '{name}' has no box_xywh")
-        aliases = tuple(a for a in (normalise_name(a) for a in _words(o.get("aliases"))) if a and a != name)
-        objects.append(SceneObject(id=oid, name=name, box_xywh=_box(o["box_xywh"], label), attributes=_words(o.get("attributes")),
+        aliases = tuple(a for a in (normalise_name(a) for a in _words(o.get("aliases"), label)) if a and a != name)
+        objects.append(SceneObject(id=oid, name=name, box_xywh=_box(o["box_xywh"], label),
+                                   attributes=_words(o.get("attributes"), label),
                                    aliases=aliases, score=_score(o.get("score"), label)))
     return _finish(objects, _relations(entry.get("relations", []), ("subject", "object"), where), entry, source, image_id, where)
 
@@ -152,32 +176,43 @@ def _from_project(entry: dict, where: str, source: str, image_id: ObjectId) -> S
 def _from_vg(entry: dict, where: str, source: str, image_id: ObjectId) -> SceneGraph:
     objects: dict[ObjectId, SceneObject] = {}
 
-    def add(o: dict, label: str) -> ObjectId:
+    def add(o: Any, label: str) -> ObjectId:
+        if not isinstance(o, dict):
+            raise SceneError(f"{label}: expected an object, got {o!r}")
         oid = o.get("object_id", o.get("id"))
         if oid is None:
             raise SceneError(f"{label} has no object_id")
+        oid = _id(oid, label)
         if oid in objects:
             return oid
-        names = [normalise_name(n) for n in _words(o.get("names") or o.get("name"))]
+        names = [normalise_name(n) for n in _words(o.get("names") or o.get("name"), label)]
         names = list(dict.fromkeys(n for n in names if n))
         if not names:
             raise SceneError(f"{label} (id {oid}) has no name")
         if not all(k in o for k in ("x", "y", "w", "h")):
             raise SceneError(f"{label} (id {oid}) '{names[0]}' has no box (x, y, w, h)")
-        box = _box([o["x"], o["y"], max(o["w"], 1), max(o["h"], 1)], f"{label} (id {oid})")
-        objects[oid] = SceneObject(id=oid, name=names[0], box_xywh=box, attributes=_words(o.get("attributes")),
+        raw = [o["x"], o["y"], o["w"], o["h"]]
+        if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
+            raise SceneError(f"{label} (id {oid}): expected numbers in x, y, w, h, got {raw!r}")
+        box = _box([raw[0], raw[1], max(raw[2], 1), max(raw[3], 1)], f"{label} (id {oid})")  # VG has 0-wide boxes
+        objects[oid] = SceneObject(id=oid, name=names[0], box_xywh=box, attributes=_words(o.get("attributes"), label),
                                    aliases=tuple(names[1:]))
         return oid
 
+    for key in ("objects", "relationships"):
+        if not isinstance(entry.get(key, []), list):
+            raise SceneError(f"{where}: expected a '{key}' list, got {type(entry.get(key)).__name__}")
     for i, o in enumerate(entry.get("objects", [])):
         add(o, f"{where}: object #{i}")
     relations: list[Relation] = []
     for i, r in enumerate(entry.get("relationships", [])):
         label = f"{where}: relationship #{i}"
+        if not isinstance(r, dict):
+            raise SceneError(f"{label}: expected an object, got {r!r}")
         subj = add(r["subject"], label + " subject") if isinstance(r.get("subject"), dict) else r.get("subject_id")
         obj = add(r["object"], label + " object") if isinstance(r.get("object"), dict) else r.get("object_id")
-        pred = normalise_predicate(r.get("predicate", ""))
-        if subj not in objects or obj not in objects or not pred:
+        pred = normalise_predicate(r.get("predicate", "")) if isinstance(r.get("predicate", ""), str) else ""
+        if not isinstance(subj, (int, str)) or not isinstance(obj, (int, str)) or subj not in objects or obj not in objects or not pred:
             continue  # VG has relationships to objects it does not list; they cannot be grounded
         relations.append(Relation(subj, pred, obj))
     return _finish(list(objects.values()), relations, entry, source, image_id, where)
@@ -189,9 +224,11 @@ def _relations(raw: Any, keys: tuple[str, str], where: str) -> list[Relation]:
     out = []
     for i, r in enumerate(raw):
         label = f"{where}: relation #{i}"
-        if not isinstance(r, dict) or keys[0] not in r or keys[1] not in r or not r.get("predicate"):
+        if not isinstance(r, dict) or keys[0] not in r or keys[1] not in r or not isinstance(r.get("predicate"), str) \
+                or not r["predicate"].strip():
             raise SceneError(f"{label}: expected subject, predicate and object, got {r!r}")
-        out.append(Relation(r[keys[0]], normalise_predicate(r["predicate"]), r[keys[1]], _score(r.get("score"), label)))
+        out.append(Relation(_id(r[keys[0]], label), normalise_predicate(r["predicate"]), _id(r[keys[1]], label),
+                            _score(r.get("score"), label)))
     return out
 
 
@@ -213,7 +250,7 @@ def _finish(objects: list[SceneObject], relations: list[Relation], entry: dict, 
         for end in (r.subject_id, r.object_id):
             if end not in ids:
                 raise SceneError(f"{where}: relation '{r.predicate}' names unknown object id {end!r}")
-    return SceneGraph(objects=tuple(objects), relations=tuple(relations), image_size_wh=_image_size(entry),
+    return SceneGraph(objects=tuple(objects), relations=tuple(relations), image_size_wh=_image_size(entry, where),
                       image_id=image_id, source=source)
 
 

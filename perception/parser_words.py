@@ -8,6 +8,7 @@ only hints: a word no list knows is read as a noun. At the end: :func:`split_wor
 from __future__ import annotations
 
 import re
+import unicodedata
 from dataclasses import dataclass
 
 from .lexicon import COLOURS
@@ -277,7 +278,9 @@ class Tok:
 
 # --- words -------------------------------------------------------------------------------------
 def split_words(text: str) -> list[str]:
-    t = str(text).lower().replace("\u2019", "'").replace("n't", " not")
+    t = unicodedata.normalize("NFKD", unicodedata.normalize("NFKC", str(text)))  # "ｃｕｐ", "cüp" -> "cup"
+    t = "".join(c for c in t if not unicodedata.combining(c))
+    t = t.lower().replace("\u2019", "'").replace("n't", " not")
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
     t = _MOST.sub(r"\1most", t)           # "left-most", "left most" -> "leftmost"
     out: list[str] = []

@@ -152,8 +152,9 @@ def test_image_case_end_to_end_with_the_detection_split(tmp_path):
     assert absent.success and absent.detection["target_best_iou"] is None
     summary = ev.summary("default")
     assert summary["failures"] == {"not detected": 1}
-    assert summary["image_cases"] == {"cases": 2, "success_rate": 0.5, "target_detected": 1,
-                                      "success_rate_when_detected": 1.0, "mean_questions_when_detected": 0.0}
+    assert summary["image_cases"] == {"cases": 2, "success_rate": 0.5, "target_detected": 0,
+                                      "success_rate_when_detected": 0.0, "mean_questions_when_detected": 0.0,
+                                      "no_target": 1, "success_rate_no_target": 1.0}
 
 
 def test_photo_cases_on_coco_and_vg(tmp_path):
@@ -172,3 +173,21 @@ def test_photo_cases_on_coco_and_vg(tmp_path):
     assert by_id["fridge"].detection["target_detected"] is True
     assert by_id["fridge"].success, by_id["fridge"].transcript
     assert by_id["sofa"].detection["objects"] > 0
+
+
+@pytest.mark.parametrize("line, message", [
+    ('{"id": "a", "scene": "s.json", "command": "the cup", "target": [3]}', "expected 'target' to be an id"),
+    ('{"id": "a", "scene": "s.json", "command": "the cup", "target": 1, "image_id": {"x": 1}}', "expected 'image_id'"),
+])
+def test_suite_ids_are_checked(tmp_path, line, message):
+    p = tmp_path / "odd.jsonl"
+    p.write_text(line + "\n")
+    with pytest.raises(SuiteError, match=message):
+        load_suite(p)
+
+
+def test_case_id_zero_is_kept(tmp_path):
+    p = tmp_path / "ids.jsonl"
+    p.write_text('{"id": 0, "scene": "s.json", "command": "a cup", "target": 1}\n'
+                 '{"id": "1", "scene": "s.json", "command": "a cup", "target": 1}\n')
+    assert [c.id for c in load_suite(p)] == ["0", "1"]

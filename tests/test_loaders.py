@@ -11,7 +11,7 @@ from perception.loaders import SceneError, load_scene, scene_from_dict, scene_to
 
 def write(tmp_path, data, name="scene.json"):
     p = tmp_path / name
-    p.write_text(data if isinstance(data, str) else json.dumps(data))
+    p.write_text(data if isinstance(data, str) else json.dumps(data, allow_nan=True))
     return p
 
 
@@ -71,6 +71,18 @@ def test_visual_genome_shared_file_selected_by_image_id():
     ([{"image_id": 1, "objects": [{"object_id": 3, "names": ["cup"], "x": 1, "y": 1}], "relationships": []}],
      r"\(id 3\) 'cup' has no box"),
     ("[1, 2]", "expected a scene object or a list"),
+    ({"objects": None}, "expected an 'objects' list, got NoneType"),
+    ({"objects": [{"id": [1], "name": "cup", "box_xywh": [1, 2, 3, 4]}]}, "expected an id that is a number or a string"),
+    ({"objects": [{"id": 1, "name": 5, "box_xywh": [1, 2, 3, 4]}]}, "expected a name that is a string"),
+    ({"objects": [{"id": 1, "name": "cup", "attributes": 5, "box_xywh": [1, 2, 3, 4]}]}, "expected a word or a list"),
+    ({"objects": [{"id": 1, "name": "cup", "box_xywh": ["1", 2, 3, 4]}]}, "expected four numbers in the box"),
+    ({"objects": [{"id": 1, "name": "cup", "box_xywh": [1, 2, float("nan"), 4]}]}, "expected finite numbers"),
+    ({"image_size_wh": ["a", "b"], "objects": []}, "expected a positive image width and height"),
+    ({"objects": [], "relations": {"a": 1}}, "expected a 'relations' list"),
+    ([{"image_id": 1, "objects": ["cup"], "relationships": []}], "object #0: expected an object, got 'cup'"),
+    ([{"image_id": 1, "objects": [{"object_id": 1, "names": ["cup"], "x": 0, "y": 0, "w": "9", "h": 9}],
+       "relationships": []}], "expected numbers in x, y, w, h"),
+    ([{"image_id": 1, "objects": [], "relationships": ["x"]}], "relationship #0: expected an object"),
 ])
 def test_bad_scene_files_give_one_clear_line(tmp_path, content, expected):
     with pytest.raises(SceneError, match=expected) as info:

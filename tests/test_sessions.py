@@ -281,3 +281,63 @@ def test_quit_in_any_spelling_and_a_one_without_a_question(run_session, demo):
     assert flow(run_session(demo, ["good bye"])) == ["heard", "ended"]
     r = run_session(demo, ["the one on the left"])
     assert said(r) == ["There is no open question. What should I get?"] and not r.results
+
+
+def test_two_colours_in_one_box_are_two_objects(run_session):
+    from conftest import make_scene
+
+    scene = make_scene([(1, "cup", ["red"], (100, 100, 40, 40)), (2, "cup", ["green"], (100, 100, 40, 40)),
+                        (3, "cup", ["blue"], (300, 100, 40, 40))], [])
+    r = run_session(scene, ["the cup", "the green one"])
+    assert len(r.results[0].options_asked[0]) == 3 and r.results[0].object_id == 2
+
+
+def test_ctrl_c_in_a_question_still_reports(engine_for, demo):
+    from dialogue.channel import Utterance
+    from dialogue.session import Session
+
+    class Interrupted:
+        def __init__(self):
+            self.n = 0
+
+        def hear(self, expect):
+            self.n += 1
+            if self.n == 1:
+                return Utterance("the cup")
+            raise KeyboardInterrupt
+
+        def say(self, prompt):
+            pass
+
+        def close(self):
+            pass
+
+    got = []
+    report = Session(demo, Interrupted(), engine=engine_for(demo), on_result=got.append).run()
+    assert [r.status for r in report.results] == ["no_reply"] and got == list(report.results)
+
+
+def test_silence_from_a_microphone_ends_the_session(engine_for, demo):
+    from dialogue.channel import Utterance
+    from dialogue.session import Session
+
+    class Silent:
+        def hear(self, expect):
+            return Utterance("", source="speech")
+
+        def say(self, prompt):
+            self.last = prompt
+
+        def close(self):
+            pass
+
+    channel = Silent()
+    report = Session(demo, channel, engine=engine_for(demo), max_idle_turns=3).run()
+    assert report.kinds()[-1] == "ended" and channel.last.text.startswith("I haven't heard anything")
+
+
+def test_an_empty_scene(run_session):
+    from conftest import make_scene
+
+    r = run_session(make_scene([], []), ["the cup"])
+    assert said(r) == ["I can't see a cup: I can't see any objects here."]
