@@ -21,7 +21,11 @@ __all__ = ["pick", "describe_among", "is_new_command", "quoted_option"]
 
 
 def quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
-    """An answer that repeats words of exactly one option ("the one on the floor on the left")."""
+    """An answer that repeats words of exactly one option ("the one on the floor on the left").
+
+    It is taken before matching the words against the scene: the person is pointing back at how
+    the assistant itself named the options (and position words such as "on the left" were
+    chosen among the options), even where the scene would let the words fit another option too."""
     words = normalise_utterance(text).split()
     while words and words[0] in ("the", "one", "a", "that", "this"):
         words = words[1:]
