@@ -159,6 +159,8 @@ def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed:
 
 
 def _failure(status: str, target_box, box, detection: dict) -> str:
+    if status == "error":
+        return "error (see the transcript)"
     if detection.get("target_detected") is False:
         return "not detected"
     if target_box is None:

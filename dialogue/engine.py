@@ -51,6 +51,7 @@ TRANSITIONS = [
     {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED},
     {"trigger": "ready", "source": [State.WAITING_COMMAND, *_DONE], "dest": State.WAITING_COMMAND},
     {"trigger": "end", "source": "*", "dest": State.ENDED},
+    {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND},
 ]
 
 
@@ -158,7 +159,23 @@ class DialogueEngine:
 
     # --- the flow --------------------------------------------------------------------------------
     def handle(self, utterance: Utterance | None) -> Turn:
-        """Take what was heard (``None``: input ended) and return what to say and log."""
+        """Take what was heard (``None``: input ended) and return what to say and log.
+
+        A fault inside the engine never ends the session with a traceback: it is logged as an
+        ``error`` event, the command in progress ends with status ``error``, and the person is
+        asked for the command again."""
+        try:
+            return self._handle(utterance)
+        except Exception as exc:  # defence in depth: keep the session alive, keep the evidence
+            result = self._result("error") if self._cmd is not None else None
+            self._cmd = None
+            self._fire("recover")
+            event = Event("error", {"error": f"{type(exc).__name__}: {exc}",
+                                    "text": utterance.text if utterance is not None else None})
+            return Turn((Prompt("Sorry, something went wrong on my side. Please say the command again.", "hint"),),
+                        (event,), self.expect_command(), result=result)
+
+    def _handle(self, utterance: Utterance | None) -> Turn:
         if self.state is State.ENDED:
             return Turn((), (Event("ignored", {"reason": "session ended"}),), self.expect_command(), ended=True)
         if utterance is None:
@@ -323,16 +340,14 @@ class DialogueEngine:
             cmd.offset = 0
             return self._advance(events)
         picked = pick(reply, move, self.scene, self.sim, self.options)
-        if picked == "unknown":
-            return self._not_understood(events, move)
+        if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
+                                   and set(picked) >= {i for o in move.options for i in o.ids}):
+            return self._not_understood(events, move)  # nothing chosen, or every option fits the answer
         self._fire("answer")
         cmd.misunderstood = 0
         if isinstance(picked, list):  # a narrowed set of candidates
             if len(picked) == 1:
                 return self._finish("grounded", events, picked[0])
-            if set(picked) >= {i for o in move.options for i in o.ids} and len(move.options) > 1:
-                self._fire("reask")  # the answer fits every option: it chose nothing
-                return self._not_understood(events, move)
             cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
             cmd.offset = 0
             return self._advance(events)

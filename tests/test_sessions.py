@@ -341,3 +341,28 @@ def test_an_empty_scene(run_session):
 
     r = run_session(make_scene([], []), ["the cup"])
     assert said(r) == ["I can't see a cup: I can't see any objects here."]
+
+
+def test_an_answer_that_fits_every_option_is_asked_again(run_session, demo):
+    r = run_session(demo, ["the cup", "the cup", "the second one"])
+    assert said(r)[1].startswith("Please say first, second or third") and r.results[0].object_id == 5
+
+
+def test_a_fault_inside_the_engine_is_logged_and_the_session_goes_on(engine_for, demo):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    engine.handle(Utterance("the cup"))
+
+    def broken(*args, **kwargs):
+        raise ValueError("boom")
+
+    engine.parse = broken
+    turn = engine.handle(Utterance("grab the laptop"))
+    assert [e.kind for e in turn.events] == ["error"] and "boom" in turn.events[0].data["error"]
+    assert turn.result is not None and turn.result.status == "error"
+    assert turn.prompts[0].text.startswith("Sorry, something went wrong")
+    from perception.parser import parse
+
+    engine.parse = parse
+    assert engine.handle(Utterance("the white cup next to the laptop")).result.object_id == 5
