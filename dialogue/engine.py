@@ -25,7 +25,7 @@ from .options import DialogueOptions
 from .policy import Move, drop, match, narrow_to, next_move
 from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
 from .result import GroundingResult
-from .similarity import Similarity
+from .similarity import Similarity, SimilarityError
 
 __all__ = ["State", "TRANSITIONS", "Event", "Turn", "DialogueEngine"]
 
@@ -166,6 +166,8 @@ class DialogueEngine:
         asked for the command again."""
         try:
             return self._handle(utterance)
+        except SimilarityError:
+            raise  # the sentence model cannot load: nothing to go on with, the caller says why
         except Exception as exc:  # defence in depth: keep the session alive, keep the evidence
             result = self._result("error") if self._cmd is not None else None
             self._cmd = None
