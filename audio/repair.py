@@ -29,6 +29,7 @@ zero two three four five six seven eight nine ten okay ok sure correct wrong rig
 what which who how here there now then again sorry um uh er hmm oh well just only also
 red green blue yellow black white brown grey gray orange pink purple silver gold golden beige
 dark light wooden metal plastic glass open closed empty full
+plain clear striped dotted round square shiny dirty clean new old broken heavy soft hard
 """.split())
 # Short function words that a recogniser splits off a noun ("the cup" heard as "look up").
 _ABSORBABLE = frozenset({"up", "a", "an", "and", "of", "it", "is", "as", "or", "uh", "um"})
@@ -49,11 +50,12 @@ _VERBS = frozenset({"grab", "bring", "give", "get", "hand", "pass", "show", "fet
 _EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "closest", "nearest", "farthest",
                             "furthest", "biggest", "smallest", "largest"})
 
-try:  # the project's colour list, when the perception package is importable
-    from perception.lexicon import COLOURS as _COLOURS
+try:  # the project's colours and object nouns: a recogniser that heard "the couch" heard it right
+    from perception.lexicon import COLOURS as _COLOURS, object_nouns
     PROTECTED_WORDS = PROTECTED_WORDS | frozenset(w for w in _COLOURS if " " not in w)
+    OBJECT_NOUNS = object_nouns()
 except Exception:  # pragma: no cover - perception is part of this project
-    pass
+    OBJECT_NOUNS = frozenset()
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,8 @@ def _score(span: str, candidate: str, bare: str | None = None) -> tuple[int, flo
     kd = edit_distance(ks, kc)
     sd = _spelling(span, candidate) if bare is None else min(_spelling(span, candidate), _spelling(span, bare))
     limit = 0 if len(kc) < 2 else (1 if len(kc) <= 4 else 2)
-    if kd > limit or sd > 0.6:
+    spelling_limit = 0.4 if len(_letters(span)) <= 4 else 0.6   # short words: "ball" is no "table"
+    if kd > limit or sd > spelling_limit:
         return None
     return kd, sd
 
@@ -155,7 +158,7 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
 
     phrases = {normalise_transcript(v) for v in vocabulary} | answer_set
     phrases.discard("")
-    known = {w for p in phrases for w in p.split()} | PROTECTED_WORDS
+    known = {w for p in phrases for w in p.split()} | PROTECTED_WORDS | OBJECT_NOUNS
     singles = sorted({p for p in phrases if " " not in p} - PROTECTED_WORDS)
     doubles = sorted({p for p in phrases if p.count(" ") == 1})
     out: list[str] = []
@@ -177,6 +180,13 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
             out.append(verb or w)
             i += 1
             continue
+        if nxt is not None:  # "left post" -> "leftmost": two words that join into a positional word
+            joined_extra = next((x for x in sorted(_EXTRA_TARGETS) if edit_distance(w + nxt, x) <= 1), None)
+            if joined_extra is not None and f"{w} {nxt}" != joined_extra:
+                pairs.append((f"{w} {nxt}", joined_extra))
+                out.append(joined_extra)
+                i += 2
+                continue
         single_ok = w not in known and len(w) >= 3
         pair_ok = nxt is not None and (w not in known or nxt not in known) and all(
             x in _ABSORBABLE or x not in known for x in (w, nxt))
@@ -203,7 +213,7 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
                     best = min(best or (9,), (s[0], mismatch, -2, s[1], cand))
         elif compound_ok:
             joined = w + nxt
-            for cand in (*singles, *sorted(_EXTRA_TARGETS)):   # extras only ever join two words
+            for cand in singles:
                 if edit_distance(joined, cand) <= 1 and len(cand) >= 5:
                     best = min(best or (9,), (0, 0, -2, edit_distance(joined, cand) / len(cand), cand))
         if best is None:

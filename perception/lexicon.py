@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 
 __all__ = [
-    "everyday_names", "REGION_NOUNS", "kinds_alike", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "REGION_NOUNS", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -272,3 +272,31 @@ def everyday_names(class_name: str) -> tuple[str, ...]:
 REGION_NOUNS = frozenset({"corner", "side", "edge", "end", "back", "front", "middle", "center", "centre",
                           "background", "foreground", "picture", "image", "photo", "top", "bottom", "left", "right",
                           "row", "part", "area", "view", "scene", "frame"})
+
+
+def object_nouns() -> frozenset[str]:
+    """Every word this lexicon knows as (part of) an object's name: what a recogniser that heard
+    "the couch" or "the bowl" most likely heard right."""
+    words: set[str] = set()
+    for group in _SYNONYM_SETS:
+        for n in group:
+            words.update(n.split())
+    for general, members in _HYPERNYMS.items():
+        words.update(general.split())
+        for n in members:
+            words.update(n.split())
+    for cls, names in _EVERYDAY.items():
+        words.update(cls.split())
+        for n in names:
+            words.update(n.split())
+    return frozenset(words | _HOUSEHOLD)
+
+
+_HOUSEHOLD = frozenset("""cable cord wire charger plug ball toy box tray pan pot kettle jar can basket towel napkin spoon
+fork knife candle vase clock key keys wallet pen pencil paper bin bucket brush comb soap sponge tissue blanket sheet
+lid cap bowl plate saucer glass mug cup bottle tablet ipad camera speaker headphones lamp light switch door window
+drawer handle hook hanger shoe sock hat scarf glove umbrella bag backpack purse suitcase phone remote mouse keyboard
+monitor screen laptop computer printer router book magazine notebook folder envelope box card frame mirror picture
+painting poster plant flower apple banana orange lemon bread cake cookie sandwich pizza carrot tomato onion egg cheese
+milk juice water wine beer coffee tea chair table desk sofa couch bed pillow cushion shelf cabinet fridge oven stove
+sink toilet bathtub shower rug carpet curtain""".split())

@@ -411,3 +411,13 @@ def test_repair_of_command_pronoun_and_positional_words():
     assert repair_text("the right lost cup", vocab).text == "the rightmost cup"
     assert repair_text("meet the cup", vocab).text == "meet the cup"  # not after a command verb
     assert repair_text("the left cup", vocab).text == "the left cup"
+
+
+@pytest.mark.parametrize("heard", ["the couch", "the ball", "the bowl", "the box", "the knife", "the monitor",
+                                   "the tablet", "the cable", "the plant pot", "the plain one", "the dog on the couch"])
+def test_repair_keeps_real_object_words(heard):
+    from audio import repair_text
+
+    vocab = ["sofa", "table", "laptop", "cup", "plate", "lamp", "remote", "pillow", "shelf", "book", "plant", "bottle",
+             "coffee table", "remote control", "gray", "fabric", "wooden", "on", "next to"]
+    assert repair_text(heard, vocab).text == heard
