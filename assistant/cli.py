@@ -96,21 +96,35 @@ def _options(args: argparse.Namespace) -> DialogueOptions:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from dialogue.engine import DialogueEngine
-    from dialogue.session import SessionLog
-    from dialogue.similarity import Similarity, SimilarityError
-
-    from .options import default_log_path
-    from .wiring import AnnotatingChannel, SceneSource, WiringError, make_channel
+    from .wiring import SceneSource, WiringError
 
     chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x)]
     if len(chosen) > 1:
         raise CliError(f"expected one of --scene, --image, --camera, --sgb, got {', '.join('--' + c for c in chosen)}")
     if args.live and args.recorded:
         raise CliError("expected --live or --recorded, not both")
+    if args.annotate and not (args.image or args.camera):
+        raise CliError("expected --image or --camera with --annotate (pictures are drawn on the photo)")
     options = _options(args)
     try:
         source = SceneSource(args)
+    except WiringError as exc:
+        raise CliError(str(exc)) from None
+    try:
+        return _run_with(args, source, options)
+    finally:
+        source.close()  # the camera is released however the session ends
+
+
+def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int:
+    from dialogue.engine import DialogueEngine
+    from dialogue.session import SessionLog
+    from dialogue.similarity import Similarity, SimilarityError
+
+    from .options import default_log_path
+    from .wiring import AnnotatingChannel, WiringError, make_channel
+
+    try:
         scene, image = source.next()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
         sim.preload()  # the greeting need not wait for sentence-transformers; the first command does
@@ -118,21 +132,29 @@ def _run(args: argparse.Namespace) -> int:
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
         raise CliError(str(exc)) from None
-    annotate = AnnotatingChannel(channel, args.annotate) if args.annotate else None
-    if annotate is not None:
+    annotate = None
+    if args.annotate:
+        try:
+            annotate = AnnotatingChannel(channel, args.annotate)
+        except WiringError as exc:
+            channel.close()
+            raise CliError(str(exc)) from None
         annotate.show(scene, image)
         channel = annotate
     log_path = None if args.no_log else Path(args.log) if args.log else default_log_path()
     try:
         log = SessionLog(log_path)
     except OSError as exc:
-        raise CliError(f"cannot write the session log {log_path}: {exc}") from None
+        channel.close()
+        raise CliError(f"cannot write the session log {log_path}: {exc.strerror or exc}") from None
     result_file: TextIO | None = None
     if args.output:
         try:
             result_file = open(args.output, "a", encoding="utf-8")
         except OSError as exc:
-            raise CliError(f"cannot write results to {args.output}: {exc}") from None
+            channel.close()
+            log.close()
+            raise CliError(f"cannot write results to {args.output}: {exc.strerror or exc}") from None
     if not args.quiet:
         print(f"scene: {scene.source} ({len(scene.objects)} objects, {len(scene.relations)} relations); "
               f"policy {options.policy}; log: {log_path or 'none'}", file=sys.stderr)

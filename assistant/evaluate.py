@@ -299,6 +299,10 @@ def parse_class_thresholds(items: list[str]) -> tuple[tuple[str, float], ...]:
             sep = ""
         if not sep or not name.strip():
             raise ValueError(f"expected CLASS=SCORE (e.g. 'dining table=0.2'), got {item!r}")
+        from perception.detector import coco_class_names
+
+        if name.strip() not in coco_class_names():
+            raise ValueError(f"expected a detector class name (e.g. 'dining table', 'cup'), got {name.strip()!r}")
     return tuple(out)
 
 

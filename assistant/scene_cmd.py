@@ -31,15 +31,19 @@ def main(argv: list[str] | None = None) -> int:
     except WiringError as exc:
         print(f"assistant scene: {exc}", file=sys.stderr)
         return 2
-    from perception.annotate import draw_scene_graph, write_png, write_scene_json
+    from perception.annotate import AnnotateError, draw_scene_graph, write_png, write_scene_json
 
-    if args.json:
-        write_scene_json(scene, args.json)
-    if args.png:
-        if image is None:
-            print("assistant scene: --png needs --image", file=sys.stderr)
-            return 2
-        write_png(args.png, draw_scene_graph(image, scene))
+    if args.png and image is None:
+        print("assistant scene: --png needs --image", file=sys.stderr)
+        return 2
+    try:
+        if args.json:
+            write_scene_json(scene, args.json)
+        if args.png:
+            write_png(args.png, draw_scene_graph(image, scene))
+    except (AnnotateError, OSError) as exc:
+        print(f"assistant scene: {exc}", file=sys.stderr)
+        return 2
     print(f"{len(scene.objects)} objects, {len(scene.relations)} relations")
     for o in scene.objects:
         score = f" {o.score:.2f}" if o.score is not None else ""

@@ -32,6 +32,11 @@ class SceneSource:
             except (CameraError, ImageError) as exc:
                 raise WiringError(str(exc)) from None
 
+    def close(self) -> None:
+        if self.camera is not None:
+            self.camera.close()
+            self.camera = None
+
     def next(self) -> tuple[SceneGraph, Any]:
         args = self.args
         if args.image or self.camera is not None:
@@ -88,7 +93,11 @@ class AnnotatingChannel:
     def __init__(self, inner: Channel, out_dir: str | Path) -> None:
         self.inner = inner
         self.out_dir = Path(out_dir)
-        self.out_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise WiringError(f"cannot write pictures to {self.out_dir}: {exc.strerror or exc}") from None
+        self.broken = False
         self.scene: SceneGraph | None = None
         self.image = None
         self.count = 0
@@ -101,28 +110,35 @@ class AnnotatingChannel:
         return self.inner.hear(expect)
 
     def say(self, prompt: Prompt) -> None:
-        if self.image is not None and self.scene is not None and prompt.option_ids:
-            from perception.annotate import draw_options, write_png
+        if self.image is not None and self.scene is not None and prompt.option_ids and not self.broken:
+            from perception.annotate import draw_options
 
             self.count += 1
-            path = self.out_dir / f"question_{self.count:03d}.png"
             if prompt.option_groups:  # every member of a group option carries that option's number
                 ids = [m for g in prompt.option_groups for m in g]
                 numbers = [k + 1 for k, g in enumerate(prompt.option_groups) for _ in g]
                 picture = draw_options(self.image, self.scene, ids, numbers=numbers)
             else:
                 picture = draw_options(self.image, self.scene, list(prompt.option_ids))
-            self.written.append(write_png(path, picture))
+            self._write(f"question_{self.count:03d}.png", picture)
         self.inner.say(prompt)
 
     def result(self, object_id) -> None:
-        if self.image is None or self.scene is None:
+        if self.image is None or self.scene is None or self.broken:
             return
-        from perception.annotate import draw_result, write_png
+        from perception.annotate import draw_result
 
         self.count += 1
-        self.written.append(write_png(self.out_dir / f"result_{self.count:03d}.png",
-                                      draw_result(self.image, self.scene, object_id)))
+        self._write(f"result_{self.count:03d}.png", draw_result(self.image, self.scene, object_id))
+
+    def _write(self, name: str, picture) -> None:
+        from perception.annotate import AnnotateError, write_png
+
+        try:
+            self.written.append(write_png(self.out_dir / name, picture))
+        except AnnotateError as exc:  # a full disk must not end the session: say so once, stop drawing
+            self.broken = True
+            print(f"assistant: no more pictures: {exc}", file=sys.stderr)
 
     def close(self) -> None:
         self.inner.close()
@@ -147,12 +163,14 @@ def make_channel(args: Any) -> Channel:
         from audio import RecogniserError, RecordedChannel, ScriptError, make_recognisers
 
         opts = speech_options(args)
+        out_dir = Path(args.audio_out) if args.audio_out else Path(args.recorded).with_suffix("").parent / "recorded-out"
         try:
             recognisers = make_recognisers(opts)
-            out_dir = Path(args.audio_out) if args.audio_out else Path(args.recorded).with_suffix("").parent / "recorded-out"
             return RecordedChannel(args.recorded, options=opts, out_dir=out_dir, recognisers=recognisers)
         except (RecogniserError, ScriptError) as exc:
             raise WiringError(str(exc)) from None
+        except OSError as exc:
+            raise WiringError(f"cannot write to {out_dir}: {exc.strerror or exc}") from None
     if args.live:
         from audio import open_live_channel
 

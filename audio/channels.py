@@ -38,7 +38,10 @@ def read_script(script: str | Path) -> list[Path]:
     not checked here: a missing file ends the session when it is reached."""
     p = Path(script)
     if p.is_dir():
-        return sorted(p.glob("*.wav"), key=lambda x: x.name)
+        wavs = sorted(p.glob("*.wav"), key=lambda x: x.name)
+        if not wavs:
+            raise ScriptError(f"expected WAV files in the session folder, found none: {p}")
+        return wavs
     if not p.is_file():
         raise ScriptError(f"expected a session script (folder, .json, .yaml or .txt), got no such path: {p}")
     text = p.read_text(encoding="utf-8", errors="replace")
@@ -57,6 +60,8 @@ def read_script(script: str | Path) -> list[Path]:
         data = data.get("audio", data.get("wavs"))
     if not isinstance(data, list) or not all(isinstance(x, str) for x in data):
         raise ScriptError(f"expected a list of WAV paths, got {type(data).__name__}: {p}")
+    if not data:
+        raise ScriptError(f"expected at least one WAV (the command) in the session script, got none: {p}")
     return [(p.parent / x) if not Path(x).is_absolute() else Path(x) for x in data]
 
 
@@ -114,6 +119,7 @@ class RecordedChannel:
             if self.out_dir is not None else None)
         self.err = err
         self.log = _Log(self.out_dir / "transcript.jsonl" if self.out_dir is not None else None)
+        self.log.write(event="start", script=[str(f) for f in self.files])  # sessions apart in a reused folder
         self.index = 0
         self.ended: str | None = None         # why input ended, once it has
 

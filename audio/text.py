@@ -21,6 +21,7 @@ HALLUCINATIONS = frozenset({
     "", "you", "thank you", "thanks", "thank you very much", "thanks for watching",
     "thank you for watching", "bye", "bye bye", "okay", "oh", "uh", "um", "hmm", "mm", "ah",
     "so", "the", "i", "and", "music", "applause", "silence", "blank audio",
+    "ooh", "whoa", "wow", "huh", "aha", "oops", "hm", "mhm", "eh", "ha", "haha", "ow", "ugh",
 })
 
 

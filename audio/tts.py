@@ -75,7 +75,8 @@ class Speaker:
         self.voice = voice
         self.rate_wpm = rate_wpm
         self.echo = echo
-        self.count = 0
+        # a reused folder keeps the earlier prompts: number on from them instead of overwriting
+        self.count = len(list(self.out_dir.glob("prompt_*.wav"))) if self.out_dir is not None and self.out_dir.is_dir() else 0
         self.unavailable: str | None = None     # why speech is off, once known
         self._engine = None
         self._warned = False
@@ -111,9 +112,14 @@ class Speaker:
         return self._engine
 
     def _render(self, text: str, path: Path) -> bool:
-        engine = self._engine_or_none()
+        """Write ``text`` as a WAV. Recorded mode uses the espeak-ng command (synchronous, one file
+        per call, nothing printed); live mode pyttsx3, with the command as a fallback when
+        pyttsx3 writes no audio (it sometimes leaves a bare header when called often)."""
+        if self.out_dir is not None and self._cli_render(text, path):
+            return True
+        engine = self._engine_or_none() if self.unavailable is None else None
         if engine is None:
-            return False
+            return self._cli_render(text, path)
         try:
             with contextlib.redirect_stdout(io.StringIO()):   # pyttsx3 prints "Audio saved to ..."
                 engine.save_to_file(text, str(path))
@@ -122,9 +128,20 @@ class Speaker:
             self._disable(f"pyttsx3 failed: {(str(exc).splitlines() or [type(exc).__name__])[0]}")
             return False
         if not path.is_file() or path.stat().st_size <= 44:
+            if self._cli_render(text, path):
+                return True
             self._disable("pyttsx3 wrote no audio")
             return False
         return True
+
+    def _cli_render(self, text: str, path: Path) -> bool:
+        if shutil.which("espeak-ng") is None:
+            return False
+        try:
+            synthesise(text, path, voice=self.voice or "en-us", rate_wpm=self.rate_wpm or 160)
+        except TTSError:
+            return False
+        return path.is_file() and path.stat().st_size > 44
 
     def speak(self, text: str) -> Path | None:
         """Say one prompt; returns the WAV written (recorded mode) or None."""

@@ -8,9 +8,10 @@ EXTRAS="${1:-}"          # e.g. "test" to add the test extras
 PY="${PYTHON:-python3}"
 
 need_deb=()
+LDCONFIG="$(command -v ldconfig || echo /sbin/ldconfig)"   # not on a normal user's PATH on Debian
 command -v espeak-ng >/dev/null 2>&1 || need_deb+=(espeak-ng)
-ldconfig -p 2>/dev/null | grep -q libportaudio.so.2 || need_deb+=(libportaudio2)
-ldconfig -p 2>/dev/null | grep -q libespeak-ng.so.1 || need_deb+=(libespeak-ng1)
+"$LDCONFIG" -p 2>/dev/null | grep -q libportaudio.so.2 || need_deb+=(libportaudio2)
+"$LDCONFIG" -p 2>/dev/null | grep -q libespeak-ng.so.1 || need_deb+=(libespeak-ng1)
 if [ ${#need_deb[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "setup: installing Debian packages: ${need_deb[*]}" >&2

@@ -320,6 +320,9 @@ def test_speaker_without_tts_prints_and_says_why_once(tmp_path, monkeypatch):
         raise RuntimeError("libespeak-ng.so.1: cannot open shared object file")
 
     monkeypatch.setattr(pyttsx3, "init", broken)
+    import audio.tts
+
+    monkeypatch.setattr(audio.tts.shutil, "which", lambda name: None)  # no espeak-ng command either
     out = io.StringIO()
     spk = Speaker(tmp_path, echo=out)
     assert spk.speak("first prompt") is None and spk.speak("second prompt") is None
@@ -363,6 +366,8 @@ def test_recorded_channel_missing_file_ends_cleanly(tmp_path):
     lines = err.getvalue().splitlines()
     assert len(lines) == 1 and "reply_missing.wav" in lines[0] and "expected a WAV file" in lines[0]
     log = [json.loads(x) for x in (tmp_path / "out" / "transcript.jsonl").read_text().splitlines()]
+    assert log[0]["event"] == "start"
+    log = log[1:]
     assert [r["event"] for r in log] == ["heard", "said", "error"]
     assert log[0]["recognised"] == "the green cut" and log[0]["repairs"] == [["cut", "cup"]]
 

@@ -105,6 +105,8 @@ def test_recorded_channel_with_whisper(whisper, synth, tmp_path):
     ch.close()
     assert len(load_wav(tmp_path / "out" / "prompt_001.wav")) > 16000
     log = [json.loads(x) for x in (tmp_path / "out" / "transcript.jsonl").read_text().splitlines()]
+    assert log[0]["event"] == "start"
+    log = log[1:]
     assert [r["event"] for r in log] == ["heard", "said", "heard", "end"]
     assert log[1]["audio"].endswith("prompt_001.wav") and log[0]["backend"] == "whisper"
 

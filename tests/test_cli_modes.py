@@ -130,3 +130,33 @@ def test_scene_graph_benchmark_output_as_the_scene(tmp_path, monkeypatch, capsys
     assert code == 0 and last_json(out)["object_id"] == 3
     code, _, err = run(monkeypatch, capsys, ["--sgb", str(tmp_path / "p.json"), str(tmp_path / "nope.json")])
     assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_more_start_up_errors(tmp_path, monkeypatch, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    photo = tmp_path / "drawn.png"
+    cv2.imwrite(str(photo), drawn_picture())
+    (tmp_path / "empty").mkdir()
+    cases = [
+        (["--annotate", str(tmp_path / "pics")], "expected --image or --camera with --annotate"),
+        (["--image", str(photo), "--annotate", str(blocker / "pics")], "cannot write pictures to"),
+        (["--recorded", str(tmp_path / "empty")], "expected WAV files in the session folder, found none"),
+        (["--image", str(photo), "--class-score-min", "dinning table=0.2"], "expected a detector class name"),
+    ]
+    for args, message in cases:
+        code, _, err = run(monkeypatch, capsys, args)
+        assert code == 2 and len(err.strip().splitlines()) == 1 and message in err, (args, err)
+    assert main(["scene", "--image", str(photo), "--json", str(blocker / "g.json")]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed")
+def test_recorded_output_folder_that_cannot_be_written(tmp_path, monkeypatch, capsys):
+    from audio import synthesise
+
+    synthesise("the cup", tmp_path / "wavs" / "01.wav")
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    code, _, err = run(monkeypatch, capsys, ["--recorded", str(tmp_path / "wavs"), "--audio-out", str(blocker / "out")])
+    assert code == 2 and "cannot write to" in err and "Traceback" not in err
