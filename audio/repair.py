@@ -134,8 +134,7 @@ def _score(span: str, candidate: str, bare: str | None = None) -> tuple[int, flo
     kd = edit_distance(ks, kc)
     sd = _spelling(span, candidate) if bare is None else min(_spelling(span, candidate), _spelling(span, bare))
     limit = 0 if len(kc) < 2 else (1 if len(kc) <= 4 else 2)
-    spelling_limit = 0.4 if len(_letters(span)) <= 4 else 0.6   # short words: "ball" is no "table"
-    if kd > limit or sd > spelling_limit:
+    if kd > limit or sd > 0.6:
         return None
     return kd, sd
 
