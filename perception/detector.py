@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 
 __all__ = [
+    "match_detections",
     "Detection", "Detector", "DetectorOptions", "DetectorError", "CenterNetDetector", "YoloV8OnnxDetector",
     "locate_model", "coco_class_names", "decode_centernet", "decode_yolov8", "merge_duplicates",
     "box_iou_xywh", "as_bgr", "MODEL_FILE_NAME", "MODELS_DIR",
@@ -131,6 +132,26 @@ def as_bgr(image: np.ndarray) -> np.ndarray:
     if image.ndim == 3 and image.shape[2] == 4:
         return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
     raise DetectorError(f"expected an HxW, HxWx3 or HxWx4 image, got shape {image.shape}")
+
+
+def match_detections(detections: Sequence[Detection], truths: Sequence[tuple[str, Sequence[float]]],
+                     iou_min: float = 0.5) -> dict[int, int]:
+    """Greedy by score, each ground truth taken once: {detection index: truth index} for every
+    detection of the same class as a truth (``(class_name, box_xywh)``) with IoU >= ``iou_min``."""
+    matches: dict[int, int] = {}
+    used: set[int] = set()
+    for k in sorted(range(len(detections)), key=lambda k: -detections[k].score):
+        d = detections[k]
+        best, best_iou = None, iou_min
+        for i, (name, box) in enumerate(truths):
+            if i not in used and name == d.class_name:
+                v = box_iou_xywh(d.box_xywh, box)
+                if v >= best_iou:
+                    best, best_iou = i, v
+        if best is not None:
+            used.add(best)
+            matches[k] = best
+    return matches
 
 
 def box_iou_xywh(a: Sequence[float], b: Sequence[float]) -> float:

@@ -27,20 +27,13 @@ FOCUS = ("cup", "bowl", "bottle", "wine glass", "book", "person", "remote", "spo
 
 def match(objects, dets, iou_min=0.5):
     """Greedy by score: (set of matched GT indices, number of true-positive detections per class)."""
-    from perception.detector import box_iou_xywh
+    from perception.detector import match_detections
 
-    used, tp_by_class = set(), {}
-    for d in sorted(dets, key=lambda d: -d.score):
-        best, best_iou = None, iou_min
-        for i, o in enumerate(objects):
-            if i not in used and o["category"] == d.class_name:
-                v = box_iou_xywh(d.box_xywh, o["bbox_xywh"])
-                if v >= best_iou:
-                    best, best_iou = i, v
-        if best is not None:
-            used.add(best)
-            tp_by_class[d.class_name] = tp_by_class.get(d.class_name, 0) + 1
-    return used, tp_by_class
+    pairs = match_detections(dets, [(o["category"], o["bbox_xywh"]) for o in objects], iou_min)
+    tp_by_class: dict[str, int] = {}
+    for k in pairs:
+        tp_by_class[dets[k].class_name] = tp_by_class.get(dets[k].class_name, 0) + 1
+    return set(pairs.values()), tp_by_class
 
 
 def main(argv=None) -> int:

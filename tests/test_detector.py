@@ -16,7 +16,7 @@ import pytest
 
 from perception.detector import (CenterNetDetector, Detection, Detector, DetectorError, DetectorOptions,
                                  YoloV8OnnxDetector, box_iou_xywh, coco_class_names, decode_centernet,
-                                 decode_yolov8, locate_model, merge_duplicates)
+                                 decode_yolov8, locate_model, match_detections, merge_duplicates)
 
 COCO = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "coco"
 needs_coco = pytest.mark.skipif(not (COCO / "boxes_compact.json").is_file(),
@@ -39,18 +39,10 @@ def _match(entries_and_dets, iou_min=0.5):
     gt_hits, gt_n, det_tp, det_n = {}, {}, 0, 0
     for entry, dets in entries_and_dets:
         objs = [o for o in entry["objects"] if not o["iscrowd"]]
-        used = set()
-        for d in sorted(dets, key=lambda d: -d.score):
-            det_n += 1
-            best, best_iou = None, iou_min
-            for i, o in enumerate(objs):
-                if i not in used and o["category"] == d.class_name:
-                    v = box_iou_xywh(d.box_xywh, o["bbox_xywh"])
-                    if v >= best_iou:
-                        best, best_iou = i, v
-            if best is not None:
-                used.add(best)
-                det_tp += 1
+        pairs = match_detections(dets, [(o["category"], o["bbox_xywh"]) for o in objs], iou_min)
+        used = set(pairs.values())
+        det_n += len(dets)
+        det_tp += len(pairs)
         for i, o in enumerate(objs):
             gt_n[o["category"]] = gt_n.get(o["category"], 0) + 1
             gt_hits[o["category"]] = gt_hits.get(o["category"], 0) + (i in used)
@@ -220,3 +212,10 @@ def test_per_class_threshold():
     opts = DetectorOptions(class_score_min=(("dining table", 0.2),))
     assert [d.class_name for d in decode_centernet(rows, (512, 512), coco_class_names(), opts)] == ["dining table"]
     assert decode_centernet(rows, (512, 512), coco_class_names()) == []
+
+
+def test_match_detections_is_greedy_by_score_and_takes_each_truth_once():
+    dets = [Detection("cup", 0.4, (0, 0, 10, 10)), Detection("cup", 0.9, (1, 0, 10, 10)),
+            Detection("bowl", 0.8, (0, 0, 10, 10))]
+    truths = [("cup", (0, 0, 10, 10)), ("bowl", (50, 50, 10, 10))]
+    assert match_detections(dets, truths) == {1: 0}   # the better cup takes the truth; the bowl is elsewhere
