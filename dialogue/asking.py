@@ -166,30 +166,31 @@ def _a(name: str | None) -> str:
     return ("an " if name[0] in "aeiou" else "a ") + name
 
 
-def group_options(candidates: list[ObjectId], scene: SceneGraph, max_groups: int) -> list[Option] | None:
+def group_options(candidates: list[ObjectId], scene: SceneGraph,
+                  max_groups: int) -> tuple[str, list[Option]] | None:
     """Split many candidates into a few groups a person can pick from: by colour when every
-    candidate has one and there are 2..max_groups colours, else into left / middle / right."""
+    candidate has one and there are 2..max_groups colours, else into left / middle / right.
+    Returns what the groups go by ("colour" or "position") and the group options."""
     objs = [scene.object(i) for i in candidates]
     colours = [canonical_colour(_colour(o) or "") for o in objs]
     if all(colours) and 2 <= len(set(colours)) <= max_groups:
         order = list(dict.fromkeys(colours))
-        return [Option(candidates[colours.index(c)], f"the {c} one",
-                       tuple(i for i, k in zip(candidates, colours) if k == c)) for c in order]
+        return "colour", [Option(candidates[colours.index(c)], f"the {c} one",
+                                 tuple(i for i, k in zip(candidates, colours) if k == c)) for c in order]
     if len(objs) < 3:
         return None
     ranked = sorted(zip(candidates, objs), key=lambda io: io[1].center_xy[0])
     n = len(ranked)
     cuts = [ranked[: n // 3], ranked[n // 3: n - n // 3], ranked[n - n // 3:]]
     names = ["the one on the left", "the one in the middle", "the one on the right"]
-    return [Option(part[0][0], name, tuple(i for i, _ in part)) for part, name in zip(cuts, names) if part]
+    return "position", [Option(part[0][0], name, tuple(i for i, _ in part)) for part, name in zip(cuts, names) if part]
 
 
-def group_question(options: list[Option], total: int, name: str, missing: str | None = None,
+def group_question(by: str, options: list[Option], total: int, name: str, missing: str | None = None,
                    lead: str | None = None) -> str:
     head = f"I can't see {_a(missing)}. " if missing else ""
     if lead:
         head += lead + " "
     what = plural(name) if name else "things that could fit"
-    kind = "Which colour is it" if options and options[0].text.startswith("the ") and not options[0].text.startswith(
-        "the one") else "Which one is it"
-    return f"{head}I can see {total} {what}. {kind}: {join_or([o.text for o in options])}?"
+    ask = "Which colour is it" if by == "colour" else "Which one is it"
+    return f"{head}I can see {total} {what}. {ask}: {join_or([o.text for o in options])}?"

@@ -114,12 +114,13 @@ def next_move(cands: list[Candidate], result: MatchResult, graph: LanguageGraph,
             opt = Option(c.object_id, _edge_text(c, scene))
         return Move("validate", validation_question(opt, result.missing_name, _lead(result, graph)), c.object_id, (opt,))
     if options.policy == "default" and len(cands) > 2 * options.max_options:
-        groups = group_options([c.object_id for c in cands], scene, options.max_options)
-        if groups:
+        grouped = group_options([c.object_id for c in cands], scene, options.max_options)
+        if grouped:
+            by, groups = grouped
             names = {scene.object(c.object_id).name for c in cands}
             name = names.pop() if len(names) == 1 else ""
-            return Move("choice", group_question(groups, len(cands), name, result.missing_name, _lead(result, graph)),
-                        options=tuple(groups))
+            text = group_question(by, groups, len(cands), name, result.missing_name, _lead(result, graph))
+            return Move("choice", text, options=tuple(groups))
     batch = cands[offset:offset + options.max_options] or cands[:options.max_options]
     ids = [c.object_id for c in batch]
     if options.policy == "paper":
