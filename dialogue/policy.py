@@ -18,7 +18,7 @@ from perception.scene import ObjectId, SceneGraph
 
 from .asking import (Option, choice_question, describe, group_options, group_question, not_found_message,
                      phrase_options, validation_question)
-from .candidates import Candidate, MatchResult
+from .candidates import Candidate, MatchResult, merge_duplicates
 from .matching import match_default, match_paper
 from .options import DialogueOptions
 from .similarity import Similarity
@@ -55,8 +55,6 @@ def _caption(oid: ObjectId, scene: SceneGraph) -> str:
 
 
 def _match_ingress(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, options: DialogueOptions) -> MatchResult:
-    from .candidates import merge_duplicates
-
     if graph.is_empty:
         return MatchResult(())
     node = graph.target_node()
