@@ -15,6 +15,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from dialogue.channel import Expectation
+from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 
 from .text import normalise_transcript
 
@@ -28,12 +29,10 @@ VOSK_MODEL_ENV = "ASSISTANT_VOSK_MODEL"
 
 # Words of commands in general (the scene adds its own names, attributes and predicates).
 COMMAND_WORDS = (
-    "grab", "pick", "up", "take", "bring", "give", "me", "get", "hand", "show", "point", "at",
-    "find", "where", "is", "the", "a", "an", "that", "this", "one", "on", "in", "under", "next",
-    "to", "near", "behind", "in front of", "left", "right", "of", "between", "with", "please",
+    *COMMAND_VERBS, "up", "me", "at", "where", "is", "the", "a", "an", "that", "this", "one", "on", "in", "under",
+    "next", "to", "near", "behind", "in front of", "left", "right", "of", "between", "with", "please",
 )
-_ANSWER_WORDS = ("yes", "no", "first", "second", "third", "fourth", "one", "two", "three", "four",
-                 "the", "number", "none", "neither", "other")
+_ANSWER_WORDS = ("yes", "no", *ORDINAL_WORDS[:4], *NUMBER_WORDS[:4], "the", "number", "none", "neither", "other")
 
 
 class RecogniserError(RuntimeError):

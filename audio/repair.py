@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass
 
 from dialogue.channel import Expectation
+from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 
 from .text import normalise_transcript
 
@@ -19,18 +20,17 @@ __all__ = ["Repair", "repair_text", "repair_for", "phonetic_key", "edit_distance
 PROTECTED_WORDS = frozenset("""
 a an the this that these those it its one ones thing things object item stuff something
 i me my you your we us he she they them please thanks thank can could would will you'd like want
-grab pick take bring give get hand show point find put move fetch select choose where
+put where
 is are was be up down out off over at in on into onto under below above beside besides behind near
 next to of from with without by between among around against front back top bottom side inside
 left right middle center centre closest nearest farthest furthest biggest smallest largest
 big small large little tall short long wide and or but not no yes yeah yep nope none neither
-either both all any other another same first second third fourth fifth last number
-zero two three four five six seven eight nine ten okay ok sure correct wrong right
+either both all any other another same last number zero okay ok sure correct wrong right
 what which who how here there now then again sorry um uh er hmm oh well just only also
 red green blue yellow black white brown grey gray orange pink purple silver gold golden beige
 dark light wooden metal plastic glass open closed empty full
 plain clear striped dotted round square shiny dirty clean new old broken heavy soft hard
-""".split())
+""".split()) | frozenset((*COMMAND_VERBS, *ORDINAL_WORDS, *NUMBER_WORDS))
 # Short function words that a recogniser splits off a noun ("the cup" heard as "look up").
 _ABSORBABLE = frozenset({"up", "a", "an", "and", "of", "it", "is", "as", "or", "uh", "um"})
 _DETERMINERS = frozenset({"the", "a", "an", "this", "that", "my", "your"})
@@ -45,7 +45,7 @@ _VERB_MISHEARINGS = {"ramp": "grab", "crab": "grab", "grob": "grab", "grap": "gr
 
 # "bring meet the cup": the object pronoun after a command verb, as recognisers mishear it
 _AFTER_VERB = {"meet": "me", "mee": "me", "knee": "me", "mi": "me", "mean": "me"}
-_VERBS = frozenset({"grab", "bring", "give", "get", "hand", "pass", "show", "fetch", "find", "tell"})
+_VERBS = frozenset((*COMMAND_VERBS, "tell"))
 # words two misheard words may be joined into although they are protected ("left post" -> leftmost)
 _EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "closest", "nearest", "farthest",
                             "furthest", "biggest", "smallest", "largest"})

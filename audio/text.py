@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import re
 
+from perception.vocabulary import fold_text
+
 __all__ = ["normalise_transcript", "number_words", "is_hallucination", "HALLUCINATIONS"]
 
 _UNITS = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
@@ -60,7 +62,7 @@ _BRACKETED = re.compile(r"[\[\(\*][^\]\)\*]*[\]\)\*]")   # "[BLANK_AUDIO]", "(mu
 
 def normalise_transcript(text: str) -> str:
     """Lower case, punctuation removed (apostrophes inside words kept), numbers as words."""
-    t = _APOS.sub("'", str(text)).lower()
+    t = _APOS.sub("'", fold_text(text))
     t = _BRACKETED.sub(" ", t)
     t = t.replace("-", " ").replace("%", " percent")
     t = re.sub(r"(\d),(\d{3})", r"\1\2", t)

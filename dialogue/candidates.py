@@ -6,7 +6,7 @@ from dataclasses import dataclass, field, replace
 
 from perception.language import LanguageGraph, Positional
 from perception.lexicon import canonical_colour, hypernym_covers, synonyms_of
-from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, iou
+from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, merge_overlapping
 
 __all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals"]
 
@@ -67,17 +67,9 @@ def _same_kind(a: SceneObject, b: SceneObject) -> bool:
 def merge_duplicates(cands: list[Candidate], scene: SceneGraph, iou_min: float = 0.7) -> list[Candidate]:
     """Two annotations of one physical object (box IoU >= ``iou_min`` and the same or a synonym
     name) count as one candidate: the better-ranked one stays and lists the other."""
-    kept: list[Candidate] = []
-    for c in cands:
-        obj = scene.object(c.object_id)
-        for i, k in enumerate(kept):
-            other = scene.object(k.object_id)
-            if iou(obj.box_xywh, other.box_xywh) >= iou_min and _same_kind(obj, other):
-                kept[i] = replace(k, duplicates=(*k.duplicates, c.object_id))
-                break
-        else:
-            kept.append(c)
-    return kept
+    groups = merge_overlapping(cands, lambda c: scene.object(c.object_id).box_xywh,
+                               lambda c, k: _same_kind(scene.object(c.object_id), scene.object(k.object_id)), iou_min)
+    return [replace(k, duplicates=(*k.duplicates, *(c.object_id for c in rest))) if rest else k for k, rest in groups]
 
 
 def resolve_positional(pos: Positional, cands: list[Candidate], scene: SceneGraph,

@@ -15,6 +15,7 @@ from transitions import Machine
 from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
+from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS
 
 from .answers import describe_among, is_new_command, pick
 from .asking import describe
@@ -153,8 +154,7 @@ class DialogueEngine:
     def _expect_reply(self, move: Move) -> Expectation:
         opts = tuple(o.text for o in move.options)
         vocab = sorted({w for t in opts for w in t.split()})
-        replies = choice_words(len(opts)) if move.kind == "choice" else (
-            "yes", "no", "yeah", "nope", "that's it", "not that one", "repeat", "cancel")
+        replies = choice_words(len(opts)) if move.kind == "choice" else SHORT_ANSWERS
         return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)
 
     # --- the flow --------------------------------------------------------------------------------
@@ -412,7 +412,7 @@ class DialogueEngine:
         self._fire("reask")
         n = len(move.options)
         if move.kind == "choice":
-            ords = ["first", "second", "third", "fourth", "fifth", "sixth"][:n]
+            ords = ORDINAL_WORDS[:n]
             hint = f"Please say {', '.join(ords[:-1])} or {ords[-1]}, or none of them."
         else:
             hint = "Please say yes or no."

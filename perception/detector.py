@@ -21,11 +21,13 @@ from typing import Protocol, Sequence, runtime_checkable
 import cv2
 import numpy as np
 
+from .scene import iou, merge_overlapping
+
 __all__ = [
     "match_detections",
     "Detection", "Detector", "DetectorOptions", "DetectorError", "CenterNetDetector", "YoloV8OnnxDetector",
-    "locate_model", "coco_class_names", "decode_centernet", "decode_yolov8", "merge_duplicates",
-    "box_iou_xywh", "as_bgr", "MODEL_FILE_NAME", "MODELS_DIR",
+    "locate_model", "coco_class_names", "decode_centernet", "decode_yolov8", "merge_detections",
+    "as_bgr", "MODEL_FILE_NAME", "MODELS_DIR",
 ]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -59,7 +61,7 @@ class DetectorOptions:
     """Thresholds shared by the detectors.
 
     ``score_min``: keep detections at or above this confidence (see the module docstring).
-    ``merge_iou``: two boxes of one class overlapping more than this are one object (the
+    ``merge_iou``: two boxes of one class overlapping this much or more are one object (the
     better-scored box is kept). ``max_detections``: at most this many, best first.
     ``min_box_px``: drop boxes narrower or lower than this (slivers at the image border).
     ``class_score_min``: per-class overrides, e.g. ``(("dining table", 0.2),)``: CenterNet scores
@@ -145,7 +147,7 @@ def match_detections(detections: Sequence[Detection], truths: Sequence[tuple[str
         best, best_iou = None, iou_min
         for i, (name, box) in enumerate(truths):
             if i not in used and name == d.class_name:
-                v = box_iou_xywh(d.box_xywh, box)
+                v = iou(d.box_xywh, box)
                 if v >= best_iou:
                     best, best_iou = i, v
         if best is not None:
@@ -154,23 +156,11 @@ def match_detections(detections: Sequence[Detection], truths: Sequence[tuple[str
     return matches
 
 
-def box_iou_xywh(a: Sequence[float], b: Sequence[float]) -> float:
-    iw = min(a[0] + a[2], b[0] + b[2]) - max(a[0], b[0])
-    ih = min(a[1] + a[3], b[1] + b[3]) - max(a[1], b[1])
-    if iw <= 0 or ih <= 0:
-        return 0.0
-    inter = iw * ih
-    union = a[2] * a[3] + b[2] * b[3] - inter
-    return inter / union if union > 0 else 0.0
-
-
-def merge_duplicates(detections: Sequence[Detection], iou_min: float) -> list[Detection]:
-    """Greedy per-class merge: a box overlapping a better one of its class by more than ``iou_min`` goes."""
-    kept: list[Detection] = []
-    for d in sorted(detections, key=lambda d: -d.score):
-        if all(k.class_name != d.class_name or box_iou_xywh(k.box_xywh, d.box_xywh) <= iou_min for k in kept):
-            kept.append(d)
-    return kept
+def merge_detections(detections: Sequence[Detection], iou_min: float) -> list[Detection]:
+    """Greedy per-class merge: a box overlapping a better one of its class by ``iou_min`` or more goes."""
+    ranked = sorted(detections, key=lambda d: -d.score)
+    return [k for k, _ in merge_overlapping(ranked, lambda d: d.box_xywh, lambda d, k: d.class_name == k.class_name,
+                                            iou_min)]
 
 
 def _clip_xyxy(x1: float, y1: float, x2: float, y2: float, w: int, h: int) -> tuple[float, float, float, float]:
@@ -195,7 +185,14 @@ def decode_centernet(output: np.ndarray, image_size_wh: tuple[int, int], class_n
         if box[2] < options.min_box_px or box[3] < options.min_box_px:
             continue
         found.append(Detection(class_names[k], float(score), tuple(round(float(v), 2) for v in box)))
-    return merge_duplicates(found, options.merge_iou)[: options.max_detections]
+    return merge_detections(found, options.merge_iou)[: options.max_detections]
+
+
+def _read_onnx(path: Path, what: str):
+    try:
+        return cv2.dnn.readNetFromONNX(str(path))
+    except cv2.error as exc:
+        raise DetectorError(f"cannot load {what} model {path}: {_first_line(exc)}") from None
 
 
 class CenterNetDetector:
@@ -206,10 +203,7 @@ class CenterNetDetector:
         self.model_path = locate_model(model_path)
         self.options = options
         self.class_names = tuple(class_names) if class_names is not None else coco_class_names()
-        try:
-            self._net = cv2.dnn.readNetFromONNX(str(self.model_path))
-        except cv2.error as exc:
-            raise DetectorError(f"cannot load detector model {self.model_path}: {_first_line(exc)}") from None
+        self._net = _read_onnx(self.model_path, "detector")
 
     def detect(self, image_bgr: np.ndarray) -> list[Detection]:
         image = as_bgr(image_bgr)
@@ -260,7 +254,7 @@ def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh:
         if box[2] >= options.min_box_px and box[3] >= options.min_box_px:
             found.append(Detection(class_names[int(cls[i])], float(scores[i]), tuple(round(float(v), 2) for v in box)))
     found.sort(key=lambda d: -d.score)
-    return merge_duplicates(found, options.merge_iou)[: options.max_detections]
+    return merge_detections(found, options.merge_iou)[: options.max_detections]
 
 
 class YoloV8OnnxDetector:
@@ -279,10 +273,7 @@ class YoloV8OnnxDetector:
         self.input_px = int(input_px)
         self.options = options
         self.nms_iou = nms_iou
-        try:
-            self._net = cv2.dnn.readNetFromONNX(str(self.model_path))
-        except cv2.error as exc:
-            raise DetectorError(f"cannot load YOLOv8 model {self.model_path}: {_first_line(exc)}") from None
+        self._net = _read_onnx(self.model_path, "YOLOv8")
 
     def detect(self, image_bgr: np.ndarray) -> list[Detection]:
         image = as_bgr(image_bgr)

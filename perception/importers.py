@@ -71,12 +71,7 @@ def load_sgb(prediction_path: str | Path, info_path: str | Path, image_index: in
         raise SGBImportError(f"{where}: expected an object, got {_kind(entry)}")
     classes = _str_list(info, "ind_to_classes", info_file)
     predicates = _str_list(info, "ind_to_predicates", info_file)
-    boxes = _list(entry, "bbox", where)
-    labels = _list(entry, "bbox_labels", where)
-    scores = _list(entry, "bbox_scores", where)
-    if not (len(boxes) == len(labels) == len(scores)):
-        raise SGBImportError(f"{where}: expected bbox, bbox_labels and bbox_scores of one length, "
-                             f"got {len(boxes)}, {len(labels)}, {len(scores)}")
+    boxes, labels, scores = _parallel(entry, ("bbox", "bbox_labels", "bbox_scores"), where)
     size_wh = _original_size(info, info_file, image_index, image_size_wh)
     rw, rh = sgb_resized_size_wh(size_wh)
     sx, sy = size_wh[0] / float(rw), size_wh[1] / float(rh)
@@ -93,12 +88,7 @@ def load_sgb(prediction_path: str | Path, info_path: str | Path, image_index: in
         xywh = (round(x1 * sx, 2), round(y1 * sy, 2), round(max(0.0, x2 - x1) * sx, 2), round(max(0.0, y2 - y1) * sy, 2))
         new_id[i] = len(objects) + 1
         objects.append(SceneObject(id=new_id[i], name=normalise_name(name) or name, box_xywh=xywh, score=float(score)))
-    pairs = _list(entry, "rel_pairs", where)
-    rel_labels = _list(entry, "rel_labels", where)
-    rel_scores = _list(entry, "rel_scores", where)
-    if not (len(pairs) == len(rel_labels) == len(rel_scores)):
-        raise SGBImportError(f"{where}: expected rel_pairs, rel_labels and rel_scores of one length, "
-                             f"got {len(pairs)}, {len(rel_labels)}, {len(rel_scores)}")
+    pairs, rel_labels, rel_scores = _parallel(entry, ("rel_pairs", "rel_labels", "rel_scores"), where)
     rels = []
     for k, (pair, label, score) in enumerate(zip(pairs, rel_labels, rel_scores)):
         if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(v, int) for v in pair)):
@@ -153,6 +143,15 @@ def _read_json(path: Path) -> Any:
         raise SGBImportError(f"{path}: expected JSON, got a syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise SGBImportError(f"cannot read {path}: {exc}") from None
+
+
+def _parallel(entry: dict, keys: tuple[str, str, str], where: str) -> tuple[list, list, list]:
+    """Three lists of one length (``bbox``, ``bbox_labels``, ``bbox_scores``)."""
+    a, b, c = (_list(entry, k, where) for k in keys)
+    if not (len(a) == len(b) == len(c)):
+        raise SGBImportError(f"{where}: expected {keys[0]}, {keys[1]} and {keys[2]} of one length, "
+                             f"got {len(a)}, {len(b)}, {len(c)}")
+    return a, b, c
 
 
 def _list(entry: dict, key: str, where: str) -> list:

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import re
 
+from .vocabulary import fold_text
+
 __all__ = [
     "everyday_names", "REGION_NOUNS", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
@@ -62,7 +64,7 @@ _STRIP = re.compile(r"[^a-z0-9' \-]")
 
 def normalise_name(text: str) -> str:
     """Lower case, single spaces, no punctuation, last word singular ("Coffee Cups" -> "coffee cup")."""
-    t = _SPACE.sub(" ", _STRIP.sub(" ", str(text).lower().replace("_", " "))).strip()
+    t = _SPACE.sub(" ", _STRIP.sub(" ", fold_text(text).replace("_", " "))).strip()
     if not t:
         return ""
     words = t.split(" ")
@@ -218,7 +220,7 @@ _OPPOSITES = [("on", "under"), ("above", "under"), ("left of", "right of"), ("in
 
 def normalise_predicate(text: str) -> str:
     """Lower case, single spaces, no punctuation ("ON" -> "on", "Next_To" -> "next to")."""
-    return _SPACE.sub(" ", _STRIP.sub(" ", str(text).lower().replace("_", " "))).strip()
+    return _SPACE.sub(" ", _STRIP.sub(" ", fold_text(text).replace("_", " "))).strip()
 
 
 def predicate_group(pred: str) -> set[str]:

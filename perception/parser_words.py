@@ -8,10 +8,10 @@ only hints: a word no list knows is read as a noun. At the end: :func:`split_wor
 from __future__ import annotations
 
 import re
-import unicodedata
 from dataclasses import dataclass
 
 from .lexicon import COLOURS
+from .vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS, ORDINALS as _ORDINALS, fold_text
 
 # --- command prefixes and politeness (stripped from the start; longest phrase first) -----------
 COMMAND_PREFIXES: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) for p in (
@@ -22,8 +22,8 @@ COMMAND_PREFIXES: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) f
     "i'd like", "i need", "i want you to", "i would like you to", "i'd like you to", "i need you to",
     "i'm looking for", "i am looking for", "look for", "search for", "go get", "go and get",
     "give me", "bring me", "hand me", "pass me", "get me", "fetch me", "grab me", "find me",
-    "show me", "tell me", "give", "bring", "get", "fetch", "grab", "pick up", "pick", "take",
-    "point to", "point at", "point out", "find", "locate", "show", "select", "choose",
+    "show me", "tell me", "pick up", "point to", "point at", "point out",
+    *(v for v in COMMAND_VERBS if v not in NOUN_LIKE_VERBS),
     "where is", "where are", "where's", "which is", "what is", "it is", "it's", "that's",
     "this is", "there is", "there are", "there's", "here is", "here's", "is", "are", "it was",
     "i see", "do you see", "can you see",
@@ -37,29 +37,25 @@ TRAILING_WORDS: tuple[tuple[str, ...], ...] = tuple(sorted((tuple(p.split()) for
 
 DETERMINERS = frozenset(
     "the a an this these those my your his her their its our some any another each every all both "
-    "several many few such which what whose other various".split())
+    "several many few such what whose other various".split())
 NUMBERS = frozenset(
     "two three four five six seven eight nine ten eleven twelve twenty dozen couple".split())
-ORDINALS: dict[str, int] = {
-    "first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6, "seventh": 7,
-    "eighth": 8, "ninth": 9, "tenth": 10, "1st": 1, "2nd": 2, "3rd": 3, "4th": 4, "5th": 5,
-    "last": -1,
-}
+ORDINALS: dict[str, int] = {**_ORDINALS, "last": -1}
 AUXILIARIES = frozenset("is are was were be been being am do does did can could will would".split())
-RELATIVES = frozenset("who which whose where".split())
+RELATIVES = frozenset("who where".split())
 CONJUNCTIONS = frozenset("and or but while nor".split())
 NEGATIONS = frozenset("not never no".split())
 PRONOUNS = frozenset("it them they itself".split())
 SPEAKER = frozenset("me us you i myself".split())
 ADVERBS = frozenset(
     "very really quite slightly partly mostly fully almost just also still too so rather fairly "
-    "somewhat extremely completely partially totally mainly right directly currently out away "
+    "somewhat extremely completely partially totally mainly directly currently out away "
     "together apart here alone outdoors indoors upstairs downstairs".split())
 # "a bunch of birds" is the birds: these heads give way to the noun after "of"
 QUANTITY_NOUNS = frozenset(
     "bunch group pair couple lot lots herd flock row pile stack set bits bit number variety kind "
     "type sort collection cluster crowd bundle handful series array assortment team swarm "
-    "most rest plenty dozen alot mound pile".split())
+    "most rest plenty dozen alot mound".split())
 # "a cup of coffee" keeps ``of``; other "X of Y" read as Y having X ("the seat of the toilet")
 CONTAINER_NOUNS = frozenset(
     "cup glass bowl bottle plate box jar bag basket can mug pot pan tray bucket carton pack packet "
@@ -150,15 +146,10 @@ COMPOUND_NOUNS = frozenset(tuple(c.split()) for c in (
     "washing machine", "sleeping bag", "shopping bag", "walking stick", "orange juice",
     "paper towel", "coffee table", "baseball bat", "light bulb", "light switch", "light pole",
     "street light", "tank top", "potted plant", "stuffed animal", "french fries", "french fry",
-    "sliding door", "front door", "back door", "glass door", "wine glass", "water bottle",
-    "tv remote", "coffee cup", "coffee mug", "white board", "black board", "green house",
-    "high chair", "red light", "hard drive", "running shoe", "tennis court", "tennis racket",
-    "dark room", "old man", "old woman", "young man", "young woman", "little girl", "little boy",
-    "baby elephant",
+    "sliding door", "front door", "back door", "wine glass", "water bottle",
+    "tv remote", "coffee cup", "coffee mug", "white board", "black board",
+    "high chair", "hard drive", "running shoe", "tennis court", "tennis racket",
 ))
-_DROP_COMPOUNDS = {"old man", "old woman", "young man", "young woman", "little girl", "little boy",
-                   "baby elephant", "glass door", "red light", "dark room", "green house"}
-COMPOUND_NOUNS = frozenset(c for c in COMPOUND_NOUNS if " ".join(c) not in _DROP_COMPOUNDS)
 
 # words that read as material attributes when they modify another noun ("glass table" ->
 # table[glass]); as the last word they are the head ("the wine glass", "the glass").
@@ -173,30 +164,28 @@ ADJECTIVES = frozenset(set(w for w in COLOURS if " " not in w) | set(
     "big large small little tiny huge giant tall short long wide narrow thick thin fat high low deep "
     "shallow heavy old new young modern ancient antique vintage open closed empty full clean dirty "
     "wet dry hot cold warm cool fresh ripe raw round square rectangular circular oval triangular "
-    "flat curved straight curly pointy pointed sharp soft hard smooth rough shiny dull bright dark "
+    "flat curved straight curly pointy pointed sharp soft hard smooth rough shiny dull bright "
     "pale clear transparent plain fancy pretty beautiful ugly cute nice good bad happy sad striped "
     "checkered checked plaid spotted dotted patterned floral colorful colourful multicolored "
     "multicoloured blond blonde bald bearded male female adult leafy grassy sandy snowy rocky cloudy "
-    "sunny rainy foggy hazy muddy dusty fluffy furry hairy wooden metallic electric electronic "
-    "digital same other different various double single extra main front upper lower inner outer "
-    "far distant wild indoor outdoor public private busy crowded lit calm still bare leafless dead "
-    "alive broken cracked torn rusty rusted worn frozen melted burnt burned whole half partial "
+    "sunny rainy foggy hazy muddy dusty fluffy furry hairy wooden electric electronic "
+    "digital same different double single extra main front inner outer "
+    "far distant wild indoor outdoor public private busy crowded lit calm bare leafless dead "
+    "alive broken cracked torn rusty rusted frozen melted burnt burned whole half partial "
     "individual enormous massive mini skinny slim elderly older younger gigantic miniature medium "
     "professional commercial neon glossy matte tinted fake real abstract decorative ornate shut "
-    "portable visible healthy delicious tasty sweet sour spicy green white black khaki reflective "
-    "overcast cloudless grey gray golden stainless american roman asian chinese japanese french "
-    "italian english british young little tiled paved chocolate strawberry vanilla cheesy sliced "
+    "portable visible healthy delicious tasty sweet sour spicy khaki reflective "
+    "overcast cloudless stainless american roman asian chinese japanese french "
+    "italian english british tiled paved strawberry vanilla cheesy sliced "
     "toasted grilled baked chopped cooked fried boiled steamed roasted frosted glazed iced "
-    "glass-like light-colored dark-colored sleeveless long-sleeved short-sleeved pink purple "
-    "orange brown yellow blue red beige tan maroon navy silver gold teal violet lime olive cream "
-    "ivory bronze copper turquoise lavender magenta crimson scarlet burgundy charcoal amber "
-    "lemon-colored striped dotted cozy comfy fuzzy wavy spiky bumpy shady grainy icy messy "
-    "windy stormy bushy woody curvy sturdy fancy lush dense sparse tidy neat pristine shabby "
+    "glass-like light-colored dark-colored sleeveless long-sleeved short-sleeved copper "
+    "lemon-colored cozy comfy fuzzy wavy spiky bumpy shady grainy icy messy "
+    "windy stormy bushy woody curvy sturdy lush dense sparse tidy neat pristine shabby "
     "soggy crispy crunchy juicy creamy plush padded upright vertical horizontal diagonal "
-    "sideways tilted slanted leaning partly mostly unripe overripe rotten stale stuffed "
-    "cushioned gloomy sunlit shaded shadowy blurry blurred faded light-blue dark-blue wooden "
-    "asleep awake standing awful lovely friendly silly ugly early jolly hilly chilly woolly curly "
-    "orderly elderly".split()))
+    "sideways tilted slanted unripe overripe rotten stale stuffed "
+    "cushioned gloomy sunlit shaded shadowy blurry blurred faded light-blue dark-blue "
+    "asleep awake awful lovely friendly silly early jolly hilly chilly woolly "
+    "orderly".split()))
 ADJECTIVE_SUFFIXES = ("ful", "ous", "less", "ish", "ible", "ical", "esque")
 # -y words that are nouns (other consonant + y words of five letters or more read as adjectives)
 Y_NOUNS = frozenset(
@@ -204,7 +193,7 @@ Y_NOUNS = frozenset(
     "poppy guppy bunny penny granny nanny pansy daisy remedy comedy canopy balcony colony trophy "
     "galaxy gravy enemy economy academy family kitty mommy hobby lobby tabby puppy sentry pantry "
     "entry country gantry poultry pastry laundry jetty potty patty sundry lorry pygmy"
-    " strawberry cherry berry worry lady baby body city".split())
+    " cherry berry worry lady baby body city".split())
 # "at the base of the tree": a preposition, "the", one of these and "of" make one predicate
 PLACE_NOUNS = frozenset(
     "base edge end side top bottom front back middle center centre corner rear foot tip surface "
@@ -226,8 +215,8 @@ HARD_VERBS = frozenset(
     "carry wear hold eat ride grow enter drink drinks bites chews sniffs smells grazes graze "
     "approaches approach guards covers decorates decorate displays features faces attached "
     "tied parked covered filled made held worn hung laid shown grown seen drawn written thrown "
-    "stuck sold kept surrounded left sat stood set painted mounted placed stacked piled "
-    "sitting standing lying laying hanging holding wearing eating riding looking watching "
+    "stuck sold kept surrounded sat stood set painted mounted placed stacked piled "
+    "sitting standing lying laying hanging holding eating riding looking watching "
     "playing using showing growing leaning throwing catching swinging pulling pushing driving "
     "flying walking reading touching hitting kicking filling selling running jumping crossing "
     "entering adorning reflecting casting overlooking resting sleeping swimming waiting "
@@ -237,22 +226,37 @@ HARD_VERBS = frozenset(
 PLAIN_VERBS = frozenset(
     "look watch play make use show cover support face throw catch swing pull push drive fly walk "
     "read touch hit kick fill sell say run jump cross reflect cast rest sleep swim wait travel go "
-    "come bite chew sniff smell guard decorate display feature line stare point".split())
+    "come bite chew sniff smell guard display feature line stare point".split())
 # words ending in -ing or -ed that are nouns, not participles
 ING_NOUNS = frozenset(
     "building ceiling clothing painting railing ring king thing string wing evening morning "
-    "sibling awning icing frosting stuffing topping lighting siding crossing parking bedding "
-    "pudding dumpling wedding earring spring swing sling filling landing opening marking carving "
+    "sibling awning icing frosting stuffing topping lighting siding parking bedding "
+    "pudding dumpling wedding earring spring sling landing opening marking carving "
     "drawing writing ping darling stocking legging netting padding piping lettering clearing "
-    "dressing seasoning seating covering flooring paneling panelling tiling molding moulding "
+    "dressing seasoning seating flooring paneling panelling tiling molding moulding "
     "trimming handwriting outing bling sapling duckling seedling offering housing mooring "
-    "fencing roofing plating something nothing anything everything ceiling pig sing wring "
-    "ling bring sterling pudding dumpling shilling inning herring viking cling fling sting "
-    "thong gong long strong song wrong among during bing".split())
+    "fencing roofing plating something nothing anything everything pig sing wring "
+    "ling bring sterling shilling inning herring viking cling fling sting "
+    "thong gong strong song wrong among during bing".split())
 ED_NOUNS = frozenset(
-    "bed shed sled red seed weed reed bread thread speed steed need breed hundred feed shred "
+    "bed shed sled seed weed reed bread thread speed steed need breed hundred feed shred "
     "bobsled embed sacred naked wicked creed greed tweed flatbed seabed hotbed sunbed "
     "roadbed riverbed flowerbed".split())
+
+
+# The lists in the order :func:`_tag_word` consults them. A word sits in one of them at most
+# (tests/test_parser.py checks it): were it in two, the order would silently decide and the later
+# entry would never be read. ING_NOUNS, ED_NOUNS and Y_NOUNS are exceptions to suffix rules that
+# only apply to words in none of the lists before them.
+CLOSED_CLASSES: tuple[tuple[str, frozenset[str]], ...] = (
+    ("DET", DETERMINERS), ("NUM", NUMBERS), ("AUX", AUXILIARIES), ("REL", RELATIVES), ("CONJ", CONJUNCTIONS),
+    ("NEG", NEGATIONS), ("PRON", PRONOUNS), ("ME", SPEAKER), ("ADV", ADVERBS))
+_SPECIAL_WORDS = frozenset({"'s", "that", "which", "one", "ones"})
+TAG_PRECEDENCE: tuple[tuple[str, frozenset[str]], ...] = (
+    ("special", _SPECIAL_WORDS), ("SIDE_WORDS", SIDE_WORDS),
+    ("POSITION_WORDS", frozenset(POSITION_WORDS) - SIDE_WORDS), ("ORDINALS", frozenset(ORDINALS)),
+    *CLOSED_CLASSES, ("HARD_VERBS", HARD_VERBS), ("PLAIN_VERBS", PLAIN_VERBS), ("ADJECTIVES", ADJECTIVES),
+    ("ING_NOUNS", ING_NOUNS), ("ED_NOUNS", ED_NOUNS), ("Y_NOUNS", Y_NOUNS))
 
 
 # === tokenising and tagging (used by perception.parser) ========================================
@@ -278,9 +282,7 @@ class Tok:
 
 # --- words -------------------------------------------------------------------------------------
 def split_words(text: str) -> list[str]:
-    t = unicodedata.normalize("NFKD", unicodedata.normalize("NFKC", str(text)))  # "ｃｕｐ", "cüp" -> "cup"
-    t = "".join(c for c in t if not unicodedata.combining(c))
-    t = t.lower().replace("\u2019", "'").replace("n't", " not")
+    t = fold_text(text).replace("\u2019", "'").replace("n't", " not")  # "ｃｕｐ", "cüp" -> "cup"
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
     t = _MOST.sub(r"\1most", t)           # "left-most", "left most" -> "leftmost"
     out: list[str] = []
@@ -408,9 +410,7 @@ def _tag_word(w: str) -> Tok:
         return Tok("POSW", w, POSITION_WORDS[w])
     if w in ORDINALS:
         return Tok("ORD", w, rank=ORDINALS[w])
-    for kind, words in (("DET", DETERMINERS), ("NUM", NUMBERS), ("AUX", AUXILIARIES),
-                        ("REL", RELATIVES), ("CONJ", CONJUNCTIONS), ("NEG", NEGATIONS),
-                        ("PRON", PRONOUNS), ("ME", SPEAKER), ("ADV", ADVERBS)):
+    for kind, words in CLOSED_CLASSES:
         if w in words:
             return Tok(kind, w)
     if w.isdigit():

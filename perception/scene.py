@@ -5,7 +5,7 @@ Boxes are in image pixels as ``(x, y, w, h)`` with ``x, y`` the top-left corner.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, Union
+from typing import Callable, Sequence, TypeVar, Union
 
 ObjectId = Union[int, str]
 BoxXYWH = tuple[float, float, float, float]
@@ -110,6 +110,27 @@ def iou(a: BoxXYWH, b: BoxXYWH) -> float:
     return inter / union if union > 0 else 0.0
 
 
+_T = TypeVar("_T")
+
+
+def merge_overlapping(items: Sequence[_T], box_of: Callable[[_T], BoxXYWH], same: Callable[[_T, _T], bool],
+                      iou_min: float) -> list[tuple[_T, list[_T]]]:
+    """Greedy merge in the given order (best first): an item whose box overlaps a kept item's by
+    IoU >= ``iou_min`` and that is ``same(item, kept)`` joins the first such kept item.
+    Returns each kept item with the items merged into it. Duplicate annotations of one object
+    (``dialogue``) and duplicate detections of one class (``perception.detector``) both use it."""
+    kept: list[tuple[_T, list[_T]]] = []
+    for item in items:
+        box = box_of(item)
+        for k, merged in kept:
+            if iou(box, box_of(k)) >= iou_min and same(item, k):
+                merged.append(item)
+                break
+        else:
+            kept.append((item, []))
+    return kept
+
+
 def describe_scene(scene: SceneGraph, limit: int = 12) -> list[str]:
     """Short human labels for what is in the scene ("a cup", "three plates")."""
     counts: dict[str, int] = {}
@@ -147,6 +168,3 @@ def _number_word(n: int) -> str:
     words = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
     return words[n] if n < len(words) else str(n)
 
-
-def objects_by_id(objects: Iterable[SceneObject]) -> dict[ObjectId, SceneObject]:
-    return {o.id: o for o in objects}

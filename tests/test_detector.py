@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 from perception.detector import (CenterNetDetector, Detection, Detector, DetectorError, DetectorOptions,
-                                 YoloV8OnnxDetector, box_iou_xywh, coco_class_names, decode_centernet,
-                                 decode_yolov8, locate_model, match_detections, merge_duplicates)
+                                 YoloV8OnnxDetector, coco_class_names, decode_centernet,
+                                 decode_yolov8, locate_model, match_detections, merge_detections)
+from perception.scene import iou
 
 COCO = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "coco"
 needs_coco = pytest.mark.skipif(not (COCO / "boxes_compact.json").is_file(),
@@ -65,7 +66,7 @@ def test_class_order_and_pixel_scale_on_a_known_photo(centernet):
     """000000000164.jpg: the chair at the bottom (GT [159, 409, 151, 71]) and the refrigerator."""
     image = cv2.imread(str(COCO / "images" / "000000000164.jpg"))
     dets = centernet.detect(image)
-    best = {name: max((box_iou_xywh(d.box_xywh, gt), d) for d in dets if d.class_name == name)[0]
+    best = {name: max((iou(d.box_xywh, gt), d) for d in dets if d.class_name == name)[0]
             for name, gt in [("chair", (159.0, 409.2, 151.4, 70.8)), ("refrigerator", (428.7, 171.1, 96.7, 138.0))]}
     assert best["chair"] > 0.7 and best["refrigerator"] > 0.6
     assert all(0 <= d.box_xywh[0] and d.box_xywh[0] + d.box_xywh[2] <= 640.01 for d in dets)
@@ -101,11 +102,11 @@ def test_decode_centernet_scales_and_merges():
     assert dets[1].box_xywh == (320.0, 240.0, 320.0, 240.0)
 
 
-def test_merge_duplicates_keeps_other_classes():
+def test_merge_detections_keeps_other_classes():
     a = Detection("cup", 0.9, (0, 0, 10, 10))
     b = Detection("cup", 0.5, (1, 0, 10, 10))
     c = Detection("bowl", 0.4, (1, 0, 10, 10))
-    assert merge_duplicates([b, a, c], 0.6) == [a, c]
+    assert merge_detections([b, a, c], 0.6) == [a, c]
 
 
 def _yolo_head(n_cls=3):

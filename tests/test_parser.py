@@ -356,3 +356,40 @@ def test_benchmark_exits_2_without_shared(tmp_path, capsys):
 def test_leftmost_spellings(text):
     g = parse(text)
     assert g.nodes == (Node("cup"),) and g.positionals == (Positional(0, "leftmost", 1),)
+
+
+# --- the word lists ----------------------------------------------------------------------------
+def test_no_word_sits_in_two_tag_lists_whose_order_decides():
+    """``_tag_word`` consults the lists in order: a word in two of them is read by the first only."""
+    from itertools import combinations
+
+    from perception.parser_words import TAG_PRECEDENCE
+    clashes = {f"{a}/{b}": sorted(x & y) for (a, x), (b, y) in combinations(TAG_PRECEDENCE, 2) if x & y}
+    assert clashes == {}
+
+
+@pytest.mark.parametrize("verb", ["grab", "pick", "take", "bring", "give", "get", "show", "find", "fetch", "locate",
+                                  "select", "choose"])
+def test_every_command_verb_is_stripped(verb):
+    from perception.vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS
+
+    assert verb in COMMAND_VERBS and verb not in NOUN_LIKE_VERBS
+    assert parse(f"{verb} the red cup").nodes == (Node("cup", ("red",)),)
+
+
+@pytest.mark.parametrize("text", ["hand me the red cup", "pass me the red cup", "point to the red cup"])
+def test_noun_like_verbs_are_stripped_with_what_follows(text):
+    assert parse(text).nodes == (Node("cup", ("red",)),)
+
+
+def test_one_folding_for_every_normaliser():
+    from audio.text import normalise_transcript
+    from perception.lexicon import normalise_name
+    from perception.parser_words import split_words
+    from perception.vocabulary import fold_text, normalise_utterance
+
+    assert fold_text("ｔｈｅ Cüp") == "the cup"
+    assert normalise_utterance("ｔｈｅ Cüp!") == "the cup"
+    assert split_words("ｔｈｅ Cüp") == ["the", "cup"]
+    assert normalise_name("Cüps") == "cup"
+    assert normalise_transcript("ｔｈｅ Cüp.") == "the cup"
