@@ -1,0 +1,429 @@
+"""WordNet 3.0 for object names: synonyms, kinds ("an armchair is a kind of chair"), closeness,
+and ImageNet/WordNet synset ids to lemmas.
+
+Located by :func:`locate_wordnet` (explicit path, ``$ASSISTANT_WORDNET``, then Debian's
+``/usr/share/wordnet`` from the packages ``wordnet-base`` and ``wordnet-sense-index``). The
+database is read once through nltk's ``WordNetCorpusReader`` from a copy in the project's cache
+folder (nltk reads only from folders on ``nltk.data.path``, and wants the ``lexnames`` file that
+Debian leaves out; the project writes it from ``lexnames(5WN)``). What the assistant needs (noun
+senses, their lemmas, hypernyms and lexicographer files; which words are adjectives or verbs) is
+derived once and cached as JSON next to it, so a later start reads one file (about 0.2 s), in a
+background thread when :func:`preload` is called.
+
+Without WordNet (or nltk) every function answers "don't know" (empty sets, ``False``, ``0.0``)
+and one line is logged; nothing raises.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import shutil
+import tempfile
+import threading
+from pathlib import Path
+
+__all__ = [
+    "WordNet", "WordNetError", "locate_wordnet", "cache_dir", "load", "get", "preload", "reset",
+    "available", "synonyms", "is_kind_of", "kin", "closeness", "hypernyms", "is_noun", "parts_of_speech",
+    "noun_lemma", "lemmas_of", "LEXNAMES",
+]
+
+log = logging.getLogger("perception.wordnet")
+
+DEBIAN_DIR = Path("/usr/share/wordnet")
+_FORMAT = "igsg-wordnet/2"
+_NEEDED = ("data.noun", "index.noun", "data.verb", "index.verb", "data.adj", "index.adj",
+           "data.adv", "index.adv", "noun.exc", "verb.exc", "adj.exc", "adv.exc")
+_OPTIONAL = ("index.sense", "cntlist.rev")
+
+# lexnames(5WN): file number, lexicographer file, syntactic category (1 noun, 2 verb, 3 adj, 4 adv)
+LEXNAMES: tuple[str, ...] = (
+    "adj.all", "adj.pert", "adv.all", "noun.Tops", "noun.act", "noun.animal", "noun.artifact",
+    "noun.attribute", "noun.body", "noun.cognition", "noun.communication", "noun.event", "noun.feeling",
+    "noun.food", "noun.group", "noun.location", "noun.motive", "noun.object", "noun.person",
+    "noun.phenomenon", "noun.plant", "noun.possession", "noun.process", "noun.quantity", "noun.relation",
+    "noun.shape", "noun.state", "noun.substance", "noun.time", "verb.body", "verb.change",
+    "verb.cognition", "verb.communication", "verb.competition", "verb.consumption", "verb.contact",
+    "verb.creation", "verb.emotion", "verb.motion", "verb.perception", "verb.possession", "verb.social",
+    "verb.stative", "verb.weather", "adj.ppl",
+)
+_CATEGORY = {"adj": 3, "adv": 4, "noun": 1, "verb": 2}
+# senses of a noun that can be a thing in a room or a street: what a person may point at
+THING_FILES = frozenset({"noun.artifact", "noun.object", "noun.animal", "noun.plant", "noun.food",
+                         "noun.person", "noun.body", "noun.substance", "noun.Tops"})
+_MAX_SENSES = 4          # a word's rarer senses ("man" as a chess piece) are not what people mean
+
+
+class WordNetError(RuntimeError):
+    """WordNet cannot be found or read; the message says how to install it."""
+
+
+def lexnames_text() -> str:
+    """The ``lexnames`` file as WordNet 3.0 ships it: number, name, category, tab separated."""
+    return "".join(f"{i:02d}\t{name}\t{_CATEGORY[name.split('.')[0]]}\n" for i, name in enumerate(LEXNAMES))
+
+
+def locate_wordnet(path: str | os.PathLike | None = None) -> Path:
+    """Explicit path, then ``$ASSISTANT_WORDNET``, then ``/usr/share/wordnet`` (Debian)."""
+    explicit = path or os.environ.get("ASSISTANT_WORDNET")
+    where = Path(explicit).expanduser() if explicit else DEBIAN_DIR
+    missing = [f for f in _NEEDED if not (where / f).is_file()]
+    if missing:
+        how = ("expected a WordNet 3.0 database folder" if explicit else
+               "WordNet is not installed: install it with 'apt-get install wordnet-base wordnet-sense-index'"
+               " (or set ASSISTANT_WORDNET to a WordNet 3.0 dict folder)")
+        raise WordNetError(f"{how}; {where} lacks {', '.join(missing[:3])}")
+    return where
+
+
+def cache_dir() -> Path:
+    """``$ASSISTANT_CACHE_DIR``, else ``$XDG_CACHE_HOME/igsg-assistant``, else ``~/.cache/igsg-assistant``."""
+    explicit = os.environ.get("ASSISTANT_CACHE_DIR")
+    if explicit:
+        return Path(explicit).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "igsg-assistant"
+
+
+# --- the derived tables ----------------------------------------------------------------------------
+class WordNet:
+    """The derived noun tables. All lookups take lower-case text with spaces ("alarm clock")."""
+
+    def __init__(self, data: dict) -> None:
+        self._lexnames: list[str] = data["lexnames"]
+        # rows of [offset, lexname number, lemmas, hypernym row numbers], kept as read (fast start)
+        self._rows: list[list] = data["synsets"]
+        self._nouns: dict[str, list[int]] = data["nouns"]
+        self._by_offset: dict[int, int] = {}
+        self._pos: dict[str, str] = data["pos"]
+        self._noun_exc: dict[str, str] = data["noun_exc"]
+        self.source = data.get("source", {})
+        self._ancestors: dict[int, dict[int, int]] = {}
+        self._depth: dict[int, int] = {}
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def lexname(self, index: int) -> str:
+        return self._lexnames[self._rows[index][1]]
+
+    def lemmas(self, index: int) -> tuple[str, ...]:
+        return tuple(self._rows[index][2])
+
+    # --- words --------------------------------------------------------------------------------
+    def noun_lemma(self, word: str) -> str | None:
+        """The WordNet noun a word is a form of ("remotes" -> "remote", "mice" -> "mouse"), else None."""
+        w = " ".join(word.lower().replace("_", " ").replace("-", " ").split())
+        if w in self._nouns:
+            return w
+        if w in self._noun_exc:
+            return self._noun_exc[w]
+        head, _, last = w.rpartition(" ")
+        for suffix, repl in (("s", ""), ("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"),
+                             ("shes", "sh"), ("men", "man"), ("ies", "y")):
+            if last.endswith(suffix) and len(last) > len(suffix) + 1:
+                cand = (head + " " if head else "") + last[: len(last) - len(suffix)] + repl
+                if cand in self._nouns:
+                    return cand
+        return None
+
+    def is_noun(self, word: str) -> bool:
+        return self.noun_lemma(word) is not None
+
+    def parts_of_speech(self, word: str) -> str:
+        """Letters n, v, a, r for the parts of speech WordNet lists the word under (lemma form)."""
+        w = word.lower()
+        pos = self._pos.get(w, "")
+        if "n" not in pos and self.noun_lemma(w):
+            pos = "n" + pos
+        return pos
+
+    def senses(self, noun: str, things_only: bool = True, limit: int = _MAX_SENSES) -> tuple[int, ...]:
+        lemma = self.noun_lemma(noun)
+        if lemma is None:
+            return ()
+        out = tuple(self._nouns[lemma][:limit])
+        if things_only:
+            out = tuple(i for i in out if self.lexname(i) in THING_FILES)
+        return out
+
+    # --- relations ----------------------------------------------------------------------------
+    def ancestors(self, index: int) -> dict[int, int]:
+        """Every hypernym (instance hypernyms too) of a synset with its distance; itself at 0."""
+        hit = self._ancestors.get(index)
+        if hit is not None:
+            return hit
+        out = {index: 0}
+        frontier = [index]
+        dist = 0
+        while frontier:
+            dist += 1
+            nxt = []
+            for i in frontier:
+                for h in self._rows[i][3]:
+                    if h not in out:
+                        out[h] = dist
+                        nxt.append(h)
+            frontier = nxt
+        if len(self._ancestors) < 50_000:
+            self._ancestors[index] = out
+        return out
+
+    def depth(self, index: int) -> int:
+        """Length of the longest hypernym path up to the root (entity = 0)."""
+        d = self._depth.get(index)
+        if d is None:
+            hyp = self._rows[index][3]
+            d = 0 if not hyp else 1 + max(self.depth(h) for h in hyp)
+            self._depth[index] = d
+        return d
+
+    def synonyms(self, noun: str) -> frozenset[str]:
+        """Other lemmas of the noun's thing senses ("sofa" -> couch, lounge)."""
+        lemma = self.noun_lemma(noun)
+        out = {lem for i in self.senses(noun, limit=2) for lem in self._rows[i][2]}
+        return frozenset(out - {lemma, noun})
+
+    def is_kind_of(self, noun: str, other: str) -> bool:
+        """True when a thing sense of ``noun`` is (transitively) a kind of a sense of ``other``
+        ("armchair" of "chair", "man" of "person", "urn" of "vase"); False for the same word."""
+        a, b = self.senses(noun), self.senses(other, things_only=False)
+        if not a or not b or self.noun_lemma(noun) == self.noun_lemma(other):
+            return False
+        targets = set(b)
+        return any(targets & self.ancestors(i).keys() for i in a)
+
+    def closeness(self, a: str, b: str) -> float:
+        """Wu-Palmer similarity of the closest thing senses: 1.0 the same thing, about 0.9 for
+        siblings such as "cup" and "mug", lower for "cup" and "sofa", 0.0 when either is unknown."""
+        sa, sb = self.senses(a), self.senses(b)
+        best = 0.0
+        for i in sa:
+            anc_i = self.ancestors(i)
+            for j in sb:
+                anc_j = self.ancestors(j)
+                common = anc_i.keys() & anc_j.keys()
+                if not common:
+                    continue
+                lcs = max(common, key=self.depth)
+                dl = self.depth(lcs) + 1
+                score = 2.0 * dl / ((anc_i[lcs] + dl) + (anc_j[lcs] + dl))
+                best = max(best, score)
+        return best
+
+    def kin(self, a: str, b: str) -> bool:
+        """True when two different names are close kinds of one thing (one is a kind of the other, or
+        both are kinds of a near parent: "mug" and "cup", "urn" and "vase", "armchair" and "sofa")."""
+        if self.noun_lemma(a) == self.noun_lemma(b):
+            return False
+        return self.is_kind_of(a, b) or self.is_kind_of(b, a) or self.closeness(a, b) >= 0.8
+
+    def hypernyms(self, noun: str) -> tuple[str, ...]:
+        """The first lemma of each hypernym of the noun's first thing sense, nearest first."""
+        senses = self.senses(noun)
+        if not senses:
+            return ()
+        anc = self.ancestors(senses[0])
+        return tuple(self._rows[i][2][0] for i, _ in sorted(anc.items(), key=lambda kv: kv[1]) if i != senses[0])
+
+    def lemmas_of(self, synset_id: str | int) -> tuple[str, ...]:
+        """Lemmas of a noun synset from its offset (``4074963``) or WordNet id as ImageNet writes
+        it (``"n04074963"``); ``()`` when unknown."""
+        if isinstance(synset_id, str):
+            s = synset_id.strip().lower()
+            if s.startswith("n"):
+                s = s[1:]
+            if not s.isdigit():
+                return ()
+            synset_id = int(s)
+        if not self._by_offset:
+            self._by_offset = {row[0]: i for i, row in enumerate(self._rows)}
+        i = self._by_offset.get(int(synset_id))
+        return self.lemmas(i) if i is not None else ()
+
+
+# --- loading and deriving ------------------------------------------------------------------------------
+def _source_key(root: Path) -> dict:
+    st = (root / "data.noun").stat()
+    return {"path": str(root), "size": st.st_size, "mtime": int(st.st_mtime)}
+
+
+def _derived_path(root: Path, where: Path) -> Path:
+    key = json.dumps(_source_key(root), sort_keys=True) + _FORMAT
+    return where / f"wordnet-{hashlib.sha1(key.encode()).hexdigest()[:12]}.json"
+
+
+def _corpus_copy(root: Path, where: Path) -> Path:
+    """A copy of the database with ``lexnames`` under ``where/nltk_data/corpora/wordnet`` (nltk
+    refuses files that resolve outside its data folders, so links would not do)."""
+    dest = where / "nltk_data" / "corpora" / "wordnet"
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in _NEEDED + _OPTIONAL:
+        src = root / name
+        if src.is_file() and (not (dest / name).is_file() or (dest / name).stat().st_size != src.stat().st_size):
+            tmp = dest / f".{name}.tmp{os.getpid()}"
+            shutil.copyfile(src, tmp)
+            os.replace(tmp, dest / name)
+    if not (dest / "lexnames").is_file():
+        _atomic_write(dest / "lexnames", lexnames_text())
+    return dest
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def derive(root: Path, where: Path) -> dict:
+    """Reads the database through nltk (seconds) and returns the tables :class:`WordNet` uses."""
+    try:
+        import nltk
+        from nltk.corpus.reader.wordnet import WordNetCorpusReader
+    except ImportError:
+        raise WordNetError("nltk is missing: install it with 'pip install nltk'") from None
+    corpus = _corpus_copy(root, where)
+    data_root = str(corpus.parents[1])
+    if data_root not in nltk.data.path:
+        nltk.data.path.append(data_root)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # "multilingual functions are not available": not used
+        reader = WordNetCorpusReader(nltk.data.find("corpora/wordnet"), None)
+    synsets = list(reader.all_synsets("n"))
+    index = {s.offset(): i for i, s in enumerate(synsets)}
+    lexnames = list(LEXNAMES)
+    rows = []
+    for s in synsets:
+        hyp = [index[h.offset()] for h in s.hypernyms() + s.instance_hypernyms() if h.offset() in index]
+        lemmas = list(dict.fromkeys(n.replace("_", " ").lower() for n in s.lemma_names()))
+        rows.append([s.offset(), lexnames.index(s.lexname()), lemmas, hyp])
+    nouns: dict[str, list[int]] = {}
+    for name in reader.all_lemma_names("n"):
+        key = name.replace("_", " ").lower()
+        for s in reader.synsets(name, "n"):
+            if name in s.lemma_names() or name.lower() in (n.lower() for n in s.lemma_names()):
+                i = index[s.offset()]
+                if i not in nouns.setdefault(key, []):
+                    nouns[key].append(i)
+    pos: dict[str, str] = {}
+    for letter, tag in (("v", "v"), ("a", "a"), ("r", "r")):
+        for name in reader.all_lemma_names(tag):
+            key = name.replace("_", " ").lower()
+            pos[key] = pos.get(key, "") + letter
+    noun_exc = {}
+    for line in (corpus / "noun.exc").read_text(encoding="utf-8").splitlines():
+        parts = line.split()
+        if len(parts) >= 2:
+            noun_exc[parts[0].replace("_", " ")] = parts[1].replace("_", " ")
+    return {"format": _FORMAT, "source": _source_key(root), "lexnames": lexnames, "synsets": rows,
+            "nouns": nouns, "pos": pos, "noun_exc": noun_exc}
+
+
+def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None = None) -> WordNet:
+    """The derived tables, from the cache when it is current, else derived and cached (atomic write).
+    Raises :class:`WordNetError` when WordNet or nltk is missing."""
+    root = locate_wordnet(path)
+    folder = Path(where) if where else cache_dir()
+    derived = _derived_path(root, folder)
+    if derived.is_file():
+        try:
+            data = json.loads(derived.read_text(encoding="utf-8"))
+            if data.get("format") == _FORMAT:
+                return WordNet(data)
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged cache is derived again
+    folder.mkdir(parents=True, exist_ok=True)
+    data = derive(root, folder)
+    _atomic_write(derived, json.dumps(data, separators=(",", ":")))
+    return WordNet(data)
+
+
+# --- the process-wide instance ---------------------------------------------------------------------------
+_STATE: dict[str, object] = {}
+_LOCK = threading.Lock()
+
+
+def get() -> WordNet | None:
+    """The process-wide WordNet (loaded on first use), or None without WordNet (logged once)."""
+    if "wn" in _STATE:
+        return _STATE["wn"]  # type: ignore[return-value]
+    with _LOCK:
+        if "wn" not in _STATE:
+            try:
+                _STATE["wn"] = load()
+            except WordNetError as exc:
+                log.warning("WordNet unavailable, names use the lexicon and embeddings only: %s", exc)
+                _STATE["wn"] = None
+            except Exception as exc:  # an unreadable database must not take the assistant down
+                log.warning("WordNet unreadable, names use the lexicon and embeddings only: %s", exc)
+                _STATE["wn"] = None
+    return _STATE["wn"]  # type: ignore[return-value]
+
+
+def preload() -> None:
+    """Load the process-wide WordNet in a background thread (start-up does not wait for it)."""
+    if "wn" not in _STATE:
+        threading.Thread(target=get, name="wordnet", daemon=True).start()
+
+
+def reset() -> None:
+    """Forget the process-wide instance (tests; after changing ``$ASSISTANT_WORDNET``)."""
+    with _LOCK:
+        _STATE.clear()
+
+
+def available() -> bool:
+    return get() is not None
+
+
+def synonyms(noun: str) -> frozenset[str]:
+    wn = get()
+    return wn.synonyms(noun) if wn else frozenset()
+
+
+def is_kind_of(noun: str, other: str) -> bool:
+    wn = get()
+    return wn.is_kind_of(noun, other) if wn else False
+
+
+def kin(a: str, b: str) -> bool:
+    wn = get()
+    return wn.kin(a, b) if wn else False
+
+
+def closeness(a: str, b: str) -> float:
+    wn = get()
+    return wn.closeness(a, b) if wn else 0.0
+
+
+def hypernyms(noun: str) -> tuple[str, ...]:
+    wn = get()
+    return wn.hypernyms(noun) if wn else ()
+
+
+def is_noun(word: str) -> bool:
+    wn = get()
+    return wn.is_noun(word) if wn else False
+
+
+def parts_of_speech(word: str) -> str:
+    wn = get()
+    return wn.parts_of_speech(word) if wn else ""
+
+
+def noun_lemma(word: str) -> str | None:
+    wn = get()
+    return wn.noun_lemma(word) if wn else None
+
+
+def lemmas_of(synset_id: str | int) -> tuple[str, ...]:
+    wn = get()
+    return wn.lemmas_of(synset_id) if wn else ()

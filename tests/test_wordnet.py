@@ -1,0 +1,128 @@
+"""WordNet: located by one function, derived once and cached, degrading to nothing when absent."""
+from __future__ import annotations
+
+import json
+import logging
+
+import pytest
+
+from perception import wordnet
+
+
+def need_wordnet():
+    try:
+        wordnet.locate_wordnet()
+    except wordnet.WordNetError as exc:
+        pytest.skip(f"needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index): {exc}")
+    wn = wordnet.get()
+    if wn is None:
+        pytest.skip("WordNet is installed but nltk could not read it")
+    return wn
+
+
+def test_lexnames_file_has_the_45_lexicographer_files():
+    lines = wordnet.lexnames_text().splitlines()
+    assert len(lines) == 45
+    assert lines[0] == "00\tadj.all\t3"
+    assert lines[6] == "06\tnoun.artifact\t1"
+    assert lines[29] == "29\tverb.body\t2"
+    assert lines[44] == "44\tadj.ppl\t3"
+
+
+def test_an_explicit_folder_without_wordnet_is_refused_with_what_it_lacks(tmp_path):
+    with pytest.raises(wordnet.WordNetError, match="expected a WordNet 3.0 database folder.*lacks data.noun"):
+        wordnet.locate_wordnet(tmp_path)
+
+
+def test_the_environment_variable_comes_before_debian(tmp_path, monkeypatch):
+    monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path))
+    with pytest.raises(wordnet.WordNetError, match=str(tmp_path)):
+        wordnet.locate_wordnet()
+
+
+def test_missing_wordnet_logs_one_line_and_answers_dont_know(tmp_path, monkeypatch, caplog):
+    monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path / "nowhere"))
+    wordnet.reset()
+    try:
+        with caplog.at_level(logging.WARNING, logger="perception.wordnet"):
+            assert wordnet.get() is None
+            assert wordnet.synonyms("sofa") == frozenset()
+            assert wordnet.is_kind_of("armchair", "chair") is False
+            assert wordnet.closeness("cup", "mug") == 0.0
+            assert wordnet.lemmas_of("n04074963") == ()
+            assert wordnet.noun_lemma("remotes") is None
+        lines = [r for r in caplog.records if r.name == "perception.wordnet"]
+        assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
+    finally:
+        monkeypatch.delenv("ASSISTANT_WORDNET")
+        wordnet.reset()
+
+
+def test_kinds_synonyms_and_plurals():
+    wn = need_wordnet()
+    for kind, general in (("armchair", "chair"), ("recliner", "chair"), ("rocking chair", "chair"),
+                          ("lawn chair", "chair"), ("urn", "vase"), ("tumbler", "glass"), ("man", "person"),
+                          ("tree", "plant"), ("alarm clock", "clock"), ("remote", "device")):
+        assert wn.is_kind_of(kind, general), (kind, general)
+    for a, b in (("chair", "armchair"), ("cup", "sofa"), ("vase", "urn"), ("chair", "chair")):
+        assert not wn.is_kind_of(a, b), (a, b)
+    assert "couch" in wn.synonyms("sofa")
+    assert "remote control" in wn.synonyms("remote")
+    assert wn.noun_lemma("REMOTES".lower()) == "remote"
+    assert wn.noun_lemma("mice") == "mouse"
+    assert wn.noun_lemma("lawn chairs") == "lawn chair"
+    assert wn.noun_lemma("lavendar") is None
+
+
+def test_closeness_orders_near_kinds_before_far_ones():
+    wn = need_wordnet()
+    assert wn.closeness("cup", "cup") == 1.0
+    assert wn.closeness("urn", "vase") > wn.closeness("urn", "sofa")
+    assert wn.closeness("armchair", "sofa") > wn.closeness("armchair", "banana")
+    assert wn.closeness("blorft", "cup") == 0.0
+
+
+def test_parts_of_speech_tell_adjectives_and_participles_from_nouns():
+    wn = need_wordnet()
+    assert "n" not in wn.parts_of_speech("buttoned") and "a" in wn.parts_of_speech("buttoned")
+    assert wn.parts_of_speech("computer") == "n"
+    assert "n" in wn.parts_of_speech("silver") and "a" in wn.parts_of_speech("silver")
+
+
+def test_imagenet_ids_map_to_lemmas():
+    wn = need_wordnet()
+    assert wn.lemmas_of("n04074963") == ("remote control", "remote")
+    assert wn.lemmas_of(4074963) == ("remote control", "remote")
+    assert "tabby" in wn.lemmas_of("n02123045")
+    assert wn.lemmas_of("n99999999") == () and wn.lemmas_of("x") == ()
+
+
+def test_a_second_load_reads_the_cache_without_nltk(monkeypatch):
+    need_wordnet()
+    root = wordnet.locate_wordnet()
+    cached = wordnet._derived_path(root, wordnet.cache_dir())
+    assert cached.is_file()
+    monkeypatch.setattr(wordnet, "derive", lambda *a: pytest.fail("derived again although cached"))
+    assert wordnet.load().is_kind_of("urn", "vase")
+
+
+def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monkeypatch):
+    root = tmp_path / "dict"
+    root.mkdir()
+    for name in ("data.noun", "index.noun", "data.verb", "index.verb", "data.adj", "index.adj",
+                 "data.adv", "index.adv", "noun.exc", "verb.exc", "adj.exc", "adv.exc"):
+        (root / name).write_text("")
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    derived = wordnet._derived_path(root, cache)
+    derived.write_text("{not json")
+    tiny = {"format": wordnet._FORMAT, "source": {}, "lexnames": list(wordnet.LEXNAMES),
+            "synsets": [[1, 3, ["entity"], []], [2, 6, ["vase"], [0]], [3, 6, ["urn"], [1]]],
+            "nouns": {"entity": [0], "vase": [1], "urn": [2]}, "pos": {}, "noun_exc": {}}
+    calls = []
+    monkeypatch.setattr(wordnet, "derive", lambda r, w: calls.append(r) or tiny)
+    wn = wordnet.load(root, cache)
+    assert calls == [root]
+    assert wn.is_kind_of("urn", "vase") and not wn.is_kind_of("vase", "urn")
+    assert json.loads(derived.read_text())["nouns"]["urn"] == [2]
+    assert [p.name for p in cache.iterdir()] == [derived.name]     # no temporary file left behind
