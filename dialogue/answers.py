@@ -10,14 +10,11 @@ from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
 from .asking import Option
-from .candidates import Candidate, resolve_positionals
-from .matching import fold_regions, match_default, matching_objects
-from .options import DialogueOptions
-from .policy import Move
+from .policy import Move, Policy
 from .replies import Reply, normalise_utterance
 from .similarity import Similarity
 
-__all__ = ["pick", "describe_among", "is_new_command", "quoted_option"]
+__all__ = ["pick", "is_new_command", "quoted_option"]
 
 
 def quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
@@ -37,7 +34,7 @@ def quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
 
 
 def pick(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity,
-         options: DialogueOptions) -> ObjectId | list | str:
+         policy: Policy) -> ObjectId | list | str:
     """What an answer picks: an object, a narrowed list of objects, "rejected" or "unknown"."""
     if move.kind == "validate":
         if reply.kind == "yes" or (reply.kind == "choice" and reply.index == 0):
@@ -45,7 +42,7 @@ def pick(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity,
         if reply.kind in ("no", "none"):
             return "rejected"
         if reply.kind == "describe" and reply.graph is not None:
-            ids = describe_among(reply.graph, [o.object_id for o in move.options], scene, sim, options)
+            ids = policy.describe_among(reply.graph, [o.object_id for o in move.options], scene, sim)
             return move.options[0].object_id if ids else "unknown"
         return "unknown"
     if reply.kind == "choice" and reply.index is not None and reply.index < len(move.options):
@@ -59,29 +56,9 @@ def pick(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity,
         quoted = quoted_option(reply.text, move.options)
         if quoted is not None:
             return list(quoted.members) if quoted.members else quoted.object_id
-        ids = describe_among(reply.graph, [i for o in move.options for i in o.ids], scene, sim, options)
+        ids = policy.describe_among(reply.graph, [i for o in move.options for i in o.ids], scene, sim)
         return ids if ids else "unknown"
     return "unknown"
-
-def describe_among(graph: LanguageGraph, among: list[ObjectId], scene: SceneGraph, sim: Similarity,
-               options: DialogueOptions) -> list[ObjectId]:
-    """The options a description fits ("the one on the sofa", "the red one", "the left one").
-
-    Matched over the whole scene, since relations reach objects outside the options, then
-    kept to the options; positional words pick among the options by their boxes, and a
-    positional that picks none of them ("the fourth one" of three) fits nothing."""
-    graph = fold_regions(graph, scene, sim)
-    result = match_default(graph, scene, sim, options.duplicate_iou, resolve_positions=False)
-    ids = [c.object_id for c in result.candidates if c.object_id in among]
-    for c in result.candidates:
-        ids.extend(d for d in c.duplicates if d in among and d not in ids)
-    positionals = [p for p in graph.positionals if p.node == graph.target]
-    if positionals and ids:
-        refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
-                for i, p in enumerate(positionals) if p.reference is not None}
-        chosen = resolve_positionals(positionals, [Candidate(i) for i in ids], scene, refs)
-        return [chosen.object_id] if chosen is not None else []
-    return ids
 
 def is_new_command(reply: Reply, move: Move, scene: SceneGraph, sim: Similarity) -> bool:
     """A description naming a thing none of the options is ("the laptop") is a new command."""

@@ -133,20 +133,26 @@ def join_or(items: list[str]) -> str:
     return ", ".join(items[:-1]) + f", or {items[-1]}"
 
 
-def choice_question(options: list[Option], total: int, missing: str | None = None, lead: str | None = None) -> str:
+def _head(missing: str | None, lead: str | None) -> str:
+    """ "I can't see a banana. " and the lead ("I can't see a yellow cup."), before the question."""
     head = f"I can't see {_a(missing)}. " if missing else ""
-    if lead:
-        head += lead + " "
+    return head + lead + " " if lead else head
+
+
+def choice_question(options: list[Option], total: int, missing: str | None = None, lead: str | None = None,
+                    then: bool = False) -> str:
+    """ "Do you mean A, B, or C?"; ``then``: the options are the next tier after a "none of them"."""
+    head = _head(missing, lead)
     more = f"I can see {total} that could fit. " if total > len(options) else ""
     tail = " Or none of them?" if total > len(options) else ""
-    return f"{head}{more}Do you mean {join_or([o.text for o in options])}?{tail}"
+    ask = "Then do you mean" if then and not head and not more else "Do you mean"
+    return f"{head}{more}{ask} {join_or([o.text for o in options])}?{tail}"
 
 
-def validation_question(option: Option, missing: str | None = None, lead: str | None = None) -> str:
-    head = f"I can't see {_a(missing)}. " if missing else ""
-    if lead:
-        head += lead + " "
-    return f"{head}Do you mean {option.text}?"
+def validation_question(option: Option, missing: str | None = None, lead: str | None = None,
+                        then: bool = False) -> str:
+    head = _head(missing, lead)
+    return f"{head}{'Then do you mean' if then and not head else 'Do you mean'} {option.text}?"
 
 
 def not_found_message(name: str | None, scene: SceneGraph, rejected: bool = False) -> str:
@@ -188,9 +194,7 @@ def group_options(candidates: list[ObjectId], scene: SceneGraph,
 
 def group_question(by: str, options: list[Option], total: int, name: str, missing: str | None = None,
                    lead: str | None = None) -> str:
-    head = f"I can't see {_a(missing)}. " if missing else ""
-    if lead:
-        head += lead + " "
+    head = _head(missing, lead)
     what = plural(name) if name else "things that could fit"
     ask = "Which colour is it" if by == "colour" else "Which one is it"
     return f"{head}I can see {total} {what}. {ask}: {join_or([o.text for o in options])}?"

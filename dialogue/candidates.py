@@ -8,7 +8,7 @@ from perception.language import LanguageGraph, Positional
 from perception.lexicon import canonical_colour, hypernym_covers, synonyms_of
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, merge_overlapping
 
-__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals"]
+__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals", "drop", "narrow_to"]
 
 
 @dataclass(frozen=True)
@@ -142,3 +142,14 @@ def resolve_positionals(positionals: list[Positional], cands: list[Candidate], s
 
 def target_positionals(graph: LanguageGraph) -> list[Positional]:
     return [p for p in graph.positionals if p.node == graph.target]
+
+
+def drop(cands: list[Candidate], ids: set[ObjectId] | frozenset[ObjectId]) -> list[Candidate]:
+    """The candidates that are none of ``ids`` (nor have one of them as a duplicate)."""
+    return [c for c in cands if c.object_id not in ids and not (set(c.duplicates) & ids)]
+
+
+def narrow_to(cands: list[Candidate], ids: list[ObjectId]) -> list[Candidate]:
+    """The candidates with these ids, in the order of ``ids``."""
+    by_id = {c.object_id: c for c in cands}
+    return [by_id[i] for i in ids if i in by_id]

@@ -13,17 +13,15 @@ from typing import Callable
 from transitions import Machine
 
 from perception.language import LanguageGraph
-from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS
 
-from .answers import describe_among, is_new_command, pick
+from .answers import is_new_command, pick
 from .asking import describe
-from .candidates import Candidate, MatchResult
+from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
-from .matching import match_default
 from .options import DialogueOptions
-from .policy import Move, drop, match, narrow_to, next_move
+from .policy import Move, Progress, make_policy
 from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
 from .result import GroundingResult
 from .similarity import Similarity, SimilarityError
@@ -85,8 +83,6 @@ class _Command:
     rejections: int = 0
     rejected_ids: set = field(default_factory=set)
     widened: bool = False
-    offset: int = 0
-    validated: set = field(default_factory=set)
     move: Move | None = None
     asked: list = field(default_factory=list)
 
@@ -115,6 +111,7 @@ class DialogueEngine:
         self.sim = sim or Similarity(self.options.similarity_threshold, self.options.sentence_model or None,
                                      self.options.use_embeddings)
         self.parse = parse
+        self.policy = make_policy(self.options)
         self._model = _Model()
         self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
@@ -236,7 +233,7 @@ class DialogueEngine:
             events.append(Event("not_understood", {"reason": "no object named"}))
             return Turn((Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"),),
                         tuple(events), self.expect_command())
-        result = match(graph, self.scene, self.sim, self.options)
+        result = self.policy.match(graph, self.scene, self.sim)
         self._cmd = _Command(text, graph, result, list(result.candidates))
         events.append(self._matched_event(result))
         return self._advance(events)
@@ -251,11 +248,10 @@ class DialogueEngine:
         cmd = self._cmd
         if cmd is None:
             raise RuntimeError("no command in progress")
-        move = next_move(cmd.candidates, cmd.match, cmd.graph, self.scene, self.options, cmd.validated, cmd.offset,
-                         rejected=bool(cmd.match.candidates) and not cmd.candidates,
-                         rejected_some=cmd.rejections > 0)
-        if cmd.widened and move.kind in ("choice", "validate") and move.text.startswith("Do you mean"):
-            move = replace(move, text="Then do you mean" + move.text[len("Do you mean"):])
+        progress = Progress(cmd.graph, cmd.match, tuple(cmd.candidates),
+                            rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
+                            rejected_some=cmd.rejections > 0, widened=cmd.widened)
+        move = self.policy.next_move(progress, self.scene)
         if move.kind == "ground" and move.object_id is not None:
             return self._finish("grounded", events, move.object_id)
         if move.kind == "not_found":
@@ -326,7 +322,7 @@ class DialogueEngine:
             return self._restart(events, text)
         if reply.kind == "exclude":  # "not the green one": every offered option but that
             excluded = pick(replace(reply, kind="choice" if reply.index is not None else "describe"), move, self.scene,
-                            self.sim, self.options)
+                            self.sim, self.policy)
             if excluded == "unknown" or excluded == "rejected":
                 return self._not_understood(events, move)
             gone = set(excluded) if isinstance(excluded, list) else {excluded}
@@ -339,9 +335,8 @@ class DialogueEngine:
             cmd.candidates = narrow_to(cmd.candidates, rest) or cmd.candidates
             if len(cmd.candidates) == 1:
                 return self._finish("grounded", events, cmd.candidates[0].object_id)
-            cmd.offset = 0
             return self._advance(events)
-        picked = pick(reply, move, self.scene, self.sim, self.options)
+        picked = pick(reply, move, self.scene, self.sim, self.policy)
         if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
                                    and set(picked) >= {i for o in move.options for i in o.ids}):
             return self._not_understood(events, move)  # nothing chosen, or every option fits the answer
@@ -351,38 +346,25 @@ class DialogueEngine:
             if len(picked) == 1:
                 return self._finish("grounded", events, picked[0])
             cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
-            cmd.offset = 0
             return self._advance(events)
         if picked == "rejected":
             cmd.rejections += 1
             cmd.rejected_ids |= {i for o in move.options for i in o.ids}
             cmd.candidates = drop(cmd.candidates, {i for o in move.options for i in o.ids})
-            if not cmd.candidates and cmd.match.fallback and not cmd.widened:
-                # every best candidate was turned down: offer the next tier once
+            wider = self.policy.widen(cmd.match, frozenset(cmd.rejected_ids)) if not cmd.candidates and not cmd.widened \
+                else None
+            if wider is not None:  # every best candidate was turned down: offer the next tier once
                 cmd.widened = True
-                cmd.candidates = drop(list(cmd.match.fallback), cmd.rejected_ids)
+                cmd.candidates = wider
                 events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
             if reply.graph is not None:  # "no, the red one": the correction says what they mean
-                corrected = self._corrected(reply.graph, cmd)
+                corrected = self.policy.correct(reply.graph, cmd.graph, tuple(cmd.candidates),
+                                                frozenset(cmd.rejected_ids), self.scene, self.sim)
                 if corrected:
                     cmd.candidates = corrected
                     events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
-            cmd.offset = 0
             return self._advance(events)
         return self._finish("grounded", events, picked)
-
-    def _corrected(self, graph: LanguageGraph, cmd: _Command) -> list[Candidate]:
-        """Candidates a correction describes: among those left, else over the whole scene under
-        the command's own noun ("no, the red one" -> the red cup), never one turned down."""
-        left = describe_among(graph, [c.object_id for c in cmd.candidates], self.scene, self.sim, self.options)
-        if left:
-            return narrow_to(cmd.candidates, left)
-        node = graph.target_node()
-        if is_generic(node.name) and not cmd.graph.is_empty:
-            graph = replace(graph, nodes=tuple(replace(n, name=cmd.graph.target_node().name) if i == graph.target else n
-                                               for i, n in enumerate(graph.nodes)))
-        found = match_default(graph, self.scene, self.sim, self.options.duplicate_iou)
-        return [c for c in found.candidates if c.object_id not in cmd.rejected_ids and c.tier[0] == 0]
 
     def _option_nouns(self, move: Move) -> frozenset[str]:
         words: set[str] = set()

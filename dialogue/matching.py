@@ -1,14 +1,10 @@
-"""The reasoning module: which scene objects a language scene graph may mean.
+"""Whole-command scoring: every object scored by everything the command says, best tier kept.
 
-Two matchers share one result type (:class:`~dialogue.candidates.MatchResult`):
-
-* :func:`match_paper` is Algorithm 1 of the IGSG paper as written: every language edge is
-  matched incrementally against every image edge, object -> subject -> predicate -> attribute,
-  with the paper's three cases and its exception (no object match -> subject -> predicate ->
-  attribute); the cases the pseudo-code leaves out are filled in (no edge: match nodes; several
-  edges: intersect the subject candidates; duplicate annotations: one candidate).
-* :func:`match_default` scores every object by everything the command says (name, attributes,
-  each edge, in either direction), keeps the best tier, and resolves positional words from boxes.
+:func:`match_default` scores every object by name, attributes and each edge (in either direction),
+keeps the best tier, merges duplicate annotations and resolves positional words from boxes. It is
+the default policy's matcher, and every built-in policy reads descriptions and corrections with
+it (:func:`describe_among`). Algorithm 1 of the paper lives with its policy in
+:mod:`dialogue.policies.paper`.
 """
 from __future__ import annotations
 
@@ -21,7 +17,7 @@ from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
 from .similarity import Similarity, WordMatch
 
-__all__ = ["match_paper", "match_default", "match_object", "matching_objects"]
+__all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among"]
 
 _SYMMETRIC = {"next to", "against"}
 
@@ -38,113 +34,8 @@ def matching_objects(node: Node, scene: SceneGraph, sim: Similarity, attributes:
     return out
 
 
-def _attrs_exact(node: Node, obj: SceneObject, sim: Similarity) -> bool:
+def attributes_exact(node: Node, obj: SceneObject, sim: Similarity) -> bool:
     return all(sim.attribute(a, obj.attributes).ok for a in node.attributes)
-
-
-# --- Algorithm 1, as in the paper -------------------------------------------------------------
-def match_object(edge: Edge, graph: LanguageGraph, relations: list[Relation], scene: SceneGraph,
-                 sim: Similarity) -> list[Relation]:
-    """Algorithm 2 (matchObj): image edges whose object matches the language edge's object."""
-    said = graph.nodes[edge.object].name
-    return [r for r in relations if sim.name(said, scene.object(r.object_id).names).ok]
-
-
-def _match_subject(edge: Edge, graph: LanguageGraph, rels: list[Relation], scene: SceneGraph, sim: Similarity) -> list[Relation]:
-    said = graph.nodes[edge.subject].name
-    return [r for r in rels if sim.name(said, scene.object(r.subject_id).names).ok]
-
-
-def _match_predicate(edge: Edge, rels: list[Relation], sim: Similarity) -> list[Relation]:
-    return [r for r in rels if sim.predicate(edge.predicate, r.predicate).ok]
-
-
-def _match_attribute(edge: Edge, graph: LanguageGraph, rels: list[Relation], scene: SceneGraph, sim: Similarity) -> list[Relation]:
-    node = graph.nodes[edge.subject]
-    if not node.attributes:
-        return rels
-    return [r for r in rels if _attrs_exact(node, scene.object(r.subject_id), sim)]
-
-
-def _incremental(edge: Edge, graph: LanguageGraph, scene: SceneGraph, sim: Similarity,
-                 trace: list[str]) -> tuple[list[Relation], bool]:
-    """Algorithm 1 for one language edge: the candidate image edges and whether the object stage matched."""
-    every = list(scene.relations)
-    obj = match_object(edge, graph, every, scene, sim)
-    trace.append(f"matchObject({graph.nodes[edge.object].name}): {len(obj)} edges")
-    if not obj:
-        sub = _match_subject(edge, graph, every, scene, sim)
-        trace.append(f"matchSubject({graph.nodes[edge.subject].name}) over all edges: {len(sub)}")
-        if not sub:
-            return [], False
-        attr = _match_attribute(edge, graph, sub, scene, sim) or sub
-        pred = _match_predicate(edge, attr, sim) or attr
-        return pred, False
-    sub = _match_subject(edge, graph, obj, scene, sim)
-    trace.append(f"matchSubject({graph.nodes[edge.subject].name}): {len(sub)} edges")
-    if not sub:
-        return obj, True
-    pred = _match_predicate(edge, sub, sim)
-    trace.append(f"matchPredicate({edge.predicate}): {len(pred)} edges")
-    if len(pred) > 1:
-        attr = _match_attribute(edge, graph, pred, scene, sim)
-        trace.append(f"matchAttribute: {len(attr)} edges")
-        return (attr or pred), True
-    if pred:
-        return pred, True
-    # no predicate matches: keep the subject matches, still narrowed by the subject's attributes
-    # (how the paper's "green cup under the table" reaches "the green cup on the table")
-    return _match_attribute(edge, graph, sub, scene, sim) or sub, True
-
-
-def _edge_exact(edge: Edge, graph: LanguageGraph, r: Relation, scene: SceneGraph, sim: Similarity) -> bool:
-    s, o = scene.object(r.subject_id), scene.object(r.object_id)
-    sn, on = graph.nodes[edge.subject], graph.nodes[edge.object]
-    return (sim.name(sn.name, s.names).ok and sim.name(on.name, o.names).ok
-            and sim.predicate(edge.predicate, r.predicate).ok and _attrs_exact(sn, s, sim) and _attrs_exact(on, o, sim))
-
-
-def match_paper(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, duplicate_iou: float = 0.7) -> MatchResult:
-    """Algorithm 1 over all image edges for each language edge of the target."""
-    trace: list[str] = []
-    if graph.is_empty:
-        return MatchResult((), trace=("empty command",))
-    target = graph.target
-    edges = [e for e in graph.edges if target in (e.subject, e.object)]
-    node = graph.target_node()
-    if not edges:
-        named = [o for o in scene.objects if sim.name(node.name, o.names).ok]
-        trace.append(f"match nodes({node.name}): {len(named)} objects")
-        narrowed = [o for o in named if _attrs_exact(node, o, sim)] or named
-        cands = [Candidate(o.id, sim.name(node.name, o.names).how,
-                           tier=(0, 0, 0 if _attrs_exact(node, o, sim) else 1)) for o in narrowed]
-        missing = None if named else node.name
-        return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou)), missing_name=missing,
-                           trace=tuple(trace), stage="nodes")
-    per_edge: list[dict[ObjectId, Candidate]] = []
-    for e in edges:
-        rels, _ = _incremental(e, graph, scene, sim, trace)
-        found: dict[ObjectId, Candidate] = {}
-        for r in rels:
-            oid = r.subject_id if e.subject == target else r.object_id
-            exact = _edge_exact(e, graph, r, scene, sim)
-            prev = found.get(oid)
-            if prev is None or (exact and not prev.exact):
-                name_how = sim.name(node.name, scene.object(oid).names).how
-                found[oid] = Candidate(oid, name_how, tier=(0, 0 if exact else 1, 0), relation=r)
-        per_edge.append(found)
-    ids = [oid for oid in per_edge[0] if all(oid in f for f in per_edge[1:])]
-    if not ids and per_edge[0]:
-        trace.append("edges share no subject: keeping the first edge's candidates")
-        ids = list(per_edge[0])
-    cands = []
-    for oid in ids:
-        first = per_edge[0][oid]
-        not_exact = sum(1 for f in per_edge if oid not in f or not f[oid].exact)
-        cands.append(replace(first, tier=(0, not_exact, 0)))
-    missing = None if any(sim.name(node.name, o.names).ok for o in scene.objects) else node.name
-    return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou)), missing_name=missing,
-                       trace=tuple(trace), stage="edges")
 
 
 # --- the project's default -------------------------------------------------------------------
@@ -278,3 +169,24 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
     fallback = merge_duplicates(rest, scene, duplicate_iou) if not missing else []
     return MatchResult(tuple(kept), missing_name=missing, trace=tuple(trace), positional_resolved=resolved,
                        stage="objects", fallback=tuple(fallback))
+
+
+def describe_among(graph: LanguageGraph, among: list[ObjectId], scene: SceneGraph, sim: Similarity,
+                   duplicate_iou: float = 0.7) -> list[ObjectId]:
+    """The objects among ``among`` a description fits ("the one on the sofa", "the red one", "the left one").
+
+    Matched over the whole scene, since relations reach objects outside the options, then
+    kept to the options; positional words pick among the options by their boxes, and a
+    positional that picks none of them ("the fourth one" of three) fits nothing."""
+    graph = fold_regions(graph, scene, sim)
+    result = match_default(graph, scene, sim, duplicate_iou, resolve_positions=False)
+    ids = [c.object_id for c in result.candidates if c.object_id in among]
+    for c in result.candidates:
+        ids.extend(d for d in c.duplicates if d in among and d not in ids)
+    positionals = [p for p in graph.positionals if p.node == graph.target]
+    if positionals and ids:
+        refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
+                for i, p in enumerate(positionals) if p.reference is not None}
+        chosen = resolve_positionals(positionals, [Candidate(i) for i in ids], scene, refs)
+        return [chosen.object_id] if chosen is not None else []
+    return ids

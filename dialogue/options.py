@@ -2,34 +2,37 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import get_args
+
+from .policy import PolicyName, policy_names
 
 __all__ = ["DialogueOptions", "POLICIES"]
 
-POLICIES = ("default", "paper", "ingress")
+POLICIES: tuple[str, ...] = get_args(PolicyName)  # the built-in policies
 
 
 @dataclass(frozen=True)
 class DialogueOptions:
-    """``policy``: ``default`` (the project's), ``paper`` (Algorithms 1-3 as written) or
-    ``ingress`` (rank by similarity, offer one candidate at a time).
+    """``policy``: ``default`` (the project's), ``paper`` (Algorithms 1-3 as written),
+    ``ingress`` (rank by similarity, offer one candidate at a time), or one registered with
+    :func:`dialogue.policy.register_policy`; options of one policy alone live with its class.
     ``similarity_threshold``: Sentence-BERT cosine for a match (the paper's 0.8).
     ``max_questions``: questions per command before it ends as not grounded.
     ``max_options``: options in one choice question. ``duplicate_iou``: boxes this close with the
     same or a synonym name are one object. ``sentence_model``: a model directory, or "" for the
     packaged all-MiniLM-L6-v2; ``use_embeddings=False`` matches by the lexicon alone."""
 
-    policy: str = "default"
+    policy: PolicyName = "default"
     similarity_threshold: float = 0.8
     max_questions: int = 5
     max_options: int = 4
     duplicate_iou: float = 0.7
     sentence_model: str = ""
     use_embeddings: bool = True
-    resolve_positions: bool = True
 
     def __post_init__(self) -> None:
-        if self.policy not in POLICIES:
-            raise ValueError(f"expected a policy among {', '.join(POLICIES)}, got {self.policy!r}")
+        if self.policy not in policy_names():
+            raise ValueError(f"expected a policy among {', '.join(policy_names())}, got {self.policy!r}")
         if not 0.0 < self.similarity_threshold <= 1.0:
             raise ValueError(f"expected a similarity threshold in (0, 1], got {self.similarity_threshold}")
         if self.max_questions < 1:

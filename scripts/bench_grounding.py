@@ -149,8 +149,8 @@ def bench_warm(n: int, policy: str, sim, commands: int, seed: int) -> dict:
     engine = DialogueEngine(scene, opts, sim=sim)
     build_ms = _ms(t0)
     if policy == "ingress" and sim.use_embeddings:      # ingress compares the command with object captions
-        from dialogue.policy import _caption
-        sim.warm(_caption(o.id, scene) for o in scene.objects)
+        from dialogue.policies.ingress import caption
+        sim.warm(caption(o.id, scene) for o in scene.objects)
     texts = make_commands(scene, commands + 1, seed + 1)
     ask_and_reply(engine, texts[0])                     # untimed: first-command costs
     cmd, rep, parse_ms = [], [], []

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 from conftest import make_scene
 from dialogue.asking import find_relation, phrase_options
-from dialogue.matching import match_default, match_object, match_paper
-from dialogue.policy import next_move
+from dialogue.matching import match_default
 from dialogue.options import DialogueOptions
+from dialogue.policies.paper import match_object, match_paper
+from dialogue.policy import Progress, make_policy
 from perception.parser import parse
 
 
@@ -29,7 +30,7 @@ def test_three_white_plates_are_asked_apart_by_distinct_relations(paper_scene, s
         opts = DialogueOptions(policy=policy)
         result = (match_paper if policy == "paper" else match_default)(parse("grab the white plate"), paper_scene, sim)
         assert sorted(result.ids) == [2, 3, 4]
-        move = next_move(list(result.candidates), result, parse("the white plate"), paper_scene, opts, set())
+        move = make_policy(opts).next_move(Progress(parse("the white plate"), result, result.candidates), paper_scene)
         assert move.kind == "choice"
         texts = [o.text for o in move.options]
         assert len(set(texts)) == 3, texts
@@ -98,7 +99,7 @@ def test_validation_when_the_only_candidate_matches_approximately(paper_scene, s
     for policy in ("paper", "default"):
         graph = parse("the green cup under the table")
         m = (match_paper if policy == "paper" else match_default)(graph, paper_scene, sim)
-        move = next_move(list(m.candidates), m, graph, paper_scene, DialogueOptions(policy=policy), set())
+        move = make_policy(DialogueOptions(policy=policy)).next_move(Progress(graph, m, m.candidates), paper_scene)
         assert move.kind == "validate", (policy, m.ids)
         assert move.text == "Do you mean the green cup on the table?"
 
@@ -106,7 +107,7 @@ def test_validation_when_the_only_candidate_matches_approximately(paper_scene, s
 def test_nothing_matches(sim, demo):
     graph = parse("the banana")
     m = match_default(graph, demo, sim)
-    move = next_move([], m, graph, demo, DialogueOptions(), set())
+    move = make_policy(DialogueOptions()).next_move(Progress(graph, m, ()), demo)
     assert move.kind == "not_found"
     assert move.text.startswith("I can't see a banana. I can see: a sofa, a table")
 

@@ -366,3 +366,35 @@ def test_a_fault_inside_the_engine_is_logged_and_the_session_goes_on(engine_for,
 
     engine.parse = parse
     assert engine.handle(Utterance("the white cup next to the laptop")).result.object_id == 5
+
+
+# --- policies behind one interface -------------------------------------------------------------
+def test_a_fourth_policy_is_one_class_and_one_registry_line(run_session, demo):
+    from dialogue.policies.default import DefaultPolicy
+    from dialogue.policy import Move, register_policy
+
+    class FirstFit(DefaultPolicy):
+        """Never asks: hands over the best candidate (a toy)."""
+        def next_move(self, progress, scene):
+            if progress.candidates:
+                return Move("ground", object_id=progress.candidates[0].object_id)
+            return super().next_move(progress, scene)
+
+    register_policy("first-fit", FirstFit)
+    r = run_session(demo, ["the cup", "the banana"], policy="first-fit")
+    assert flow(r) == ["heard", "parsed", "matched", "grounded", "heard", "parsed", "matched", "not_found", "ended"]
+    assert r.results[0].policy == "first-fit" and r.results[0].object_id == 4 and r.results[0].questions == 0
+
+
+def test_the_built_in_policies_are_the_literal_and_unknown_names_are_refused():
+    from typing import get_args
+
+    from dialogue.options import POLICIES, DialogueOptions
+    from dialogue.policy import Policy, PolicyName, make_policy
+
+    assert POLICIES == get_args(PolicyName) == ("default", "paper", "ingress")
+    for name in POLICIES:
+        policy = make_policy(DialogueOptions(policy=name))
+        assert isinstance(policy, Policy) and policy.name == name
+    with pytest.raises(ValueError, match="expected a policy among default, paper, ingress"):
+        DialogueOptions(policy="nonsense")
