@@ -26,7 +26,8 @@ class SpokenChannel:
         self.count = 0
 
     def hear(self, expect: Expectation) -> Utterance | None:
-        from audio import load_wav, repair_for, synthesise
+        from audio import load_wav, synthesise
+        from audio.channels import utterance_from
 
         said = self.inner.hear(expect)
         if said is None or not said.text.strip():
@@ -35,10 +36,7 @@ class SpokenChannel:
         wav = synthesise(said.text, self.work_dir / f"utt_{self.count:03d}.wav", voice=self.voice)
         rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
         tr = rec.transcribe(load_wav(wav), expect)
-        fixed = repair_for(tr.text, expect) if self.repair and tr.text else None
-        text = fixed.text if fixed else tr.text
-        return Utterance(text, source="speech", heard_text=tr.text, repairs=fixed.pairs if fixed else (),
-                         duration_s=tr.duration_s, info={"typed": said.text, "backend": tr.backend})
+        return utterance_from(tr, expect, self.repair, None, typed=said.text)
 
     def say(self, prompt: Prompt) -> None:
         self.inner.say(prompt)

@@ -5,7 +5,7 @@ Nothing heavy loads at import: models load on first use and are cached per proce
 """
 from .channels import LiveChannel, RecordedChannel, ScriptError, open_live_channel, read_script
 from .options import SpeechOptions, make_recognisers
-from .recognition import (BACKENDS, Recogniser, RecogniserError, Transcript, locate_model,
+from .recognition import (BACKENDS, Hypothesis, Recogniser, RecogniserError, Transcript, locate_model,
                           make_recogniser)
 from .repair import Repair, repair_for, repair_text
 from .tts import Speaker, TTSError, synthesise
@@ -13,7 +13,7 @@ from .wav import AudioError, load_wav, to_mono_16k
 
 __all__ = [
     "AudioError", "load_wav", "to_mono_16k",
-    "Transcript", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser", "locate_model",
+    "Transcript", "Hypothesis", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser", "locate_model",
     "SpeechOptions", "make_recognisers",
     "Repair", "repair_text", "repair_for",
     "Speaker", "TTSError", "synthesise",

@@ -15,12 +15,12 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import RecogniserError, Transcript, command_words, reply_phrases
+from .recognition import Hypothesis, RecogniserError, Transcript, command_words, reply_phrases, shares
 from .text import HALLUCINATIONS, normalise_transcript
 from .vad import speech_spans_s
 from .wav import pad_silence
 
-__all__ = ["WhisperRecogniser", "whisper_prompt"]
+__all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses"]
 
 _MODELS: dict[tuple[str, int], object] = {}
 _LOCK = threading.Lock()
@@ -28,7 +28,9 @@ _LOCK = threading.Lock()
 REPLY_MAX_TOKENS = 12
 COMMAND_MAX_TOKENS = 48
 PAD_S = 0.3
-LONG_CLIP_S = 4.0          # clips longer than this also get whisper's own vad_filter
+LONG_CLIP_S = 4.0          # clips longer than this go through whisper's own vad_filter (one hypothesis)
+ANSWER_MARGIN = 3.0        # nats an expected answer may score below the open transcription
+SHORTLIST = 3              # expected answers scored per clip (by their first token's likelihood)
 
 
 def _load(path: Path, cpu_threads: int):
@@ -66,21 +68,35 @@ def whisper_prompt(expect: Expectation) -> tuple[str | None, int]:
 
 
 class WhisperRecogniser:
-    """``make_recogniser("whisper")``. ``bias`` False turns prompting off (for benchmarks)."""
+    """``make_recogniser("whisper")``. ``bias`` False turns prompting off (for benchmarks);
+    ``score_answers`` False turns off scoring the expected answers (open transcription only);
+    ``n_best``: how many beam hypotheses are kept; ``answer_margin``: how many nats an expected
+    answer may score below the open transcription and still be taken."""
 
     name = "whisper"
 
     def __init__(self, model_path: Path, *, cpu_threads: int = 2, beam_size: int = 5,
-                 bias: bool = True, pad_s: float = PAD_S) -> None:
+                 bias: bool = True, pad_s: float = PAD_S, score_answers: bool = True,
+                 n_best: int = 5, answer_margin: float = ANSWER_MARGIN) -> None:
         self.model_path = Path(model_path)
         self.cpu_threads = cpu_threads
         self.beam_size = beam_size
         self.bias = bias
         self.pad_s = pad_s
+        self.score_answers = score_answers
+        self.n_best = n_best
+        self.answer_margin = answer_margin
+        self._decoder = None
 
     def load(self):
         """Load (or fetch the cached) model now; returns it."""
         return _load(self.model_path, self.cpu_threads)
+
+    def decoder(self):
+        if self._decoder is None:
+            from .whisper_decode import WhisperDecoder
+            self._decoder = WhisperDecoder(self.load())
+        return self._decoder
 
     def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
         t0 = time.perf_counter()
@@ -91,22 +107,102 @@ class WhisperRecogniser:
         if not speech_spans_s(padded):
             return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
                               rejected="no speech" if a.size else None, bias=prompt)
+        if duration_s > LONG_CLIP_S:
+            return self._transcribe_long(padded, expect, prompt, max_tokens, t0, duration_s)
+        dec = self.decoder()
+        enc = dec.encode(padded, prompt)
+        nbest, no_speech = dec.nbest(enc, beam_size=self.beam_size, n=self.n_best,
+                                     max_new_tokens=max_tokens if prompt else None)
+        raw, top_lp = nbest[0] if nbest else ("", float("-inf"))
+        n_tokens = max(1, len(dec.tok.encode(" " + raw)) + 1)
+        if no_speech > 0.6 and top_lp / n_tokens < -1.0:      # faster-whisper's own no-speech rule
+            return Transcript("", raw, self.name, time.perf_counter() - t0, duration_s,
+                              rejected="no speech", bias=prompt)
+        allowed = reply_phrases(expect)
+        if expect.kind == "reply" and allowed and self.score_answers:
+            hyps, answer = score_answers(dec, enc, nbest, allowed, self.answer_margin)
+        else:
+            hyps, answer = beam_hypotheses(nbest), None
+        text, rejected = (hyps[0].text if hyps else ""), None
+        if not answer and text in HALLUCINATIONS and text not in set(allowed) and text:
+            text, rejected = "", "hallucination"
+        conf = hyps[0].probability if (hyps and answer) else float(np.exp(top_lp / n_tokens))
+        return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s, confidence=conf,
+                          rejected=rejected, bias=prompt or None, alternatives=tuple(hyps) if text else (),
+                          answer=answer)
+
+    def _transcribe_long(self, padded, expect, prompt, max_tokens, t0, duration_s) -> Transcript:
+        """Clips over LONG_CLIP_S: faster-whisper's own path with its VAD filter, one hypothesis."""
         model = self.load()
-        long_clip = duration_s > LONG_CLIP_S
         segments, _info = model.transcribe(
             padded, language="en", beam_size=self.beam_size, temperature=0.0,
             without_timestamps=True, condition_on_previous_text=False, initial_prompt=prompt,
-            max_new_tokens=max_tokens if prompt else None,
-            vad_filter=long_clip,
-            vad_parameters={"threshold": 0.25, "speech_pad_ms": 300} if long_clip else None)
+            max_new_tokens=max_tokens if prompt else None, vad_filter=True,
+            vad_parameters={"threshold": 0.25, "speech_pad_ms": 300})
         segs = list(segments)         # decoding happens while iterating
         raw = " ".join(s.text.strip() for s in segs).strip()
         text = normalise_transcript(raw)
         logprob = float(np.mean([s.avg_logprob for s in segs])) if segs else None
         rejected = None
-        allowed = set(reply_phrases(expect))
-        if text in HALLUCINATIONS and text not in allowed and text:
+        if text in HALLUCINATIONS and text not in set(reply_phrases(expect)) and text:
             text, rejected = "", "hallucination"
         return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s,
                           confidence=None if logprob is None else float(np.exp(logprob)),
                           rejected=rejected, bias=prompt or None)
+
+
+def beam_hypotheses(nbest: list[tuple[str, float]]) -> list[Hypothesis]:
+    """The beam's n-best as hypotheses (same normalised text merged), best first."""
+    merged: dict[str, list] = {}
+    for raw, lp in nbest:
+        t = normalise_transcript(raw)
+        if not t:
+            continue
+        if t in merged:
+            merged[t][0] = float(np.logaddexp(merged[t][0], lp))
+        else:
+            merged[t] = [lp, raw]
+    texts = list(merged)
+    ps = shares(merged[t][0] for t in texts)
+    hyps = [Hypothesis(t, p, merged[t][0], "beam", merged[t][1]) for t, p in zip(texts, ps)]
+    return sorted(hyps, key=lambda h: -h.probability)
+
+
+def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, ...],
+                  margin: float, shortlist: int = SHORTLIST) -> tuple[list[Hypothesis], str | None]:
+    """Score the clip against the expected answers (forced decoding) and decide.
+
+    The answers whose first token the model finds likeliest (``shortlist`` of them), and any the
+    beam itself produced, are scored; so is the beam's best open transcription. The best answer
+    is taken when it scores no more than ``margin`` nats below the open transcription (or the
+    open transcription is itself an answer); otherwise the open transcription stands. Returns
+    (hypotheses with their shares, best first; the answer taken or None)."""
+    from .whisper_decode import surface_form
+
+    first = dec.first_token_logprobs(enc)
+
+    def first_lp(a: str) -> float:
+        t = dec.first_token(surface_form(a))
+        return float(first[t]) if t is not None and t < first.size else float("-inf")
+
+    beam_texts = {normalise_transcript(r) for r, _ in nbest}
+    ranked = sorted(answers, key=lambda a: -first_lp(a))
+    picked = list(dict.fromkeys([*ranked[:shortlist], *(a for a in answers if a in beam_texts)]))
+    scores = {a: dec.score(enc, surface_form(a)) for a in picked}
+    open_raw = nbest[0][0] if nbest else ""
+    open_text = normalise_transcript(open_raw)
+    if open_text and open_text not in scores:
+        scores[open_text] = dec.score(enc, " " + open_raw.strip())
+    texts = list(scores)
+    ps = shares(scores[t] for t in texts)
+    hyps = sorted((Hypothesis(t, p, scores[t], "answer" if t in answers else "beam",
+                              open_raw if t == open_text else surface_form(t).strip())
+                   for t, p in zip(texts, ps)), key=lambda h: -h.probability)
+    best = max((a for a in picked), key=lambda a: scores[a], default=None)
+    if open_text in answers:
+        answer = open_text
+    elif best is not None and (not open_text or scores[best] >= scores[open_text] - margin):
+        answer = best
+    else:
+        return [h for h in hyps if h.text == open_text] + [h for h in hyps if h.text != open_text], None
+    return [h for h in hyps if h.text == answer] + [h for h in hyps if h.text != answer], answer

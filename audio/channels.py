@@ -20,11 +20,12 @@ from dialogue.channel import Channel, Expectation, Prompt, Utterance
 
 from .options import SpeechOptions, make_recognisers
 from .recognition import Recogniser, RecogniserError, Transcript
-from .repair import repair_for
+from .repair import repair_for, repair_options_for
 from .tts import Speaker
 from .wav import AudioError, load_wav
 
-__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError"]
+__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError", "utterance_from",
+           "readings"]
 
 
 class ScriptError(ValueError):
@@ -65,15 +66,43 @@ def read_script(script: str | Path) -> list[Path]:
     return [(p.parent / x) if not Path(x).is_absolute() else Path(x) for x in data]
 
 
-def _utterance(tr: Transcript, expect: Expectation, repair: bool, audio_path: str | None) -> Utterance:
+ALTERNATIVE_WEIGHT = 0.5   # a repair's alternative entry, against its first choice
+MAX_READINGS = 8
+
+
+def readings(tr: Transcript, expect: Expectation, repair: bool) -> tuple[tuple[str, float], ...]:
+    """Every reading of a transcript: each hypothesis (or the text alone), repaired into its
+    alternatives, with probabilities (hypothesis share x repair share), merged, most probable
+    first."""
+    hyps = [(h.text, h.probability) for h in tr.alternatives if h.text] or ([(tr.text, 1.0)] if tr.text else [])
+    acc: dict[str, float] = {}
+    for text, p in hyps:
+        fixes = repair_options_for(text, expect) if repair else ()
+        texts = [f.text for f in fixes] or [text]
+        weights = [1.0] + [ALTERNATIVE_WEIGHT] * (len(texts) - 1)
+        total = sum(weights)
+        for t, w in zip(texts, weights):
+            if t:
+                acc[t] = acc.get(t, 0.0) + p * w / total
+    z = sum(acc.values()) or 1.0
+    ranked = sorted(acc.items(), key=lambda kv: -kv[1])[:MAX_READINGS]
+    return tuple((t, round(p / z, 4)) for t, p in ranked)
+
+
+def utterance_from(tr: Transcript, expect: Expectation, repair: bool = True, audio_path: str | None = None,
+                   **info) -> Utterance:
+    """The :class:`Utterance` a speech channel hands the dialogue for one transcript: the top
+    hypothesis repaired as ``text``, every reading in ``alternatives`` (only when there are
+    several), the recogniser's confidence, and what it did in ``info``."""
     fixed = repair_for(tr.text, expect) if repair and tr.text else None
     text = fixed.text if fixed else tr.text
+    alts = readings(tr, expect, repair) if text else ()
     return Utterance(
         text=text, source="speech", heard_text=tr.text,
         repairs=fixed.pairs if fixed else (), confidence=tr.confidence, duration_s=tr.duration_s,
-        audio_path=audio_path,
+        audio_path=audio_path, alternatives=alts if len(alts) > 1 else (),
         info={"backend": tr.backend, "raw_text": tr.raw_text, "latency_s": round(tr.latency_s, 4),
-              "rejected": tr.rejected})
+              "rejected": tr.rejected, **({"answer": tr.answer} if tr.answer else {}), **info})
 
 
 class _Log:
@@ -148,12 +177,15 @@ class RecordedChannel:
         except (AudioError, RecogniserError) as exc:
             self._end(f"session script item {self.index}: {exc}", error=True)
             return None
-        utt = _utterance(tr, expect, self.options.repair, str(path))
+        utt = utterance_from(tr, expect, self.options.repair, str(path))
         self.log.write(event="heard", index=self.index, audio=str(path), expect=expect.kind,
                        backend=tr.backend, raw_text=tr.raw_text, recognised=tr.text,
                        text=utt.text, repairs=[list(p) for p in utt.repairs],
                        rejected=tr.rejected, latency_s=round(tr.latency_s, 4),
-                       duration_s=round(tr.duration_s, 4))
+                       duration_s=round(tr.duration_s, 4), answer=tr.answer,
+                       confidence=None if tr.confidence is None else round(tr.confidence, 4),
+                       hypotheses=[[h.text, round(h.probability, 4), h.source] for h in tr.alternatives],
+                       readings=[list(r) for r in utt.alternatives])
         return utt
 
     def say(self, prompt: Prompt) -> None:
@@ -258,7 +290,7 @@ class LiveChannel:
         except KeyboardInterrupt:
             self.closed = True
             return None
-        return _utterance(tr, expect, self.options.repair, None)
+        return utterance_from(tr, expect, self.options.repair, None)
 
     def say(self, prompt: Prompt) -> None:
         try:

@@ -20,8 +20,8 @@ from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 from .text import normalise_transcript
 
 __all__ = [
-    "Transcript", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser", "locate_model",
-    "reply_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
+    "Transcript", "Hypothesis", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser",
+    "locate_model", "shares", "reply_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
 ]
 
 BACKENDS = ("whisper", "pocketsphinx", "vosk")
@@ -40,13 +40,40 @@ class RecogniserError(RuntimeError):
 
 
 @dataclass(frozen=True)
+class Hypothesis:
+    """One reading of a clip. ``text``: normalised words; ``probability``: its share among the
+    clip's hypotheses (they sum to 1); ``logprob``: the recogniser's total log-probability in nats
+    (None when the backend gives none); ``source``: ``beam`` (open decoding, n-best), ``answer``
+    (an expected answer scored against the clip by forced decoding), ``grammar`` (a JSGF/grammar
+    decode), ``nbest`` (pocketsphinx/vosk n-best)."""
+
+    text: str
+    probability: float
+    logprob: float | None = None
+    source: str = "beam"
+    raw_text: str = ""
+
+
+def shares(logprobs) -> list[float]:
+    """Softmax of total log-probabilities: each hypothesis's share of the probability mass."""
+    lp = np.asarray(list(logprobs), dtype=np.float64)
+    if lp.size == 0:
+        return []
+    e = np.exp(lp - lp.max())
+    return [float(x) for x in e / e.sum()]
+
+
+@dataclass(frozen=True)
 class Transcript:
     """What a recogniser heard in one clip.
 
     ``text``: normalised words ("" = nothing heard); ``raw_text``: the backend's own output;
     ``latency_s``: wall-clock time of :meth:`Recogniser.transcribe`; ``duration_s``: clip length;
     ``rejected``: why a non-empty hypothesis was dropped ("no speech", "hallucination",
-    "not in grammar"), else ``None``; ``bias``: the prompt/grammar used, for logs.
+    "not in grammar"), else ``None``; ``bias``: the prompt/grammar used, for logs;
+    ``alternatives``: every hypothesis kept, best first (the first one's text is ``text``; empty
+    when the backend gives only one); ``answer``: the expected answer the clip was scored as,
+    when a choice or yes/no question was open and an answer fitted (else None).
     """
 
     text: str
@@ -57,6 +84,8 @@ class Transcript:
     confidence: float | None = None
     rejected: str | None = None
     bias: str | None = None
+    alternatives: tuple[Hypothesis, ...] = ()
+    answer: str | None = None
 
 
 @runtime_checkable

@@ -15,7 +15,7 @@ from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 
 from .text import normalise_transcript
 
-__all__ = ["Repair", "repair_text", "repair_for", "phonetic_key", "edit_distance", "PROTECTED_WORDS"]
+__all__ = ["Repair", "repair_text", "repair_for", "repair_options", "repair_options_for", "phonetic_key", "edit_distance", "PROTECTED_WORDS"]
 
 PROTECTED_WORDS = frozenset("""
 a an the this that these those it its one ones thing things object item stuff something
@@ -52,10 +52,12 @@ _EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "c
 
 try:  # the project's colours and object nouns: a recogniser that heard "the couch" heard it right
     from perception.lexicon import COLOURS as _COLOURS, object_nouns
-    PROTECTED_WORDS = PROTECTED_WORDS | frozenset(w for w in _COLOURS if " " not in w)
+    _COLOUR_WORDS = frozenset(w for w in _COLOURS if " " not in w)
+    PROTECTED_WORDS = PROTECTED_WORDS | _COLOUR_WORDS
     OBJECT_NOUNS = object_nouns()
 except Exception:  # pragma: no cover - perception is part of this project
     OBJECT_NOUNS = frozenset()
+    _COLOUR_WORDS = frozenset()
 
 
 @dataclass(frozen=True)
@@ -143,25 +145,35 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
     """Replace words outside ``vocabulary`` (single words or phrases such as "coffee table") by
     the closest vocabulary entry, when close enough. ``answers`` are complete expected answers
     ("two", "the second one"): a whole-answer homophone ("to" -> "two") is fixed first."""
+    return repair_options(text, vocabulary, answers, limit=1)[0]
+
+
+def repair_options(text: str, vocabulary, answers=(), limit: int = 4) -> tuple[Repair, ...]:
+    """:func:`repair_text` first, then up to ``limit - 1`` other repairs that replace one span by
+    another entry nearly as close ("rent cut" -> "red cup", then "remote cup"), so that grounding,
+    not spelling, decides between them. Always at least one Repair."""
     heard = normalise_transcript(text)
     words = heard.split()
     answer_set = {normalise_transcript(a) for a in answers} - {""}
     if not words:
-        return Repair("", heard)
+        return (Repair("", heard),)
     if heard in answer_set:
-        return Repair(heard, heard)
+        return (Repair(heard, heard),)
     alt = [_ANSWER_HOMOPHONES.get(w, w) for w in words]
     if alt != words and " ".join(alt) in answer_set:
         pairs = tuple((a, b) for a, b in zip(words, alt) if a != b)
-        return Repair(" ".join(alt), heard, pairs)
+        return (Repair(" ".join(alt), heard, pairs),)
 
     phrases = {normalise_transcript(v) for v in vocabulary} | answer_set
     phrases.discard("")
     known = {w for p in phrases for w in p.split()} | PROTECTED_WORDS | OBJECT_NOUNS
     singles = sorted({p for p in phrases if " " not in p} - PROTECTED_WORDS)
+    # scene colours are never a repair's first choice, but may be its alternative ("rent" -> "red")
+    colours = sorted({p for p in phrases if " " not in p} & _COLOUR_WORDS)
     doubles = sorted({p for p in phrases if p.count(" ") == 1})
     out: list[str] = []
     pairs: list[tuple[str, str]] = []
+    others: list[tuple[int, int, str, list[str]]] = []   # (where in out, words, span, other entries)
     i = 0
     while i < len(words):
         w = words[i]
@@ -194,13 +206,18 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
             out.append(w)
             i += 1
             continue
-        best = None   # (kd, word-count mismatch, -n_words, sd, replacement)
+        found: list[tuple] = []   # (kd, word-count mismatch, -n_words, sd, replacement)
+        extra: list[tuple] = []   # alternatives only
         det_before = bool(out) and out[-1] in _DETERMINERS
         if single_ok:
             for cand in singles:
                 s = _score(w, cand)
                 if s:
-                    best = min(best or (9,), (s[0], 0, -1, s[1], cand))
+                    found.append((s[0], 0, -1, s[1], cand))
+            for cand in colours:
+                s = _score(w, cand)
+                if s:
+                    extra.append((s[0], 0, -1, s[1], cand))
         if pair_ok:
             span = f"{w} {nxt}"
             cands = [(c, 0, None) for c in doubles] + [(c, 1, None) for c in singles]
@@ -209,26 +226,45 @@ def repair_text(text: str, vocabulary, answers=()) -> Repair:
             for cand, mismatch, bare in cands:
                 s = _score(span, cand, bare)
                 if s:
-                    best = min(best or (9,), (s[0], mismatch, -2, s[1], cand))
+                    found.append((s[0], mismatch, -2, s[1], cand))
         elif compound_ok:
             joined = w + nxt
             for cand in singles:
                 if edit_distance(joined, cand) <= 1 and len(cand) >= 5:
-                    best = min(best or (9,), (0, 0, -2, edit_distance(joined, cand) / len(cand), cand))
-        if best is None:
+                    found.append((0, 0, -2, edit_distance(joined, cand) / len(cand), cand))
+        if not found:
             out.append(w)
             i += 1
             continue
+        found.sort()
+        best = found[0]
         n, repl = -best[2], best[4]
         span = " ".join(words[i:i + n])
+        near = [f[4] for f in sorted(found[1:] + extra) if f[2] == best[2] and f[0] <= best[0] + 1 and f[4] != repl]
+        if near:
+            others.append((len(out), len(repl.split()), span, list(dict.fromkeys(near))))
         out.extend(repl.split())
         if span != repl:
             pairs.append((span, repl))
         i += n
-    return Repair(" ".join(out), heard, tuple(pairs))
+    first = Repair(" ".join(out), heard, tuple(pairs))
+    result = [first]
+    for at, n_out, span, entries in others:
+        for entry in entries:
+            if len(result) >= limit:
+                break
+            words_alt = out[:at] + entry.split() + out[at + n_out:]
+            alt_pairs = tuple(p for p in pairs if p[0] != span) + (((span, entry),) if span != entry else ())
+            result.append(Repair(" ".join(words_alt), heard, alt_pairs))
+    return tuple(result[:max(1, limit)])
 
 
 def repair_for(text: str, expect: Expectation) -> Repair:
     """:func:`repair_text` with the expectation's vocabulary, replies and option phrases."""
+    return repair_options_for(text, expect, limit=1)[0]
+
+
+def repair_options_for(text: str, expect: Expectation, limit: int = 4) -> tuple[Repair, ...]:
+    """:func:`repair_options` with the expectation's vocabulary, replies and option phrases."""
     vocab = (*expect.vocabulary, *expect.options)
-    return repair_text(text, vocab, answers=(*expect.replies, *expect.options))
+    return repair_options(text, vocab, answers=(*expect.replies, *expect.options), limit=limit)

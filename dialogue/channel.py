@@ -33,6 +33,9 @@ class Utterance:
 
     ``heard_text`` is the recogniser's raw output before repair; ``repairs`` lists
     ``(heard word(s), replaced by)`` pairs; ``source`` names the channel ("text", "speech", "script").
+    ``alternatives``: the readings of speech as ``(text, probability)``, most probable first
+    (the recogniser's hypotheses, each repaired, probabilities summing to 1); empty for typed
+    text, which has one certain reading. ``confidence``: how sure the recogniser is of ``text``.
     """
 
     text: str
@@ -43,6 +46,7 @@ class Utterance:
     duration_s: float | None = None
     audio_path: str | None = None
     info: dict = field(default_factory=dict, compare=False)
+    alternatives: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
