@@ -12,12 +12,12 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import RecogniserError, Transcript, reply_phrases
+from .recognition import Hypothesis, RecogniserError, Transcript, reply_phrases
 from .text import normalise_transcript
 from .vad import speech_spans_s
 from .wav import pad_silence
 
-__all__ = ["PocketsphinxRecogniser", "jsgf_grammar"]
+__all__ = ["PocketsphinxRecogniser", "jsgf_grammar", "nbest_hypotheses"]
 
 _DECODERS: dict[str, object] = {}
 _LOCK = threading.Lock()
@@ -103,9 +103,34 @@ class PocketsphinxRecogniser:
             decoder.end_utt()
             hyp = decoder.hyp()
             raw = hyp.hypstr if hyp is not None else ""
+            nbest = nbest_hypotheses(decoder, accepted if search != "_default" else ()) if raw else []
         text = normalise_transcript(raw)
         rejected = None
         if accepted and search != "_default" and text not in accepted:
             text, rejected = "", "not in grammar" if raw else None
+        if text and any(h.text == text for h in nbest):   # the decoder's best path first
+            nbest = [h for h in nbest if h.text == text] + [h for h in nbest if h.text != text]
+        alts = tuple(nbest) if text and len(nbest) > 1 and nbest[0].text == text else ()
         return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s,
-                          rejected=rejected, bias=bias)
+                          confidence=alts[0].probability if alts else None,
+                          rejected=rejected, bias=bias, alternatives=alts)
+
+
+def nbest_hypotheses(decoder, accepted: tuple[str, ...] = (), n: int = 5, scan: int = 20) -> list[Hypothesis]:
+    """The decoder's n-best after an utterance, distinct normalised texts (only complete grammar
+    answers when ``accepted`` is given), shares proportional to pocketsphinx's n-best scores."""
+    acc: dict[str, list] = {}
+    for i, h in enumerate(decoder.nbest()):
+        if i >= scan or len(acc) >= n:
+            break
+        t = normalise_transcript(h.hypstr)
+        if not t or (accepted and t not in accepted):
+            continue
+        w = max(float(h.score), 1e-9)
+        if t in acc:
+            acc[t][0] += w
+        else:
+            acc[t] = [w, h.hypstr]
+    z = sum(v[0] for v in acc.values()) or 1.0
+    hyps = [Hypothesis(t, v[0] / z, None, "grammar" if accepted else "nbest", v[1]) for t, v in acc.items()]
+    return sorted(hyps, key=lambda h: -h.probability)

@@ -14,14 +14,15 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import RecogniserError, Transcript, reply_phrases
+from .recognition import Hypothesis, RecogniserError, Transcript, reply_phrases
 from .text import normalise_transcript
 from .vad import speech_spans_s
 from .wav import pad_silence
 
-__all__ = ["VoskRecogniser", "vosk_grammar"]
+__all__ = ["VoskRecogniser", "vosk_grammar", "vosk_hypotheses"]
 
 _MODELS: dict[str, object] = {}
+N_BEST = 5
 _LOCK = threading.Lock()
 
 
@@ -73,11 +74,42 @@ class VoskRecogniser:
         grammar = vosk_grammar(phrases) if phrases else None
         model = self.load()
         rec = KaldiRecognizer(model, 16000, grammar) if grammar else KaldiRecognizer(model, 16000)
+        rec.SetMaxAlternatives(N_BEST)
         rec.AcceptWaveform((np.clip(padded, -1, 1) * 32767).astype("<i2").tobytes())
-        raw = json.loads(rec.FinalResult()).get("text", "")
-        text = normalise_transcript(raw.replace("[unk]", " "))
+        hyps = vosk_hypotheses(json.loads(rec.FinalResult()), phrases)
+        raw = hyps[0].raw_text if hyps else ""
+        text = hyps[0].text if hyps else ""
         rejected = None
         if phrases and text not in phrases:
             text, rejected = "", "not in grammar" if raw else None
         return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s,
-                          rejected=rejected, bias=grammar)
+                          confidence=hyps[0].probability if hyps else None, rejected=rejected, bias=grammar,
+                          alternatives=tuple(hyps) if text and len(hyps) > 1 else ())
+
+
+def vosk_hypotheses(result: dict, phrases: tuple[str, ...] = ()) -> list[Hypothesis]:
+    """Hypotheses from a vosk result: ``alternatives`` (``SetMaxAlternatives``; each with a
+    ``confidence`` that is a total log-likelihood) or the plain ``text``; "[unk]" removed; with
+    ``phrases`` (a reply grammar) only complete answers are kept."""
+    from .recognition import shares
+
+    alts = result.get("alternatives")
+    if not alts:
+        raw = result.get("text", "")
+        t = normalise_transcript(raw.replace("[unk]", " "))
+        return [Hypothesis(t, 1.0, None, "nbest", raw)] if t or raw else []
+    merged: dict[str, list] = {}
+    for a in alts:
+        raw = a.get("text", "")
+        t = normalise_transcript(raw.replace("[unk]", " "))
+        if not t or (phrases and t not in phrases):
+            continue
+        lp = float(a.get("confidence", 0.0))
+        if t in merged:
+            merged[t][0] = float(np.logaddexp(merged[t][0], lp))
+        else:
+            merged[t] = [lp, raw]
+    texts = list(merged)
+    ps = shares(merged[t][0] for t in texts)
+    hyps = [Hypothesis(t, p, merged[t][0], "nbest", merged[t][1]) for t, p in zip(texts, ps)]
+    return sorted(hyps, key=lambda h: -h.probability)

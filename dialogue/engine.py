@@ -18,8 +18,10 @@ from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS
 
 from .answers import is_new_command, pick
 from .asking import describe
+from .belief import Belief
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
+from .hearing import belief_move, checked_answer, choose_reading, readings_of
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
@@ -85,6 +87,8 @@ class _Command:
     widened: bool = False
     move: Move | None = None
     asked: list = field(default_factory=list)
+    belief: Belief | None = None        # spoken commands: the belief over what was heard and meant
+    belief_asked: bool = False          # the belief has asked its question for this command
 
 
 def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
@@ -118,6 +122,7 @@ class DialogueEngine:
         self._cmd: _Command | None = None
         self._cold = True
         self._spoken = False
+        self._utterance: Utterance | None = None
         if warm_now:
             self._warm()
 
@@ -181,6 +186,7 @@ class DialogueEngine:
             return self._end("end of input")
         text = " ".join(utterance.text.split())
         self._spoken = utterance.source == "speech"
+        self._utterance = utterance
         heard = Event("heard", {"text": text, "source": utterance.source, "state": self.state.value,
                                 **({"heard_text": utterance.heard_text} if utterance.heard_text is not None else {}),
                                 **({"repairs": [list(r) for r in utterance.repairs]} if utterance.repairs else {})})
@@ -222,8 +228,16 @@ class DialogueEngine:
         return Turn((), tuple(ev), self.expect_command(), result=result, ended=True)
 
     def _on_command(self, heard: Event, text: str) -> Turn:
-        graph = self.parse(text)
         self._warm()
+        readings, belief, result = readings_of(self._utterance), None, None
+        graph = None
+        if readings:  # several readings of speech: the belief picks the one the scene fits
+            belief, chosen, graph, result = choose_reading(
+                readings, text, self.parse, lambda g: self.policy.match(g, self.scene, self.sim))
+            heard = Event(heard.kind, {**heard.data, "belief": belief.to_json(),
+                                       **({"reading": chosen} if chosen != text else {})})
+            text = chosen
+        graph = graph if graph is not None else self.parse(text)
         self._fire("command")
         events = [heard, Event("parsed", {"graph": graph.describe(), "target": graph.target_node().name if graph.nodes else None,
                                           "triplets": [list(t) for t in graph.triplets()]})]
@@ -233,8 +247,8 @@ class DialogueEngine:
             events.append(Event("not_understood", {"reason": "no object named"}))
             return Turn((Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"),),
                         tuple(events), self.expect_command())
-        result = self.policy.match(graph, self.scene, self.sim)
-        self._cmd = _Command(text, graph, result, list(result.candidates))
+        result = result if result is not None else self.policy.match(graph, self.scene, self.sim)
+        self._cmd = _Command(text, graph, result, list(result.candidates), belief=belief)
         events.append(self._matched_event(result))
         return self._advance(events)
 
@@ -252,6 +266,13 @@ class DialogueEngine:
                             rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
                             rejected_some=cmd.rejections > 0, widened=cmd.widened)
         move = self.policy.next_move(progress, self.scene)
+        if cmd.belief is not None and move.kind == "ground" and not cmd.belief_asked:
+            move, keep = belief_move(move, cmd.belief, self.scene)
+            if keep is not None:  # a shaky hearing: confirm, or choose among the likely objects
+                cmd.candidates = keep
+                cmd.belief_asked = True
+                events.append(Event("belief", {"move": move.kind, "objects": [c.object_id for c in keep],
+                                               **cmd.belief.to_json()}))
         if move.kind == "ground" and move.object_id is not None:
             return self._finish("grounded", events, move.object_id)
         if move.kind == "not_found":
@@ -259,6 +280,12 @@ class DialogueEngine:
         if cmd.questions >= self.options.max_questions:
             return self._finish("too_many_questions", events,
                                 prompt=Prompt("I'm sorry, I still don't know which one you mean.", "not_found"))
+        return self._ask(events, move)
+
+    def _ask(self, events: list[Event], move: Move) -> Turn:
+        cmd = self._cmd
+        if cmd is None:
+            raise RuntimeError("no command in progress")
         cmd.move = move
         cmd.questions += 1
         cmd.asked.append(tuple(o.text for o in move.options))
@@ -337,6 +364,16 @@ class DialogueEngine:
                 return self._finish("grounded", events, cmd.candidates[0].object_id)
             return self._advance(events)
         picked = pick(reply, move, self.scene, self.sim, self.policy)
+        if self._spoken and isinstance(picked, (int, str)) and picked not in ("unknown", "rejected"):
+            belief, confirm = checked_answer(picked, move, cmd.belief, self._utterance.confidence
+                                             if self._utterance is not None else None, self.scene)
+            if confirm is not None:  # the answer was heard shakily: confirm it before handing over
+                self._fire("answer")
+                cmd.belief = belief
+                cmd.candidates = narrow_to(cmd.candidates, [picked]) or cmd.candidates
+                events.append(Event("belief", {"move": "confirm", "answer_confidence": self._utterance.confidence,
+                                               **belief.to_json()}))
+                return self._ask(events, confirm)
         if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
                                    and set(picked) >= {i for o in move.options for i in o.ids}):
             return self._not_understood(events, move)  # nothing chosen, or every option fits the answer
@@ -348,6 +385,8 @@ class DialogueEngine:
             cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
             return self._advance(events)
         if picked == "rejected":
+            if cmd.belief is not None:
+                cmd.belief = cmd.belief.without({i for o in move.options for i in o.ids})
             cmd.rejections += 1
             cmd.rejected_ids |= {i for o in move.options for i in o.ids}
             cmd.candidates = drop(cmd.candidates, {i for o in move.options for i in o.ids})

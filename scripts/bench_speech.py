@@ -1,13 +1,19 @@
 #!/usr/bin/env python3
 """Benchmark the speech recognisers on the shared human speech data (../shared/data/speech).
 
-Reply understanding (the recogniser's text, repaired and read by dialogue.replies): Speech
-Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as a choice of three,
-silence/noise must give nothing; word error rate on 16 human sentences; per-utterance latency
-(end of speech -> transcript, i.e. the transcribe() call on an endpointed clip) and real-time
-factor, as medians. Prints a Markdown table; ``--json PATH`` writes the figures.
+Part ``recognisers``: reply understanding (the recogniser's text, repaired and read by
+dialogue.replies): Speech Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as
+a choice of three, silence/noise must give nothing; word error rate on 16 human sentences;
+per-utterance latency (end of speech -> transcript, i.e. the transcribe() call on an endpointed
+clip) and real-time factor, as medians.
+Parts ``choices``, ``yesno``, ``commands``: whole spoken sessions through the dialogue engine
+(scripts/speech_sessions.py): human digits answering real choice questions, yes/no in six
+variants, household commands in four espeak-ng voices, end of speech -> next prompt.
+Prints Markdown tables; ``--json PATH`` writes the figures. ``--code DIR`` measures the code of
+another checkout (e.g. an export of main) with the same benchmark, for before/after figures.
 
-    .venv/bin/python scripts/bench_speech.py [--limit N] [--backends whisper,pocketsphinx] [--json out.json]
+    .venv/bin/python scripts/bench_speech.py [--limit N] [--backends whisper,pocketsphinx]
+        [--parts recognisers,choices,yesno,commands] [--code DIR] [--json out.json]
 """
 from __future__ import annotations
 
@@ -22,6 +28,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+if "--code" in sys.argv[:-1]:          # measure another checkout's packages (before/after)
+    sys.path.insert(0, str(Path(sys.argv[sys.argv.index("--code") + 1]).resolve()))
 
 from dialogue.channel import Expectation  # noqa: E402
 
@@ -152,11 +160,20 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the speech data folder")
     ap.add_argument("--limit", type=int, default=None, help="at most N clips per reply set (quick run)")
-    ap.add_argument("--backends", default="whisper,whisper-unprompted,pocketsphinx")
+    ap.add_argument("--backends", default="whisper,whisper-open,whisper-unprompted,pocketsphinx")
     ap.add_argument("--no-repair", action="store_true", help="read the recogniser text as it is")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", type=Path, default=None, help="write the figures here")
+    ap.add_argument("--parts", default="recognisers,choices,yesno,commands",
+                    help="which parts to run (recognisers, choices, yesno, commands)")
+    ap.add_argument("--code", type=Path, default=None, help="import the project's packages from this checkout")
     args = ap.parse_args(argv)
+    parts = {x.strip() for x in args.parts.split(",") if x.strip()}
+    unknown = parts - {"recognisers", "choices", "yesno", "commands"}
+    if unknown:
+        print(f"bench_speech: expected --parts among recognisers, choices, yesno, commands, got {sorted(unknown)}",
+              file=sys.stderr)
+        return 2
     if not (args.data / "fsdd").is_dir():
         print(f"bench_speech: no speech data at {args.data} (expected ../shared/data/speech next to the repo)",
               file=sys.stderr)
@@ -168,11 +185,14 @@ def main(argv: list[str] | None = None) -> int:
     sets = reply_sets(args.data, args.limit, args.seed)
     sents = sentences(args.data)
     results = []
-    for label in [b.strip() for b in args.backends.split(",") if b.strip()]:
+    labels = [b.strip() for b in args.backends.split(",") if b.strip()] if "recognisers" in parts else []
+    for label in labels:
         name = label.split("-")[0]
         rec = make_recogniser(name)
         if label == "whisper-unprompted":
             rec.bias = False
+        if label == "whisper-open":        # open transcription only: no scoring of the expected answers
+            rec.score_answers = False
         t0 = time.perf_counter()
         if hasattr(rec, "load"):
             rec.load()
@@ -181,7 +201,30 @@ def main(argv: list[str] | None = None) -> int:
         r["load_s"] = round(load_s, 3)
         results.append(r)
         print(f"done {label}", file=sys.stderr)
+    sessions = {}
+    if parts & {"choices", "yesno", "commands"}:
+        import audio
+        from speech_sessions import run_sessions
+        rec = make_recogniser("whisper")
+        rec.load()
+        sessions = run_sessions(args.data, (rec, rec), args.limit, args.seed,
+                                parts=tuple(p for p in ("choices", "yesno", "commands") if p in parts))
+        print(f"done sessions ({Path(audio.__file__).parent.parent})", file=sys.stderr)
     names = list(sets)
+    if results:
+        _table(results, names, sets, sents)
+    if sessions:
+        from speech_sessions import markdown
+        print("\n".join(markdown(sessions)))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"limit": args.limit, "seed": args.seed, "repair": not args.no_repair,
+                                         "results": results,
+                                         "sessions": sessions, "code": str(args.code or ROOT)}, indent=1))
+    return 0
+
+
+def _table(results, names, sets, sents) -> None:
     head = ["backend", *[f"{n} (n={len(sets[n])})" for n in names], f"WER (n={len(sents)})",
             "latency p50 / p90 / max (s)", "RTF p50", "load (s)"]
     print("| " + " | ".join(head) + " |")
@@ -191,11 +234,6 @@ def main(argv: list[str] | None = None) -> int:
         row = [r["backend"], *[f"{r[n]['accuracy']:.2f}" for n in names], f"{r['sentences']['wer']:.2f}",
                f"{lat['p50']:.2f} / {lat['p90']:.2f} / {lat['max']:.2f}", f"{r['rtf_p50']:.2f}", f"{r['load_s']:.2f}"]
         print("| " + " | ".join(row) + " |")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"limit": args.limit, "seed": args.seed, "repair": not args.no_repair,
-                                         "results": results}, indent=1))
-    return 0
 
 
 if __name__ == "__main__":

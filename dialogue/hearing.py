@@ -1,0 +1,74 @@
+"""Where the belief meets the dialogue: which reading of a spoken command to go on with, and
+which question a shaky hearing calls for. The engine calls these at three points (a command
+arrives, a move would hand an object over, an answer picked an option); for typed text each one
+returns what the policy already decided, so typed behaviour is unchanged figure for figure.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+from perception.language import LanguageGraph
+from perception.scene import ObjectId, SceneGraph
+
+from .asking import Option, choice_question, phrase_options, validation_question
+from .belief import Belief, BeliefOptions, command_belief
+from .candidates import Candidate, MatchResult
+from .channel import Utterance
+from .policy import Move
+
+__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer"]
+
+
+def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:
+    """The readings of an utterance with several (speech); () for one certain reading (text)."""
+    if utterance is None or len(utterance.alternatives) < 2:
+        return ()
+    return tuple((" ".join(t.split()), float(p)) for t, p in utterance.alternatives if t.strip())
+
+
+def choose_reading(readings, text: str, parse: Callable[[str], LanguageGraph],
+                   match: Callable[[LanguageGraph], MatchResult]):
+    """(belief, text to go on with, its graph, its match result or None) for a spoken command."""
+    belief, best, parsed = command_belief(readings, parse, match)
+    chosen = readings[best][0]
+    if belief.readings[best].fit <= 0 or chosen == text:
+        graph, result = next(((g, r) for (t, _), (g, r) in zip(readings, parsed) if t == text), (None, None))
+        return belief, text, graph, result
+    graph, result = parsed[best]
+    return belief, chosen, graph, result
+
+
+def _confirm(oid: ObjectId, scene: SceneGraph) -> Move:
+    opt = phrase_options([oid], scene)[0]
+    return Move("validate", validation_question(opt), oid, (opt,))
+
+
+def belief_move(move: Move, belief: Belief | None, scene: SceneGraph,
+                options: BeliefOptions = BeliefOptions()) -> tuple[Move, list[Candidate] | None]:
+    """The move to make instead of handing ``move.object_id`` over, and the candidates to keep
+    (None: keep the policy's). Hand over when the belief is sure; else confirm or ask a choice."""
+    if belief is None or move.kind != "ground" or move.object_id is None:
+        return move, None
+    kind, ids = belief.next_move(options)
+    if kind == "hand_over":
+        return move, None
+    ranked = [o for o, _ in belief.probs]
+    if kind == "choice" and len(ids) >= 2:
+        opts: list[Option] = phrase_options(list(ids), scene)
+        return Move("choice", choice_question(opts, len(opts)), options=tuple(opts)), [Candidate(o) for o in ids]
+    top = ids[0] if ids else move.object_id
+    return _confirm(top, scene), [Candidate(o) for o in ranked] or [Candidate(top)]
+
+
+def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, confidence: float | None,
+                   scene: SceneGraph, options: BeliefOptions = BeliefOptions()):
+    """After a spoken choice answer picked ``picked`` with recognition ``confidence``: (updated
+    belief, a confirmation move when the answer leaves the belief unsure, else None)."""
+    ids = [i for o in move.options for i in o.ids]
+    if confidence is None or move.kind != "choice" or len(ids) < 2 or picked not in ids:
+        return belief, None
+    prior = (belief or Belief(tuple((i, 1.0) for i in ids))).restricted(ids)
+    post = prior.answered(picked, ids, confidence)
+    if post.p(picked) >= options.sure:
+        return post, None
+    return post, _confirm(picked, scene)

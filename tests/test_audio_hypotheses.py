@@ -1,0 +1,124 @@
+"""Hypotheses, not a transcript: n-best from the real recognisers on espeak-ng speech made at test
+time, expected answers scored by Whisper's forced decoding, repair alternatives, the readings a
+channel hands the dialogue, and a recorded session that must never ground a wrong object."""
+from __future__ import annotations
+
+import pytest
+
+from audio import Hypothesis, Transcript, load_wav
+from audio.backend_vosk import vosk_hypotheses
+from audio.channels import RecordedChannel, readings, utterance_from
+from audio.recognition import make_recogniser
+from audio.repair import repair_options
+from dialogue.channel import Expectation
+from dialogue.replies import choice_words
+
+from audio_fixtures import needs_espeak, synth, whisper  # noqa: F401
+
+OPTIONS = ("the green cup on the table", "the white cup next to the laptop", "the red cup on the sofa")
+CHOICE = Expectation("reply", vocabulary=tuple(sorted({w for o in OPTIONS for w in o.split()})),
+                     replies=choice_words(3), options=OPTIONS)
+YESNO = Expectation("reply", replies=("yes", "no", "yeah", "nope", "that's it", "not that one", "repeat", "cancel"))
+SCENE = ("cup", "laptop", "lamp", "remote", "plant", "sofa", "table", "red", "green", "white", "black", "on")
+
+
+# --- pure parts ----------------------------------------------------------------------------------
+def test_repair_proposes_alternatives_instead_of_overwriting():
+    opts = repair_options("the rent cut on the sofa", SCENE + ("cup",))
+    texts = [r.text for r in opts]
+    assert texts[0] == "the remote cup on the sofa" and "the red cup on the sofa" in texts
+    assert repair_options("the red cup", SCENE)[0].text == "the red cup"
+
+
+def test_readings_combine_hypotheses_and_repairs():
+    tr = Transcript("the rent cut", "The rent cut.", "whisper", 0.1, 1.0,
+                    alternatives=(Hypothesis("the rent cut", 0.7), Hypothesis("the red cup", 0.3)))
+    expect = Expectation("command", vocabulary=SCENE)
+    rs = dict(readings(tr, expect, repair=True))
+    assert set(rs) >= {"the remote cup", "the red cup"} and sum(rs.values()) == pytest.approx(1.0, abs=1e-3)
+    assert rs["the red cup"] > rs["the remote cup"]        # two routes lead to it
+    utt = utterance_from(tr, expect)
+    assert utt.text == "the remote cup" and len(utt.alternatives) >= 2 and utt.heard_text == "the rent cut"
+
+
+def test_vosk_alternatives_become_hypotheses():
+    hyps = vosk_hypotheses({"alternatives": [{"text": "grab the laptop", "confidence": -10.0},
+                                             {"text": "grab the lamp top", "confidence": -11.0},
+                                             {"text": "[unk]", "confidence": -12.0}]})
+    assert [h.text for h in hyps] == ["grab the laptop", "grab the lamp top"]
+    assert hyps[0].probability == pytest.approx(0.731, abs=1e-3)
+    assert vosk_hypotheses({"alternatives": [{"text": "two", "confidence": -3.0}, {"text": "the", "confidence": -2.0}]},
+                           ("one", "two")) == [Hypothesis("two", 1.0, -3.0, "nbest", "two")]
+
+
+# --- real recognisers ----------------------------------------------------------------------------
+@needs_espeak
+@pytest.mark.parametrize("said,want", [("two", "two"), ("the third one", "the third one")])
+def test_whisper_scores_the_expected_answers(whisper, synth, said, want):
+    tr = whisper.transcribe(load_wav(synth(said, "en-gb")), CHOICE)
+    assert tr.answer == want and tr.text == want, tr
+    assert tr.alternatives[0].source == "answer" and len(tr.alternatives) >= 2
+    assert sum(h.probability for h in tr.alternatives) == pytest.approx(1.0, abs=1e-3)
+    assert tr.confidence is not None and tr.confidence > 0.5
+
+
+@needs_espeak
+def test_whisper_takes_open_transcription_when_no_answer_fits(whisper, synth):
+    tr = whisper.transcribe(load_wav(synth("the one on the sofa", "en-us")), CHOICE)
+    assert tr.answer is None and "sofa" in tr.text.split(), tr
+
+
+@needs_espeak
+def test_whisper_keeps_the_beam_alternatives_of_a_command(whisper, synth):
+    """The beam's hypotheses that read alike once normalised ("Grab the cup." / "Grab the cup,")
+    are one hypothesis; the distinct ones stay, with shares summing to 1."""
+    tr = whisper.transcribe(load_wav(synth("grab the laptop next to the lamp", "en-us")),
+                            Expectation("command", vocabulary=SCENE))
+    texts = [h.text for h in tr.alternatives]
+    assert texts and texts[0] == tr.text and len(set(texts)) == len(texts) and tr.answer is None
+    assert all(h.source == "beam" and h.logprob is not None for h in tr.alternatives)
+    assert sum(h.probability for h in tr.alternatives) == pytest.approx(1.0, abs=1e-3)
+
+
+@needs_espeak
+def test_whisper_yes_and_no_are_answers(whisper, synth):
+    for said in ("yes", "no"):
+        tr = whisper.transcribe(load_wav(synth(said, "en-us")), YESNO)
+        assert tr.answer == said, tr
+
+
+@needs_espeak
+def test_pocketsphinx_gives_an_n_best(synth):
+    from audio.backend_pocketsphinx import nbest_hypotheses
+
+    rec = make_recogniser("pocketsphinx")
+    tr = rec.transcribe(load_wav(synth("grab the red cup", "en-us")), Expectation("command"))
+    hyps = nbest_hypotheses(rec.load())          # the decoder still holds this utterance
+    assert len(hyps) >= 2 and len({h.text for h in hyps}) == len(hyps)
+    assert sum(h.probability for h in hyps) == pytest.approx(1.0, abs=1e-3)
+    if tr.alternatives:
+        assert tr.alternatives[0].text == tr.text and all(h.source == "nbest" for h in tr.alternatives)
+
+
+@needs_espeak
+def test_recorded_session_never_grounds_a_wrong_object_silently(whisper, synth, demo, sim, tmp_path):
+    """A spoken command through the recorded channel: the belief is logged, and the object handed
+    over is the laptop, at once or after the questions a simulated person answers aloud."""
+    from assistant.simuser import SimulatedUser
+    from dialogue.engine import DialogueEngine
+
+    engine = DialogueEngine(demo, sim=sim)
+    user = SimulatedUser(demo, demo.object(3).box_xywh, seed=1)
+    wavs = [synth("grab the laptop", "en-us")]
+    channel = RecordedChannel(wavs, recognisers=(whisper, whisper), out_dir=tmp_path)
+    turn = engine.handle(channel.hear(engine.expect_command()))
+    assert turn.events[0].kind == "heard"
+    for _ in range(3):
+        if turn.result is not None:
+            break
+        answer = user(turn.prompts[-1], turn.expect)
+        channel.files.append(synth(answer, "en-us"))
+        turn = engine.handle(channel.hear(turn.expect))
+    assert turn.result is not None and turn.result.object_id == 3, [e.kind for e in turn.events]
+    log = (tmp_path / "transcript.jsonl").read_text()
+    assert '"hypotheses"' in log and '"readings"' in log

@@ -1,0 +1,128 @@
+"""The belief over what was heard and meant: the distribution, its moves, and whole sessions.
+
+Sessions drive the real engine (parser, matcher, embeddings) with speech utterances that carry
+several readings, as the speech channels produce them; the recognisers themselves are exercised
+in tests/test_audio_hypotheses.py."""
+from __future__ import annotations
+
+import pytest
+
+from dialogue.belief import Belief, BeliefOptions, ReadingFit
+from dialogue.channel import Utterance
+from dialogue.engine import DialogueEngine
+
+LAMP, LAPTOP, REMOTE, PLANT, RED_CUP = 8, 3, 9, 15, 6
+
+
+def fits(*rows):
+    return [ReadingFit(t, p, f, ids, "") for t, p, f, ids in rows]
+
+
+# --- the distribution ----------------------------------------------------------------------------
+def test_one_certain_reading_is_the_candidates_themselves():
+    b = Belief.from_readings(fits(("the cup", 1.0, 1.0, (4, 5, 6))))
+    assert [o for o, _ in b.probs] == [4, 5, 6] and b.misheard == 0.0
+    assert b.p(4) == pytest.approx(1 / 3)
+
+
+def test_readings_that_name_nothing_become_misheard_mass():
+    b = Belief.from_readings(fits(("and leave the red book", 0.6, 0.0, ()), ("hand me the red book", 0.4, 1.0, (12,))))
+    assert b.top == (12, pytest.approx(0.4)) and b.misheard == pytest.approx(0.6)
+
+
+def test_sure_belief_hands_over_and_shaky_one_confirms():
+    sure = Belief.from_readings(fits(("grab the remote", 0.9, 1.0, (REMOTE,)), ("drop the remote", 0.1, 1.0, (REMOTE,))))
+    assert sure.next_move() == ("hand_over", (REMOTE,))
+    shaky = Belief.from_readings(fits(("hand me the book", 0.4, 1.0, (12,)), ("and leave", 0.6, 0.0, ())))
+    assert shaky.next_move() == ("confirm", (12,))
+
+
+def test_split_belief_asks_a_choice_among_the_likely_objects():
+    b = Belief.from_readings(fits(("grab the lamp top", 0.55, 1.0, (LAMP,)), ("grab the laptop", 0.45, 1.0, (LAPTOP,))))
+    kind, ids = b.next_move()
+    assert kind == "choice" and set(ids) == {LAMP, LAPTOP}
+
+
+def test_answers_update_with_their_confidence():
+    b = Belief(((1, 1 / 3), (2, 1 / 3), (3, 1 / 3)))
+    assert b.answered(2, [1, 2, 3], 0.98).p(2) > 0.95
+    shaky = b.answered(2, [1, 2, 3], 0.5)
+    assert shaky.p(2) == pytest.approx(0.5) and shaky.next_move()[0] != "hand_over"
+    assert b.without([1]).p(2) == pytest.approx(0.5)
+
+
+def test_cost_of_a_wrong_hand_over_sets_how_sure_is_sure():
+    b = Belief(((1, 0.8), (2, 0.2)))
+    assert b.next_move(BeliefOptions(wrong_cost=3.0))[0] == "hand_over"
+    assert b.next_move(BeliefOptions(wrong_cost=10.0))[0] != "hand_over"
+
+
+# --- sessions ------------------------------------------------------------------------------------
+def speech(text, alternatives=(), confidence=None, heard=None):
+    return Utterance(text, source="speech", heard_text=heard or text, alternatives=tuple(alternatives),
+                     confidence=confidence)
+
+
+def kinds(turn):
+    return [e.kind for e in turn.events]
+
+
+def test_typed_command_is_unchanged_by_the_belief(demo, sim):
+    typed = DialogueEngine(demo, sim=sim).handle(Utterance("grab the laptop"))
+    assert kinds(typed) == ["heard", "parsed", "matched", "grounded"]
+    assert "belief" not in typed.events[0].data and typed.result.object_id == LAPTOP
+
+
+def test_reading_that_names_something_wins_and_is_confirmed(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    utt = speech("and leave the red book on the shelf", [("and leave the red book on the shelf", 0.55),
+                                                         ("hand me the red book on the shelf", 0.45)])
+    turn = engine.handle(utt)
+    assert kinds(turn) == ["heard", "parsed", "matched", "belief", "asked"]
+    assert turn.events[0].data["reading"] == "hand me the red book on the shelf"
+    assert turn.events[3].data["move"] == "validate" and turn.prompts[0].kind == "validation"
+    assert turn.prompts[0].option_ids == (12,)
+    done = engine.handle(speech("yes", confidence=0.99))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == 12
+
+
+def test_split_hearing_asks_which_and_no_wrong_object_goes_out_silently(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    turn = engine.handle(speech("plant the remote", [("plant the remote", 0.5), ("grab the remote", 0.3),
+                                                     ("grab the plant", 0.2)]))
+    assert turn.result is None and turn.prompts[0].kind in ("question", "validation")
+    assert REMOTE in turn.prompts[0].option_ids
+
+
+def test_no_to_a_confirmation_moves_to_the_next_reading(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    turn = engine.handle(speech("grab the lamp", [("grab the lamp", 0.62), ("grab the laptop", 0.38)]))
+    asked = turn.prompts[0]
+    assert set(asked.option_ids) <= {LAMP, LAPTOP} and turn.result is None
+    if len(asked.option_ids) == 2:
+        answer = speech(["first", "second"][asked.option_ids.index(LAPTOP)] + " one", confidence=0.99)
+        answer = speech(f"the {answer.text}", confidence=0.99)
+    else:
+        answer = speech("no" if asked.option_ids == (LAMP,) else "yes", confidence=0.99)
+    after = engine.handle(answer)
+    while after.result is None and after.prompts and after.prompts[0].option_ids:
+        after = engine.handle(speech("yes" if after.prompts[0].option_ids[0] == LAPTOP else "no", confidence=0.99))
+    assert after.result is not None and after.result.object_id == LAPTOP
+
+
+def test_a_shaky_spoken_answer_is_confirmed_before_the_hand_over(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    assert first.prompts[0].kind == "question" and len(first.prompts[0].option_ids) == 3
+    shaky = engine.handle(speech("two", confidence=0.4))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"] and shaky.prompts[0].kind == "validation"
+    assert shaky.prompts[0].option_ids == (first.prompts[0].option_ids[1],)
+    done = engine.handle(speech("yes", confidence=0.99))
+    assert done.result.object_id == first.prompts[0].option_ids[1] and done.result.questions == 2
+
+
+def test_a_clear_spoken_answer_is_taken_at_once(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("two", confidence=0.97))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[1]
