@@ -4,6 +4,13 @@ Settings from measurement (see /work/shared/notes/speech-recognition.md and scri
 beam 5, temperature 0 (no fallback retries), without timestamps, a ``max_new_tokens`` cap whenever
 a prompt is given (prompts without a cap loop: "three three three ..."), 0.3 s of silence padding
 around every clip, and a Silero VAD gate so that silence and noise give "" instead of "Thank you.".
+
+Clips up to LONG_CLIP_S are encoded once and decoded below ``transcribe`` (audio/whisper_decode.py):
+the beam's n-best becomes the transcript's hypotheses; while a question is open the expected
+answers are scored against the clip by forced decoding and the best one is taken unless the
+open transcription beats it by ANSWER_MARGIN nats ("Today." for a clear "two" is scored as
+"two"); a command's words the scene does not know get scene words in their place, scored the
+same way (audio/rescoring.py).
 """
 from __future__ import annotations
 
@@ -16,6 +23,7 @@ import numpy as np
 from dialogue.channel import Expectation
 
 from .recognition import Hypothesis, RecogniserError, Transcript, command_words, reply_phrases, shares
+from .rescoring import rescored
 from .text import HALLUCINATIONS, normalise_transcript
 from .vad import speech_spans_s
 from .wav import pad_silence
@@ -71,13 +79,14 @@ class WhisperRecogniser:
     """``make_recogniser("whisper")``. ``bias`` False turns prompting off (for benchmarks);
     ``score_answers`` False turns off scoring the expected answers (open transcription only);
     ``n_best``: how many beam hypotheses are kept; ``answer_margin``: how many nats an expected
-    answer may score below the open transcription and still be taken."""
+    answer may score below the open transcription and still be taken; ``rescore``: score scene
+    words in place of a command's unknown words (audio/rescoring.py)."""
 
     name = "whisper"
 
     def __init__(self, model_path: Path, *, cpu_threads: int = 2, beam_size: int = 5,
                  bias: bool = True, pad_s: float = PAD_S, score_answers: bool = True,
-                 n_best: int = 5, answer_margin: float = ANSWER_MARGIN) -> None:
+                 n_best: int = 5, answer_margin: float = ANSWER_MARGIN, rescore: bool = True) -> None:
         self.model_path = Path(model_path)
         self.cpu_threads = cpu_threads
         self.beam_size = beam_size
@@ -86,6 +95,7 @@ class WhisperRecogniser:
         self.score_answers = score_answers
         self.n_best = n_best
         self.answer_margin = answer_margin
+        self.rescore = rescore
         self._decoder = None
 
     def load(self):
@@ -123,6 +133,8 @@ class WhisperRecogniser:
             hyps, answer = score_answers(dec, enc, nbest, allowed, self.answer_margin)
         else:
             hyps, answer = beam_hypotheses(nbest), None
+            if expect.kind == "command" and expect.vocabulary and self.rescore and nbest:
+                hyps = rescored(hyps, lambda t: dec.score(enc, t), nbest[0][0], expect.vocabulary)
         text, rejected = (hyps[0].text if hyps else ""), None
         if not answer and text in HALLUCINATIONS and text not in set(allowed) and text:
             text, rejected = "", "hallucination"

@@ -122,3 +122,29 @@ def test_recorded_session_never_grounds_a_wrong_object_silently(whisper, synth, 
     assert turn.result is not None and turn.result.object_id == 3, [e.kind for e in turn.events]
     log = (tmp_path / "transcript.jsonl").read_text()
     assert '"hypotheses"' in log and '"readings"' in log
+
+
+def test_scene_variants_replace_unknown_words_by_nearest_scene_words():
+    from audio.rescoring import scene_variants, unknown_words
+
+    vocab = ("chair", "door", "floor", "cable", "wall", "book")
+    assert unknown_words("The cat closest to the door.", vocab) == [1]
+    variants = scene_variants("The cat closest to the door.", vocab)
+    assert "The chair closest to the door." in variants and len(variants) <= 3
+    assert scene_variants("The chair closest to the door.", vocab) == []
+
+
+@needs_espeak
+def test_whisper_scores_scene_words_in_place_of_a_misheard_noun(whisper, synth):
+    """Forced decoding of the real model: on a clip of "the chair ...", the scene variant of a
+    misheard "cat" scores above the mishearing itself and takes the first place."""
+    from audio.rescoring import rescored
+
+    vocab = ("chair", "door", "floor", "cable", "wall", "book")
+    dec = whisper.decoder()
+    from audio.wav import pad_silence
+    enc = dec.encode(pad_silence(load_wav(synth("the chair closest to the door", "en-us")), 0.3), None)
+    heard = [Hypothesis("the cat closest to the door", 1.0, None, "beam", "The cat closest to the door.")]
+    out = rescored(heard, lambda t: dec.score(enc, t), "The cat closest to the door.", vocab)
+    assert out[0].text == "the chair closest to the door" and out[0].source == "rescored"
+    assert sum(h.probability for h in out) == pytest.approx(1.0, abs=1e-3)

@@ -1,0 +1,83 @@
+"""Scene words the recogniser may have missed, proposed and scored by the recogniser itself.
+
+When the best reading of a command holds a content word the scene does not know ("the cat
+closest to the door" in a room with chairs and no cat), the scene words that sound nearest to
+it are put in its place and each variant is scored against the clip by forced decoding; the
+variants join the hypotheses with their share of the probability, so that grounding, not
+spelling, decides ("the chair closest to the door" names something; "the cat ..." does not).
+"""
+from __future__ import annotations
+
+import math
+
+from .recognition import Hypothesis
+from .repair import PROTECTED_WORDS, edit_distance, phonetic_key
+from .text import normalise_transcript
+
+__all__ = ["unknown_words", "scene_variants", "rescored"]
+
+MAX_UNKNOWN = 2        # unknown words replaced per command
+PER_WORD = 3           # scene words tried per unknown word
+
+
+def _sound_distance(a: str, b: str) -> float:
+    ka, kb = phonetic_key(a), phonetic_key(b)
+    return edit_distance(ka, kb) / max(len(ka), len(kb), 1) + 0.5 * edit_distance(a, b) / max(len(a), len(b), 1)
+
+
+def unknown_words(raw: str, vocabulary) -> list[int]:
+    """Indices of the whitespace tokens of ``raw`` that are content words outside the scene."""
+    known = {w for v in vocabulary for w in normalise_transcript(v).split()}
+    out = []
+    for i, tok in enumerate(raw.split()):
+        w = normalise_transcript(tok)
+        if len(w) >= 3 and " " not in w and w not in known and w not in PROTECTED_WORDS:
+            out.append(i)
+    return out[:MAX_UNKNOWN]
+
+
+def scene_variants(raw: str, vocabulary) -> list[str]:
+    """``raw`` with each unknown word replaced by the nearest-sounding scene words (punctuation
+    kept: "The cat closest" -> "The chair closest")."""
+    targets = sorted({w for v in vocabulary for w in normalise_transcript(v).split()
+                      if len(w) >= 3 and w not in PROTECTED_WORDS})
+    toks = raw.split()
+    out: list[str] = []
+    for i in unknown_words(raw, vocabulary):
+        tok = toks[i]
+        core = normalise_transcript(tok)
+        near = sorted(targets, key=lambda t: (_sound_distance(core, t), t))[:PER_WORD]
+        lead = tok[:len(tok) - len(tok.lstrip("\"'(["))]
+        trail = tok[len(tok.rstrip(".,!?;:\"')]")):]
+        for t in near:
+            word = t.capitalize() if tok[:1].isupper() else t
+            out.append(" ".join([*toks[:i], lead + word + trail, *toks[i + 1:]]))
+    return out
+
+
+def rescored(hyps: list[Hypothesis], score, raw: str, vocabulary) -> list[Hypothesis]:
+    """The hypotheses with the scene variants of the best one added: ``score(text)`` is the
+    recogniser's log-probability of a text for the clip. The best hypothesis shares its
+    probability with its variants in proportion to their scores."""
+    if not hyps:
+        return hyps
+    variants = [v for v in scene_variants(raw, vocabulary) if normalise_transcript(v) not in {h.text for h in hyps}]
+    if not variants:
+        return hyps
+    base = score(" " + raw.strip())
+    scored = [(v, score(" " + v.strip())) for v in variants]
+    weights = [1.0] + [math.exp(min(s - base, 30.0)) for _, s in scored]
+    z = sum(weights)
+    top = hyps[0]
+    out = [Hypothesis(top.text, top.probability * weights[0] / z, top.logprob, top.source, top.raw_text)]
+    for (v, s), w in zip(scored, weights[1:]):
+        out.append(Hypothesis(normalise_transcript(v), top.probability * w / z, s, "rescored", v))
+    merged: dict[str, Hypothesis] = {}
+    for h in [*out, *hyps[1:]]:
+        if h.text in merged:
+            m = merged[h.text]
+            merged[h.text] = Hypothesis(m.text, m.probability + h.probability, m.logprob, m.source, m.raw_text)
+        else:
+            merged[h.text] = h
+    return sorted(merged.values(), key=lambda h: -h.probability)
+
