@@ -22,7 +22,8 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import Hypothesis, RecogniserError, Transcript, command_words, reply_phrases, shares
+from .recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, reply_phrases,
+                          shares)
 from .rescoring import rescored
 from .text import HALLUCINATIONS, normalise_transcript
 from .vad import speech_spans_s
@@ -39,6 +40,7 @@ PAD_S = 0.3
 LONG_CLIP_S = 4.0          # clips longer than this go through whisper's own vad_filter (one hypothesis)
 ANSWER_MARGIN = 3.0        # nats an expected answer may score below the open transcription
 SHORTLIST = 3              # expected answers scored per clip (by their first token's likelihood)
+OVERLAP_SHORTLIST = 2      # and those sharing the most words with what the beam heard
 
 
 def _load(path: Path, cpu_threads: int):
@@ -130,11 +132,12 @@ class WhisperRecogniser:
                               rejected="no speech", bias=prompt)
         allowed = reply_phrases(expect)
         if expect.kind == "reply" and allowed and self.score_answers:
-            hyps, answer = score_answers(dec, enc, nbest, allowed, self.answer_margin)
+            hyps, answer = score_answers(dec, enc, nbest, answer_phrases(expect), self.answer_margin)
         else:
             hyps, answer = beam_hypotheses(nbest), None
             if expect.kind == "command" and expect.vocabulary and self.rescore and nbest:
-                hyps = rescored(hyps, lambda t: dec.score(enc, t), nbest[0][0], expect.vocabulary)
+                hyps = rescored(hyps, lambda t: dec.score(enc, t), nbest[0][0], expect.vocabulary,
+                                next_token_scorer(dec, enc))
         text, rejected = (hyps[0].text if hyps else ""), None
         if not answer and text in HALLUCINATIONS and text not in set(allowed) and text:
             text, rejected = "", "hallucination"
@@ -163,6 +166,18 @@ class WhisperRecogniser:
                           rejected=rejected, bias=prompt or None)
 
 
+def next_token_scorer(dec, enc):
+    """``(prefix, word) -> log P(word's first token | clip, prefix)``, one decoder step per prefix."""
+    cache: dict[str, np.ndarray] = {}
+
+    def lp(prefix: str, word: str) -> float:
+        if prefix not in cache:
+            cache[prefix] = dec.first_token_logprobs(enc, prefix)
+        t = dec.first_token(word)
+        return float(cache[prefix][t]) if t is not None and t < cache[prefix].size else float("-inf")
+    return lp
+
+
 def beam_hypotheses(nbest: list[tuple[str, float]]) -> list[Hypothesis]:
     """The beam's n-best as hypotheses (same normalised text merged), best first."""
     merged: dict[str, list] = {}
@@ -184,22 +199,40 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
                   margin: float, shortlist: int = SHORTLIST) -> tuple[list[Hypothesis], str | None]:
     """Score the clip against the expected answers (forced decoding) and decide.
 
-    The answers whose first token the model finds likeliest (``shortlist`` of them), and any the
-    beam itself produced, are scored; so is the beam's best open transcription. The best answer
+    The answers whose first token the model finds likeliest (``shortlist`` of them), the two that
+    share most words with what the beam heard, and any the beam itself produced, are scored; so is the beam's best open transcription. The best answer
     is taken when it scores no more than ``margin`` nats below the open transcription (or the
     open transcription is itself an answer); otherwise the open transcription stands. Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
     from .whisper_decode import surface_form
 
     first = dec.first_token_logprobs(enc)
+    tokens = {a: dec.tok.encode(surface_form(a)) for a in answers}
+    groups: dict[int, list[str]] = {}
+    for a, ts in tokens.items():
+        if ts:
+            groups.setdefault(ts[0], []).append(a)
+    rank = {a: float(first[ts[0]]) if ts else float("-inf") for a, ts in tokens.items()}
+    shared = sorted((t for t, g in groups.items() if len(g) > 1), key=lambda t: -first[t])[:2]
+    for t in shared:   # answers that begin alike ("The first one", "The one on the sofa"): look one token on
+        nxt = dec.first_token_logprobs(enc, dec.tok.decode([t]))
+        for a in groups[t]:
+            if len(tokens[a]) > 1:
+                rank[a] += float(nxt[tokens[a][1]])
 
     def first_lp(a: str) -> float:
-        t = dec.first_token(surface_form(a))
-        return float(first[t]) if t is not None and t < first.size else float("-inf")
+        return rank.get(a, float("-inf"))
 
     beam_texts = {normalise_transcript(r) for r, _ in nbest}
+    heard = {w for t in beam_texts for w in t.split()} - {"the", "one", "a", "an"}
     ranked = sorted(answers, key=lambda a: -first_lp(a))
-    picked = list(dict.fromkeys([*ranked[:shortlist], *(a for a in answers if a in beam_texts)]))
+
+    def overlap(a: str) -> float:
+        words = set(a.split()) - {"the", "one", "a", "an"}
+        return len(words & heard) / len(words) if words else 0.0
+
+    near = [a for a in sorted(answers, key=lambda a: -overlap(a)) if overlap(a) > 0][:OVERLAP_SHORTLIST]
+    picked = list(dict.fromkeys([*ranked[:shortlist], *near, *(a for a in answers if a in beam_texts)]))
     scores = {a: dec.score(enc, surface_form(a)) for a in picked}
     open_raw = nbest[0][0] if nbest else ""
     open_text = normalise_transcript(open_raw)

@@ -21,7 +21,7 @@ from .text import normalise_transcript
 
 __all__ = [
     "Transcript", "Hypothesis", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser",
-    "locate_model", "shares", "reply_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
+    "locate_model", "shares", "reply_phrases", "answer_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
 ]
 
 BACKENDS = ("whisper", "pocketsphinx", "vosk")
@@ -109,6 +109,23 @@ def _unique(items) -> tuple[str, ...]:
 def reply_phrases(expect: Expectation) -> tuple[str, ...]:
     """The complete answers that fit: ``expect.replies`` then the option phrases, normalised."""
     return _unique((*expect.replies, *expect.options))
+
+
+_RELATION_START = frozenset({"on", "in", "next", "under", "near", "behind", "above", "below", "beside", "by",
+                             "with", "against", "at", "of", "holding", "wearing", "inside", "from", "left", "right",
+                             "closest", "nearest", "that", "which"})
+
+
+def answer_phrases(expect: Expectation) -> tuple[str, ...]:
+    """What a person may answer, for scoring a clip: :func:`reply_phrases`, then each option said
+    by what sets it apart ("the cup on the sofa" -> "the one on the sofa")."""
+    extra = []
+    for o in reply_phrases(Expectation("reply", options=expect.options)):
+        words = o.split()
+        at = next((i for i, w in enumerate(words[1:], 1) if w in _RELATION_START), None)
+        if at is not None and at >= 2:
+            extra.append("the one " + " ".join(words[at:]))
+    return _unique((*reply_phrases(expect), *extra))
 
 
 def command_words(expect: Expectation) -> tuple[str, ...]:

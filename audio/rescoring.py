@@ -36,9 +36,11 @@ def unknown_words(raw: str, vocabulary) -> list[int]:
     return out[:MAX_UNKNOWN]
 
 
-def scene_variants(raw: str, vocabulary) -> list[str]:
-    """``raw`` with each unknown word replaced by the nearest-sounding scene words (punctuation
-    kept: "The cat closest" -> "The chair closest")."""
+def scene_variants(raw: str, vocabulary, next_token=None) -> list[str]:
+    """``raw`` with each unknown word replaced by scene words (punctuation kept: "The cat
+    closest" -> "The chair closest"): the ones the recogniser itself finds likeliest at that
+    place when ``next_token(prefix, word) -> log-probability`` is given, else the
+    nearest-sounding ones."""
     targets = sorted({w for v in vocabulary for w in normalise_transcript(v).split()
                       if len(w) >= 3 and w not in PROTECTED_WORDS})
     toks = raw.split()
@@ -46,22 +48,31 @@ def scene_variants(raw: str, vocabulary) -> list[str]:
     for i in unknown_words(raw, vocabulary):
         tok = toks[i]
         core = normalise_transcript(tok)
-        near = sorted(targets, key=lambda t: (_sound_distance(core, t), t))[:PER_WORD]
         lead = tok[:len(tok) - len(tok.lstrip("\"'(["))]
         trail = tok[len(tok.rstrip(".,!?;:\"')]")):]
+
+        def spelled(t: str) -> str:
+            return t.capitalize() if tok[:1].isupper() else t
+
+        if next_token is not None:
+            prefix = " " + " ".join(toks[:i]) if i else ""
+            near = sorted(targets, key=lambda t: (-next_token(prefix, " " + lead + spelled(t)), t))[:PER_WORD]
+        else:
+            near = sorted(targets, key=lambda t: (_sound_distance(core, t), t))[:PER_WORD]
         for t in near:
-            word = t.capitalize() if tok[:1].isupper() else t
-            out.append(" ".join([*toks[:i], lead + word + trail, *toks[i + 1:]]))
+            out.append(" ".join([*toks[:i], lead + spelled(t) + trail, *toks[i + 1:]]))
     return out
 
 
-def rescored(hyps: list[Hypothesis], score, raw: str, vocabulary) -> list[Hypothesis]:
+def rescored(hyps: list[Hypothesis], score, raw: str, vocabulary, next_token=None) -> list[Hypothesis]:
     """The hypotheses with the scene variants of the best one added: ``score(text)`` is the
-    recogniser's log-probability of a text for the clip. The best hypothesis shares its
-    probability with its variants in proportion to their scores."""
+    recogniser's log-probability of a text for the clip, ``next_token`` as for
+    :func:`scene_variants`. The best hypothesis shares its probability with its variants in
+    proportion to their scores."""
     if not hyps:
         return hyps
-    variants = [v for v in scene_variants(raw, vocabulary) if normalise_transcript(v) not in {h.text for h in hyps}]
+    variants = [v for v in scene_variants(raw, vocabulary, next_token)
+                if normalise_transcript(v) not in {h.text for h in hyps}]
     if not variants:
         return hyps
     base = score(" " + raw.strip())

@@ -81,9 +81,9 @@ class WhisperDecoder:
         p = np.clip(np.asarray(res.text_token_probs, dtype=np.float64), 1e-12, 1.0)
         return float(np.log(p).sum())
 
-    def first_token_logprobs(self, enc: Encoded) -> np.ndarray:
-        """log P(first token | clip, prompt) over the vocabulary."""
-        start = list(enc.start)
+    def first_token_logprobs(self, enc: Encoded, prefix: str = "") -> np.ndarray:
+        """log P(next token | clip, prompt, ``prefix`` already written) over the vocabulary."""
+        start = list(enc.start) + (self.tok.encode(prefix) if prefix else [])
         res = self.model.model.generate(enc.output, [start], beam_size=1, max_length=len(start) + 1,
                                         return_logits_vocab=True, suppress_blank=False, suppress_tokens=[])[0]
         logits = np.asarray(res.logits[0], dtype=np.float64).reshape(-1)

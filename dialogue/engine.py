@@ -21,7 +21,7 @@ from .asking import describe
 from .belief import Belief
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
-from .hearing import belief_move, checked_answer, choose_reading, readings_of
+from .hearing import answer_confidence, belief_move, checked_answer, choose_reading, readings_of
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
@@ -365,13 +365,13 @@ class DialogueEngine:
             return self._advance(events)
         picked = pick(reply, move, self.scene, self.sim, self.policy)
         if self._spoken and isinstance(picked, (int, str)) and picked not in ("unknown", "rejected"):
-            belief, confirm = checked_answer(picked, move, cmd.belief, self._utterance.confidence
-                                             if self._utterance is not None else None, self.scene)
+            conf = answer_confidence(self._utterance, picked, lambda t: self._read(t, move, question))
+            belief, confirm = checked_answer(picked, move, cmd.belief, conf)
             if confirm is not None:  # the answer was heard shakily: confirm it before handing over
                 self._fire("answer")
                 cmd.belief = belief
                 cmd.candidates = narrow_to(cmd.candidates, [picked]) or cmd.candidates
-                events.append(Event("belief", {"move": "confirm", "answer_confidence": self._utterance.confidence,
+                events.append(Event("belief", {"move": "confirm", "answer_confidence": round(conf or 0.0, 4),
                                                **belief.to_json()}))
                 return self._ask(events, confirm)
         if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
@@ -404,6 +404,13 @@ class DialogueEngine:
                     events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
             return self._advance(events)
         return self._finish("grounded", events, picked)
+
+    def _read(self, text: str, move: Move, question: str):
+        """What one reading of a spoken answer picks (for weighing the readings)."""
+        r = understand_reply(text, question, len(move.options), self.parse, self._option_nouns(move), spoken=True)
+        if r.kind not in ("choice", "describe", "yes", "no", "none"):
+            return None
+        return pick(r, move, self.scene, self.sim, self.policy)
 
     def _option_nouns(self, move: Move) -> frozenset[str]:
         words: set[str] = set()

@@ -16,7 +16,7 @@ from .candidates import Candidate, MatchResult
 from .channel import Utterance
 from .policy import Move
 
-__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer"]
+__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer", "answer_confidence"]
 
 
 def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:
@@ -60,10 +60,22 @@ def belief_move(move: Move, belief: Belief | None, scene: SceneGraph,
     return _confirm(top, scene), [Candidate(o) for o in ranked] or [Candidate(top)]
 
 
+def answer_confidence(utterance: Utterance | None, picked: ObjectId, read: Callable[[str], object]) -> float | None:
+    """How sure the hearing is that the answer picks ``picked``: the probability of every reading
+    that ``read(text)`` takes to the same object ("the one on the sofa" and "the red cup on the
+    sofa" are one answer); the recogniser's confidence when there is one reading; None for text."""
+    if utterance is None:
+        return None
+    if not utterance.alternatives:
+        return utterance.confidence
+    return sum(p for text, p in utterance.alternatives if read(text) in (picked, [picked]))
+
+
 def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, confidence: float | None,
-                   scene: SceneGraph, options: BeliefOptions = BeliefOptions()):
+                   options: BeliefOptions = BeliefOptions()):
     """After a spoken choice answer picked ``picked`` with recognition ``confidence``: (updated
-    belief, a confirmation move when the answer leaves the belief unsure, else None)."""
+    belief, a confirmation of that option, as it was asked, when the answer leaves the belief
+    unsure, else None)."""
     ids = [i for o in move.options for i in o.ids]
     if confidence is None or move.kind != "choice" or len(ids) < 2 or picked not in ids:
         return belief, None
@@ -71,4 +83,5 @@ def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, confiden
     post = prior.answered(picked, ids, confidence)
     if post.p(picked) >= options.sure:
         return post, None
-    return post, _confirm(picked, scene)
+    opt = next(o for o in move.options if picked in o.ids)
+    return post, Move("validate", validation_question(Option(picked, opt.text)), picked, (Option(picked, opt.text),))

@@ -80,7 +80,7 @@ def choice_words(n_options: int) -> tuple[str, ...]:
     """Short complete answers to a choice question of ``n_options`` (for speech biasing)."""
     ords, nums = ORDINAL_WORDS[:n_options], NUMBER_WORDS[:n_options]
     return tuple([f"the {o} one" for o in ords] + list(nums) + [f"number {n}" for n in nums]
-                 + ["the last one", "none of them", "repeat", "cancel"])
+                 + ["the last one", "none of them", "neither", "repeat", "cancel"])
 
 
 # --- normalisers -------------------------------------------------------------------------------

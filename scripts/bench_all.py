@@ -5,7 +5,7 @@ Discovers ``scripts/bench_*.py`` (all but this one) when it runs, and runs each 
 subprocess with the project's Python. What a script accepts is read from its ``--help``: it gets
 ``--json PATH`` (into a temporary folder) when it takes one, ``--quick`` when it takes one and this
 run is quick, and per-script settings that keep the whole run short (``bench_speech.py --limit``,
-``bench_parser.py --repeats`` in quick runs). Its Markdown stdout becomes one section of the report;
+``bench_parser.py --repeats`` in quick runs, no spoken commands in ``bench_speech.py`` quick runs). Its Markdown stdout becomes one section of the report;
 its JSON is gathered into ``--json``. A benchmark that fails, times out, or whose data (../shared)
 is absent is one ``skipped: reason`` row, never a traceback; the exit status is 0 unless
 ``--strict`` (then 1 when any was skipped).
@@ -66,6 +66,8 @@ def command_for(script: Path, opts: set[str], json_path: Path, quick: bool, spee
         cmd.append("--quick")
     if script.stem == "bench_speech" and "--limit" in opts:
         cmd += ["--limit", str(speech_limit)]
+    if quick and script.stem == "bench_speech" and "--parts" in opts:   # spoken commands are the slow part
+        cmd += ["--parts", "recognisers,choices,yesno"]
     if quick and script.stem == "bench_parser" and "--repeats" in opts:
         cmd += ["--repeats", "1"]
     return cmd

@@ -138,7 +138,7 @@ class _Sessions:
                 errors.append(f"{label} {wav.name}: read as {reply!r}")
         return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors}
 
-    def commands(self, synth_dir: Path, voices=VOICES) -> dict:
+    def commands(self, synth_dir: Path, voices=VOICES, limit: int | None = None) -> dict:
         from assistant.simuser import SimulatedUser
         from audio.tts import synthesise
         from dialogue.channel import Utterance
@@ -147,7 +147,7 @@ class _Sessions:
         wrong: list[str] = []
         n = 0
         for vi, voice in enumerate(voices):
-            for ci, (said, target) in enumerate(COMMANDS):
+            for ci, (said, target) in enumerate(COMMANDS[:limit]):
                 wav = synthesise(said, synth_dir / f"cmd_{vi}_{ci:02d}.wav", voice=voice)
                 engine = self.engine(self.demo)
                 user = SimulatedUser(self.demo, self.demo.object(target).box_xywh, seed=ci)
@@ -220,7 +220,7 @@ def run_sessions(data: Path, recognisers, limit: int | None, seed: int, parts=("
             res["silence/noise -> nothing"] = s.yes_no([("silence", sc / "silence_1000ms.wav", ""),
                                                       ("noise", sc / "noise_1000ms.wav", "")])
         if "commands" in parts:
-            res["commands, 4 voices"] = s.commands(tmp_p)
+            res["commands, 4 voices"] = s.commands(tmp_p, limit=limit)
     lat = sorted(s.latency)
     if lat:
         res["latency_s"] = {"p50": round(statistics.median(lat), 3), "p90": round(lat[int(0.9 * (len(lat) - 1))], 3),
