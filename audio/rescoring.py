@@ -16,8 +16,8 @@ from .text import normalise_transcript
 
 __all__ = ["unknown_words", "scene_variants", "rescored"]
 
-MAX_UNKNOWN = 2        # unknown words replaced per command
-PER_WORD = 3           # scene words tried per unknown word
+MAX_UNKNOWN = 1        # unknown words replaced per command (the first: usually the object's noun)
+PER_WORD = 3           # scene words tried per unknown word: 2 the model finds likeliest there, 1 nearest in sound
 
 
 def _sound_distance(a: str, b: str) -> float:
@@ -54,11 +54,13 @@ def scene_variants(raw: str, vocabulary, next_token=None) -> list[str]:
         def spelled(t: str) -> str:
             return t.capitalize() if tok[:1].isupper() else t
 
+        by_sound = sorted(targets, key=lambda t: (_sound_distance(core, t), t))
         if next_token is not None:
             prefix = " " + " ".join(toks[:i]) if i else ""
-            near = sorted(targets, key=lambda t: (-next_token(prefix, " " + lead + spelled(t)), t))[:PER_WORD]
+            likely = sorted(targets, key=lambda t: (-next_token(prefix, " " + lead + spelled(t)), t))[:PER_WORD - 1]
+            near = list(dict.fromkeys([*likely, *by_sound]))[:PER_WORD]
         else:
-            near = sorted(targets, key=lambda t: (_sound_distance(core, t), t))[:PER_WORD]
+            near = by_sound[:PER_WORD]
         for t in near:
             out.append(" ".join([*toks[:i], lead + spelled(t) + trail, *toks[i + 1:]]))
     return out
