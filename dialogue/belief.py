@@ -7,7 +7,7 @@ its probability. The belief is one distribution over the scene's objects plus th
 "misheard / none of these":
 
     P(object) = sum over readings r of  P(r) * fit(r) * share of the object among r's candidates
-    P(misheard) = sum over readings r of  P(r) * (1 - fit(r))
+    P(misheard) = sum over readings r of  P(r) * (1 - fit(r)) * P(asking for something absent)
 
 Answers update it with their own recognition confidence (Bayes: an answer picking X with
 confidence c multiplies X by c and every other option by (1 - c) / (k - 1)). The next move
@@ -37,10 +37,13 @@ class BeliefOptions:
     P(top) >= 1 - 1 / wrong_cost); ``option_cost_bits``: the cost of each option a choice
     question adds beyond the first, in bits of expected information gain; ``question_bits``: what
     one more question costs in bits (a confirmation answered "no" needs another while likely
-    objects remain); ``min_option_p``:
+    objects remain); ``absent_prior``: how likely a person asks for something the scene does not
+    have (a reading that fits nothing counts with this weight against the ones that fit);
+    ``min_option_p``:
     objects below this probability are not offered."""
 
     wrong_cost: float = 3.0
+    absent_prior: float = 0.25
     option_cost_bits: float = 0.15
     question_bits: float = 1.0
     min_option_p: float = 0.05
@@ -69,6 +72,9 @@ class ReadingFit:
 def _left_over(graph: LanguageGraph) -> list[str]:
     """Nouns of the reading that no edge ties to its target ("plant the remote": remote)."""
     linked = {graph.target}
+    for pos in graph.positionals:     # "the car closest to the camera": the camera is the reference
+        if pos.reference is not None and pos.node in linked:
+            linked.add(pos.reference)
     changed = True
     while changed:
         changed = False
@@ -110,7 +116,7 @@ class Belief:
     readings: tuple[ReadingFit, ...] = ()
 
     @classmethod
-    def from_readings(cls, fits: list[ReadingFit]) -> "Belief":
+    def from_readings(cls, fits: list[ReadingFit], absent_prior: float = BeliefOptions.absent_prior) -> "Belief":
         acc: dict[ObjectId, float] = {}
         mis = 0.0
         for r in fits:
@@ -118,7 +124,7 @@ class Belief:
             if ids and r.fit > 0:
                 for oid in ids:
                     acc[oid] = acc.get(oid, 0.0) + r.probability * r.fit / len(ids)
-            mis += r.probability * (1.0 - (r.fit if ids else 0.0))
+            mis += r.probability * (1.0 - (r.fit if ids else 0.0)) * absent_prior
         return cls._normalised(acc, mis, tuple(fits))
 
     @classmethod
@@ -149,7 +155,11 @@ class Belief:
         opts = list(dict.fromkeys(options))
         c = min(max(float(confidence), 0.0), 1.0)
         other = (1.0 - c) / max(len(opts) - 1, 1)
-        acc = {o: self.p(o) * (c if o == picked else other) for o in opts}
+        return self.weighed({o: c if o == picked else other for o in opts})
+
+    def weighed(self, likelihoods: dict) -> "Belief":
+        """Bayes over the objects in ``likelihoods`` (object -> P(what was heard | that object))."""
+        acc = {o: self.p(o) * float(l) for o, l in likelihoods.items()}
         return Belief._normalised(acc, 0.0, self.readings)
 
     def without(self, ids) -> "Belief":

@@ -21,7 +21,7 @@ from .asking import describe
 from .belief import Belief
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
-from .hearing import answer_confidence, belief_move, checked_answer, choose_reading, readings_of
+from .hearing import answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
@@ -365,14 +365,14 @@ class DialogueEngine:
             return self._advance(events)
         picked = pick(reply, move, self.scene, self.sim, self.policy)
         if self._spoken and isinstance(picked, (int, str)) and picked not in ("unknown", "rejected"):
-            conf = answer_confidence(self._utterance, picked, lambda t: self._read(t, move, question))
-            belief, confirm = checked_answer(picked, move, cmd.belief, conf)
+            ids = [i for o in move.options for i in o.ids]
+            heard = answer_likelihoods(self._utterance, picked, ids, lambda t: self._read(t, move, question))
+            belief, confirm = checked_answer(picked, move, cmd.belief, heard)
             if confirm is not None:  # the answer was heard shakily: confirm it before handing over
                 self._fire("answer")
                 cmd.belief = belief
                 cmd.candidates = narrow_to(cmd.candidates, [picked]) or cmd.candidates
-                events.append(Event("belief", {"move": "confirm", "answer_confidence": round(conf or 0.0, 4),
-                                               **belief.to_json()}))
+                events.append(Event("belief", {"move": "confirm", **belief.to_json()}))
                 return self._ask(events, confirm)
         if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
                                    and set(picked) >= {i for o in move.options for i in o.ids}):

@@ -16,7 +16,7 @@ from .candidates import Candidate, MatchResult
 from .channel import Utterance
 from .policy import Move
 
-__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer", "answer_confidence"]
+__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods"]
 
 
 def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:
@@ -60,27 +60,39 @@ def belief_move(move: Move, belief: Belief | None, scene: SceneGraph,
     return _confirm(top, scene), [Candidate(o) for o in ranked] or [Candidate(top)]
 
 
-def answer_confidence(utterance: Utterance | None, picked: ObjectId, read: Callable[[str], object]) -> float | None:
-    """How sure the hearing is that the answer picks ``picked``: the probability of every reading
-    that ``read(text)`` takes to the same object ("the one on the sofa" and "the red cup on the
-    sofa" are one answer); the recogniser's confidence when there is one reading; None for text."""
-    if utterance is None:
+ANSWER_FLOOR = 0.02   # likelihood left to an option no reading of the answer picks
+
+
+def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read: Callable[[str], object]):
+    """How strongly the hearing of an answer supports each option: the probability of the readings
+    that ``read(text)`` takes to it ("the one on the sofa" and "the red cup on the sofa" count
+    together; a reading that picks nothing, such as "well", supports none); from the
+    recogniser's confidence when there is one reading; None for typed text."""
+    if utterance is None or (not utterance.alternatives and utterance.confidence is None):
         return None
+    ids = list(dict.fromkeys(ids))
     if not utterance.alternatives:
-        return utterance.confidence
-    return sum(p for text, p in utterance.alternatives if read(text) in (picked, [picked]))
+        c = float(utterance.confidence)
+        return {o: c if o == picked else (1.0 - c) / max(len(ids) - 1, 1) for o in ids}
+    mass = {o: 0.0 for o in ids}
+    for text, p in utterance.alternatives:
+        got = read(text)
+        got = got[0] if isinstance(got, list) and len(got) == 1 else got
+        if got in mass:
+            mass[got] += p
+    return {o: m + ANSWER_FLOOR for o, m in mass.items()}
 
 
-def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, confidence: float | None,
+def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likelihoods: dict | None,
                    options: BeliefOptions = BeliefOptions()):
-    """After a spoken choice answer picked ``picked`` with recognition ``confidence``: (updated
-    belief, a confirmation of that option, as it was asked, when the answer leaves the belief
-    unsure, else None)."""
+    """After a spoken choice answer picked ``picked``: (the belief updated by the answer's
+    ``likelihoods`` per option, a confirmation of that option, as it was asked, when the belief is
+    still unsure, else None)."""
     ids = [i for o in move.options for i in o.ids]
-    if confidence is None or move.kind != "choice" or len(ids) < 2 or picked not in ids:
+    if likelihoods is None or move.kind != "choice" or len(ids) < 2 or picked not in ids:
         return belief, None
     prior = (belief or Belief(tuple((i, 1.0) for i in ids))).restricted(ids)
-    post = prior.answered(picked, ids, confidence)
+    post = prior.weighed(likelihoods)
     if post.p(picked) >= options.sure:
         return post, None
     opt = next(o for o in move.options if picked in o.ids)

@@ -26,14 +26,17 @@ def test_one_certain_reading_is_the_candidates_themselves():
 
 
 def test_readings_that_name_nothing_become_misheard_mass():
+    """Weighed by how rarely people ask for what is not there (absent_prior 0.25)."""
     b = Belief.from_readings(fits(("and leave the red book", 0.6, 0.0, ()), ("hand me the red book", 0.4, 1.0, (12,))))
-    assert b.top == (12, pytest.approx(0.4)) and b.misheard == pytest.approx(0.6)
+    assert b.top == (12, pytest.approx(0.4 / 0.55)) and b.misheard == pytest.approx(0.15 / 0.55)
+    sure_absent = Belief.from_readings(fits(("and leave", 0.6, 0.0, ()), ("hand me the book", 0.4, 1.0, (12,))), 1.0)
+    assert sure_absent.top == (12, pytest.approx(0.4))
 
 
 def test_sure_belief_hands_over_and_shaky_one_confirms():
     sure = Belief.from_readings(fits(("grab the remote", 0.9, 1.0, (REMOTE,)), ("drop the remote", 0.1, 1.0, (REMOTE,))))
     assert sure.next_move() == ("hand_over", (REMOTE,))
-    shaky = Belief.from_readings(fits(("hand me the book", 0.4, 1.0, (12,)), ("and leave", 0.6, 0.0, ())))
+    shaky = Belief.from_readings(fits(("hand me the book", 0.25, 1.0, (12,)), ("and leave", 0.75, 0.0, ())))
     assert shaky.next_move() == ("confirm", (12,))
 
 
@@ -75,8 +78,8 @@ def test_typed_command_is_unchanged_by_the_belief(demo, sim):
 
 def test_reading_that_names_something_wins_and_is_confirmed(demo, sim):
     engine = DialogueEngine(demo, sim=sim)
-    utt = speech("and leave the red book on the shelf", [("and leave the red book on the shelf", 0.55),
-                                                         ("hand me the red book on the shelf", 0.45)])
+    utt = speech("and leave the red book on the shelf", [("and leave the red book on the shelf", 0.8),
+                                                         ("hand me the red book on the shelf", 0.2)])
     turn = engine.handle(utt)
     assert kinds(turn) == ["heard", "parsed", "matched", "belief", "asked"]
     assert turn.events[0].data["reading"] == "hand me the red book on the shelf"
@@ -126,3 +129,18 @@ def test_a_clear_spoken_answer_is_taken_at_once(demo, sim):
     first = engine.handle(speech("the cup"))
     done = engine.handle(speech("two", confidence=0.97))
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[1]
+
+
+def test_readings_of_an_answer_that_pick_nothing_do_not_count_against_it(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("one", [("well", 0.75), ("one", 0.25)], confidence=0.25))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[0]
+
+
+def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    shaky = engine.handle(speech("two", [("two", 0.5), ("three", 0.45), ("well", 0.05)], confidence=0.5))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"]
+    assert shaky.prompts[0].text == f"Do you mean {first.prompts[0].options[1]}?"
