@@ -41,6 +41,8 @@ LONG_CLIP_S = 4.0          # clips longer than this go through whisper's own vad
 ANSWER_MARGIN = 3.0        # nats an expected answer may score below the open transcription
 SHORTLIST = 3              # expected answers scored per clip (by their first token's likelihood)
 OVERLAP_SHORTLIST = 2      # and those sharing the most words with what the beam heard
+OFF_TOPIC_MARGIN = 8.0     # the margin when the open transcription is short and answers nothing
+_CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
 
 def _load(path: Path, cpu_threads: int):
@@ -166,6 +168,14 @@ class WhisperRecogniser:
                           rejected=rejected, bias=prompt or None)
 
 
+def off_topic(text: str, answers: tuple[str, ...]) -> bool:
+    """A short open transcription that shares no word with any expected answer and is no control
+    word ("Today.", "Please.", "What?", "Mm." while a choice is open)."""
+    words = text.split()
+    known = {w for a in answers for w in a.split()}
+    return len(words) <= 2 and not (set(words) & known) and text not in _CONTROL
+
+
 def next_token_scorer(dec, enc):
     """``(prefix, word) -> log P(word's first token | clip, prefix)``, one decoder step per prefix."""
     cache: dict[str, np.ndarray] = {}
@@ -202,7 +212,8 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     The answers whose first token the model finds likeliest (``shortlist`` of them), the two that
     share most words with what the beam heard, and any the beam itself produced, are scored; so is the beam's best open transcription. The best answer
     is taken when it scores no more than ``margin`` nats below the open transcription (or the
-    open transcription is itself an answer); otherwise the open transcription stands. Returns
+    open transcription is itself an answer; OFF_TOPIC_MARGIN when it is short and shares no word
+    with any answer); otherwise the open transcription stands. Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
     from .whisper_decode import surface_form
 
@@ -244,6 +255,8 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
                               open_raw if t == open_text else surface_form(t).strip())
                    for t, p in zip(texts, ps)), key=lambda h: -h.probability)
     best = max((a for a in picked), key=lambda a: scores[a], default=None)
+    if open_text and off_topic(open_text, answers):   # "Today." for "two": it answers nothing
+        margin = max(margin, OFF_TOPIC_MARGIN)
     if open_text in answers:
         answer = open_text
     elif best is not None and (not open_text or scores[best] >= scores[open_text] - margin):

@@ -80,7 +80,8 @@ def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read:
         got = got[0] if isinstance(got, list) and len(got) == 1 else got
         if got in mass:
             mass[got] += p
-    return {o: m + ANSWER_FLOOR for o, m in mass.items()}
+    total = sum(mass.values()) or 1.0      # relative among the readings that pick an option
+    return {o: m / total + ANSWER_FLOOR for o, m in mass.items()}
 
 
 def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likelihoods: dict | None,

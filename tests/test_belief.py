@@ -144,3 +144,12 @@ def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
     shaky = engine.handle(speech("two", [("two", 0.5), ("three", 0.45), ("well", 0.05)], confidence=0.5))
     assert kinds(shaky) == ["heard", "reply", "belief", "asked"]
     assert shaky.prompts[0].text == f"Do you mean {first.prompts[0].options[1]}?"
+
+
+def test_an_answer_taken_over_a_filler_is_weighed_among_the_options_only(demo, sim):
+    """ "Today." scored as "three": the filler's large share supports no option; "three" against
+    the other options is what counts."""
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("three", [("today", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[2]
