@@ -14,7 +14,7 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import Hypothesis, RecogniserError, Transcript, reply_phrases
+from .recognition import Hypothesis, RecogniserError, Transcript, merged_hypotheses, reply_phrases
 from .text import normalise_transcript
 from .vad import speech_spans_s
 from .wav import pad_silence
@@ -91,25 +91,11 @@ def vosk_hypotheses(result: dict, phrases: tuple[str, ...] = ()) -> list[Hypothe
     """Hypotheses from a vosk result: ``alternatives`` (``SetMaxAlternatives``; each with a
     ``confidence`` that is a total log-likelihood) or the plain ``text``; "[unk]" removed; with
     ``phrases`` (a reply grammar) only complete answers are kept."""
-    from .recognition import shares
-
     alts = result.get("alternatives")
     if not alts:
         raw = result.get("text", "")
         t = normalise_transcript(raw.replace("[unk]", " "))
         return [Hypothesis(t, 1.0, None, "nbest", raw)] if t or raw else []
-    merged: dict[str, list] = {}
-    for a in alts:
-        raw = a.get("text", "")
-        t = normalise_transcript(raw.replace("[unk]", " "))
-        if not t or (phrases and t not in phrases):
-            continue
-        lp = float(a.get("confidence", 0.0))
-        if t in merged:
-            merged[t][0] = float(np.logaddexp(merged[t][0], lp))
-        else:
-            merged[t] = [lp, raw]
-    texts = list(merged)
-    ps = shares(merged[t][0] for t in texts)
-    hyps = [Hypothesis(t, p, merged[t][0], "nbest", merged[t][1]) for t, p in zip(texts, ps)]
-    return sorted(hyps, key=lambda h: -h.probability)
+    items = ((normalise_transcript(a.get("text", "").replace("[unk]", " ")), float(a.get("confidence", 0.0)),
+              a.get("text", "")) for a in alts)
+    return merged_hypotheses(((t, lp, raw) for t, lp, raw in items if not phrases or t in phrases), "nbest")

@@ -22,8 +22,8 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, reply_phrases,
-                          shares)
+from .recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
+                          reply_phrases, shares)
 from .rescoring import rescored
 from .text import HALLUCINATIONS, normalise_transcript
 from .vad import speech_spans_s
@@ -190,19 +190,7 @@ def next_token_scorer(dec, enc):
 
 def beam_hypotheses(nbest: list[tuple[str, float]]) -> list[Hypothesis]:
     """The beam's n-best as hypotheses (same normalised text merged), best first."""
-    merged: dict[str, list] = {}
-    for raw, lp in nbest:
-        t = normalise_transcript(raw)
-        if not t:
-            continue
-        if t in merged:
-            merged[t][0] = float(np.logaddexp(merged[t][0], lp))
-        else:
-            merged[t] = [lp, raw]
-    texts = list(merged)
-    ps = shares(merged[t][0] for t in texts)
-    hyps = [Hypothesis(t, p, merged[t][0], "beam", merged[t][1]) for t, p in zip(texts, ps)]
-    return sorted(hyps, key=lambda h: -h.probability)
+    return merged_hypotheses(((normalise_transcript(raw), lp, raw) for raw, lp in nbest), "beam")
 
 
 def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, ...],

@@ -21,7 +21,7 @@ from .text import normalise_transcript
 
 __all__ = [
     "Transcript", "Hypothesis", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser",
-    "locate_model", "shares", "reply_phrases", "answer_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
+    "locate_model", "shares", "merged_hypotheses", "reply_phrases", "answer_phrases", "command_words", "bias_words", "VOSK_MODEL_ENV",
 ]
 
 BACKENDS = ("whisper", "pocketsphinx", "vosk")
@@ -61,6 +61,23 @@ def shares(logprobs) -> list[float]:
         return []
     e = np.exp(lp - lp.max())
     return [float(x) for x in e / e.sum()]
+
+
+def merged_hypotheses(items, source: str) -> list[Hypothesis]:
+    """Hypotheses from ``(normalised text, total log-probability, raw text)`` items: the same text
+    merged (log-sum of probabilities, the first raw text kept), shares by softmax, best first."""
+    merged: dict[str, list] = {}
+    for text, lp, raw in items:
+        if not text:
+            continue
+        if text in merged:
+            merged[text][0] = float(np.logaddexp(merged[text][0], lp))
+        else:
+            merged[text] = [float(lp), raw]
+    texts = list(merged)
+    ps = shares(merged[t][0] for t in texts)
+    hyps = [Hypothesis(t, p, merged[t][0], source, merged[t][1]) for t, p in zip(texts, ps)]
+    return sorted(hyps, key=lambda h: -h.probability)
 
 
 @dataclass(frozen=True)
