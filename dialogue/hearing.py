@@ -77,8 +77,9 @@ def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read:
     mass = {o: 0.0 for o in ids}
     for text, p in utterance.alternatives:
         got = read(text)
-        got = got[0] if isinstance(got, list) and len(got) == 1 else got
-        if got in mass:
+        if isinstance(got, list):        # a description that fits several options picks none of them
+            got = got[0] if len(got) == 1 else None
+        if got is not None and got in mass:
             mass[got] += p
     total = sum(mass.values()) or 1.0      # relative among the readings that pick an option
     return {o: m / total + ANSWER_FLOOR for o, m in mass.items()}

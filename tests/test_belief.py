@@ -153,3 +153,11 @@ def test_an_answer_taken_over_a_filler_is_weighed_among_the_options_only(demo, s
     first = engine.handle(speech("the cup"))
     done = engine.handle(speech("three", [("today", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[2]
+
+
+def test_a_reading_that_fits_several_options_supports_none(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("the one on the sofa", [("the one on the sofa", 0.6), ("the cup", 0.4)],
+                                confidence=0.6))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == 6 and first.result is None
