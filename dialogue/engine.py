@@ -14,15 +14,14 @@ from transitions import Machine
 
 from perception.language import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
-from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS
+from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
 
-from .answers import is_new_command, pick
 from .asking import describe
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
-from .replies import QUIT_WORDS, choice_words, normalise_utterance, understand_reply
+from .understanding import Reading, understand
 from .result import GroundingResult
 from .similarity import Similarity, SimilarityError
 
@@ -187,24 +186,19 @@ class DialogueEngine:
         if len(text) > 1000:
             return self._say_only([heard, Event("not_understood", {"reason": "too long", "length": len(text)})],
                                   "That was too long for me. Please say it in a few words.")
-        if self.state is State.WAITING_REPLY and self._cmd is not None and self._cmd.move is not None:
-            return self._on_reply(heard, text)
-        if normalise_utterance(text) in QUIT_WORDS:
+        question = self._cmd.move if self.state is State.WAITING_REPLY and self._cmd is not None else None
+        reading = understand(text, question, self.scene, parse=self.parse, sim=self.sim, policy=self.policy,
+                             spoken=self._spoken)
+        if question is not None:
+            return self._on_reply(heard, reading)
+        if reading.kind == "quit":
             return self._end("quit", [heard])
-        if not text:
+        if reading.kind == "empty":
             return self._say_only([heard], "I didn't catch that. What should I get?")
-        if self._stray_reply(text):
+        if reading.kind == "stray_answer":
             return self._say_only([heard, Event("ignored", {"reason": "reply with no open question"})],
                                   "There is no open question. What should I get?")
-        return self._on_command(heard, text)
-
-    def _stray_reply(self, text: str) -> bool:
-        """An answer ("yes", "the second one") typed when no question is open."""
-        reply = understand_reply(text, "choice", 6, self.parse, spoken=self._spoken)
-        if reply.kind in ("yes", "no", "choice", "none", "exclude", "repeat", "cancel"):
-            return True
-        graph = self.parse(text)  # "the one on the left": an answer's words, no object named
-        return not graph.is_empty and graph.target_node().name in ("one", "ones")
+        return self._on_command(heard, text, reading.graph)
 
     def _say_only(self, events: list[Event], text: str, kind: PromptKind = "hint") -> Turn:
         expect = self._expect_reply(self._cmd.move) if (self.state is State.WAITING_REPLY and self._cmd and self._cmd.move) \
@@ -221,8 +215,8 @@ class DialogueEngine:
         ev.append(Event("ended", {"reason": reason}))
         return Turn((), tuple(ev), self.expect_command(), result=result, ended=True)
 
-    def _on_command(self, heard: Event, text: str) -> Turn:
-        graph = self.parse(text)
+    def _on_command(self, heard: Event, text: str, graph: LanguageGraph | None = None) -> Turn:
+        graph = graph if graph is not None else self.parse(text)
         self._warm()
         self._fire("command")
         events = [heard, Event("parsed", {"graph": graph.describe(), "target": graph.target_node().name if graph.nodes else None,
@@ -296,88 +290,65 @@ class DialogueEngine:
         return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id, **common)
 
     # --- replies ---------------------------------------------------------------------------------
-    def _on_reply(self, heard: Event, text: str) -> Turn:
+    def _on_reply(self, heard: Event, reading: Reading) -> Turn:
         cmd = self._cmd
         if cmd is None or cmd.move is None:
             raise RuntimeError("no open question")
-        move = cmd.move
-        question = "choice" if move.kind == "choice" else "validation"
-        reply = understand_reply(text, question, len(move.options), self.parse, self._option_nouns(move),
-                                 spoken=self._spoken)
-        events = [heard, Event("reply", {"reply": reply.kind, "index": reply.index, "text": text})]
-        if reply.kind == "empty" and not self._spoken:  # a blank line: ask again, nothing counted
+        move, kind = cmd.move, reading.kind
+        form = reading.form
+        events = [heard, Event("reply", {"reply": form.kind if form else kind, "index": form.index if form else None,
+                                         "text": reading.text})]
+        if kind == "empty":  # a blank line: ask again, nothing counted
             self._fire("reask")
             return Turn((_question(move, "hint", f"I didn't catch that. {move.text}"),), tuple(events),
                         self._expect_reply(move))
-        if reply.kind == "quit":
+        if kind == "quit":
             return self._end("quit", events)
-        if reply.kind == "cancel":
+        if kind == "cancel":
             return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
-        if reply.kind == "repeat":
+        if kind == "repeat":
             self._fire("reask")
-            return Turn((_question(move, "question" if question == "choice" else "validation"),), tuple(events),
+            return Turn((_question(move, "question" if move.kind == "choice" else "validation"),), tuple(events),
                         self._expect_reply(move))
-        if reply.kind == "new_command" or (reply.kind == "describe" and is_new_command(reply, move, self.scene, self.sim)):
+        if kind == "command":
             events.append(Event("ignored", {"reason": "new command instead of an answer"}))
-            return self._restart(events, text)
-        if reply.kind == "exclude":  # "not the green one": every offered option but that
-            excluded = pick(replace(reply, kind="choice" if reply.index is not None else "describe"), move, self.scene,
-                            self.sim, self.policy)
-            if excluded == "unknown" or excluded == "rejected":
-                return self._not_understood(events, move)
-            gone = set(excluded) if isinstance(excluded, list) else {excluded}
-            rest = [i for o in move.options for i in o.ids if i not in gone]
-            if not rest:
-                return self._not_understood(events, move)
-            self._fire("answer")
+            self._cmd = None
+            turn = self._on_command(Event("heard", {"text": reading.text, "restart": True}), reading.text, reading.graph)
+            return Turn(turn.prompts, (*events, *turn.events[1:]), turn.expect, turn.result, turn.ended)
+        if kind == "not_understood":
+            return self._not_understood(events, move)
+        self._fire("answer")
+        if kind == "exclude":  # "not the green one": every offered option but that
             cmd.rejections += 1
-            cmd.rejected_ids |= gone
-            cmd.candidates = narrow_to(cmd.candidates, rest) or cmd.candidates
+            cmd.rejected_ids |= set(reading.excluded)
+            cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates
             if len(cmd.candidates) == 1:
                 return self._finish("grounded", events, cmd.candidates[0].object_id)
             return self._advance(events)
-        picked = pick(reply, move, self.scene, self.sim, self.policy)
-        if picked == "unknown" or (isinstance(picked, list) and len(move.options) > 1
-                                   and set(picked) >= {i for o in move.options for i in o.ids}):
-            return self._not_understood(events, move)  # nothing chosen, or every option fits the answer
-        self._fire("answer")
         cmd.misunderstood = 0
-        if isinstance(picked, list):  # a narrowed set of candidates
-            if len(picked) == 1:
-                return self._finish("grounded", events, picked[0])
-            cmd.candidates = narrow_to(cmd.candidates, picked) or cmd.candidates
+        if kind in ("choice", "yes"):
+            if len(reading.picked) == 1:
+                return self._finish("grounded", events, reading.picked[0])
+            cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates  # a narrowed set
             return self._advance(events)
-        if picked == "rejected":
-            cmd.rejections += 1
-            cmd.rejected_ids |= {i for o in move.options for i in o.ids}
-            cmd.candidates = drop(cmd.candidates, {i for o in move.options for i in o.ids})
-            wider = self.policy.widen(cmd.match, frozenset(cmd.rejected_ids)) if not cmd.candidates and not cmd.widened \
-                else None
-            if wider is not None:  # every best candidate was turned down: offer the next tier once
-                cmd.widened = True
-                cmd.candidates = wider
-                events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
-            if reply.graph is not None:  # "no, the red one": the correction says what they mean
-                corrected = self.policy.correct(reply.graph, cmd.graph, tuple(cmd.candidates),
-                                                frozenset(cmd.rejected_ids), self.scene, self.sim)
-                if corrected:
-                    cmd.candidates = corrected
-                    events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
-            return self._advance(events)
-        return self._finish("grounded", events, picked)
-
-    def _option_nouns(self, move: Move) -> frozenset[str]:
-        words: set[str] = set()
-        for o in move.options:
-            for i in o.ids:
-                for n in self.scene.object(i).names:
-                    words.update(n.split())
-        return frozenset(words)
-
-    def _restart(self, events: list[Event], text: str) -> Turn:
-        self._cmd = None
-        turn = self._on_command(Event("heard", {"text": text, "restart": True}), text)
-        return Turn(turn.prompts, (*events, *turn.events[1:]), turn.expect, turn.result, turn.ended)
+        # "no", "none of them", or a correction ("no, the red one")
+        offered = {i for o in move.options for i in o.ids}
+        cmd.rejections += 1
+        cmd.rejected_ids |= offered
+        cmd.candidates = drop(cmd.candidates, offered)
+        wider = self.policy.widen(cmd.match, frozenset(cmd.rejected_ids)) if not cmd.candidates and not cmd.widened \
+            else None
+        if wider is not None:  # every best candidate was turned down: offer the next tier once
+            cmd.widened = True
+            cmd.candidates = wider
+            events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
+        if kind == "correction" and reading.graph is not None:
+            corrected = self.policy.correct(reading.graph, cmd.graph, tuple(cmd.candidates),
+                                            frozenset(cmd.rejected_ids), self.scene, self.sim)
+            if corrected:
+                cmd.candidates = corrected
+                events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
+        return self._advance(events)
 
     def _not_understood(self, events: list[Event], move: Move) -> Turn:
         cmd = self._cmd

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark the speech recognisers on the shared human speech data (../shared/data/speech).
 
-Reply understanding (the recogniser's text, repaired and read by dialogue.replies): Speech
+Reply understanding (the recogniser's text, repaired and read by dialogue.reply_forms): Speech
 Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as a choice of three,
 silence/noise must give nothing; word error rate on 16 human sentences; per-utterance latency
 (end of speech -> transcript, i.e. the transcribe() call on an endpointed clip) and real-time
@@ -91,18 +91,18 @@ def reply_sets(data: Path, limit: int | None, seed: int) -> dict[str, list[tuple
 
 def understood(text: str, kind: str, n_options: int) -> str:
     """What an answer means: "yes", "no", "" (nothing), a 0-based choice index, or "?"."""
-    from dialogue.replies import understand_reply
+    from dialogue.reply_forms import reply_form
     from perception.language import LanguageGraph
     if not text:
         return ""
-    r = understand_reply(text, kind, n_options, lambda t: LanguageGraph(t, ()))
+    r = reply_form(text, kind, n_options, lambda t: LanguageGraph(t, ()))
     if r.kind == "choice":
         return str(r.index)
     return r.kind if r.kind in ("yes", "no") else "?"
 
 
 def expectation(name: str) -> tuple[Expectation, str, int]:
-    from dialogue.replies import choice_words
+    from perception.vocabulary import choice_words
     if name in ("yes/no", "silence/noise"):
         return Expectation("reply", replies=("yes", "no")), "validation", 2
     n = 4 if name == "fsdd 1-4" else 3

@@ -14,7 +14,8 @@ from audio.channels import LiveChannel
 from audio.options import SpeechOptions
 from audio.repair import repair_for
 from dialogue.channel import Expectation, Prompt
-from dialogue.replies import choice_words, understand_reply
+from dialogue.reply_forms import reply_form
+from perception.vocabulary import choice_words
 from perception.language import LanguageGraph
 
 from audio_fixtures import SHARED_SPEECH, VOICES, needs_shared, synth, whisper  # noqa: F401
@@ -29,7 +30,7 @@ COMMAND = Expectation("command", vocabulary=SCENE_WORDS)
 
 
 def meaning(text: str, question: str, n: int = 3) -> str:
-    r = understand_reply(text, question, n, lambda t: LanguageGraph(t, ()))
+    r = reply_form(text, question, n, lambda t: LanguageGraph(t, ()))
     return str(r.index) if r.kind == "choice" else r.kind
 
 

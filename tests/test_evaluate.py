@@ -14,7 +14,7 @@ from assistant.suite import SuiteError, load_suite
 from conftest import SHARED, make_scene, need_shared
 from dialogue.channel import Expectation, Prompt
 from dialogue.options import DialogueOptions
-from dialogue.replies import understand_reply
+from dialogue.reply_forms import reply_form
 from perception.parser import parse
 
 
@@ -34,7 +34,7 @@ def test_user_picks_the_target_option_in_rotating_words(demo):
     for seed in range(40):
         answer = SimulatedUser(demo, demo.object(6).box_xywh, seed=seed)(prompt, Expectation("reply"))
         forms.add(answer)
-        reply = understand_reply(answer, "choice", 3, parse)
+        reply = reply_form(answer, "choice", 3, parse)
         assert reply.kind in ("choice", "describe"), answer
         if reply.kind == "choice":
             assert reply.index == 2, answer
@@ -45,11 +45,11 @@ def test_user_picks_the_target_option_in_rotating_words(demo):
 
 def test_user_says_none_yes_and_no(demo):
     none = SimulatedUser(demo, demo.object(9).box_xywh, seed=0)(Prompt("?", "question", ("a", "b"), (4, 5)), Expectation())
-    assert understand_reply(none, "choice", 2, parse).kind == "none"
+    assert reply_form(none, "choice", 2, parse).kind == "none"
     yes = SimulatedUser(demo, demo.object(4).box_xywh, seed=0)(Prompt("?", "validation", ("a",), (4,)), Expectation())
     no = SimulatedUser(demo, demo.object(5).box_xywh, seed=0)(Prompt("?", "validation", ("a",), (4,)), Expectation())
-    assert understand_reply(yes, "validation", 1, parse).kind == "yes"
-    assert understand_reply(no, "validation", 1, parse).kind == "no"
+    assert reply_form(yes, "validation", 1, parse).kind == "yes"
+    assert reply_form(no, "validation", 1, parse).kind == "no"
 
 
 def test_success_counts_a_duplicate_annotation_by_iou(sim):

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from dialogue.replies import normalise_utterance, understand_reply
+from dialogue.reply_forms import reply_form
+from perception.vocabulary import normalise_utterance
 from perception.parser import parse
 
 
@@ -12,7 +13,7 @@ HOMOPHONES = {"won", "to", "too", "tree", "for"}
 
 def kind(text, question="choice", n=3, spoken=None):
     spoken = text in HOMOPHONES if spoken is None else spoken  # recogniser homophones: spoken replies only
-    r = understand_reply(text, question, n, parse, spoken=spoken)
+    r = reply_form(text, question, n, parse, spoken=spoken)
     return r.kind, r.index
 
 
@@ -70,7 +71,7 @@ def test_cancel(text):
                                         ("on the sofa", "one"), ("the left one", "one"), ("the mug", "mug"),
                                         ("the cup next to the laptop", "cup")])
 def test_descriptions(text, name):
-    r = understand_reply(text, "choice", 3, parse)
+    r = reply_form(text, "choice", 3, parse)
     assert r.kind == "describe" and r.graph is not None and r.graph.target_node().name == name
 
 
@@ -80,7 +81,7 @@ def test_new_command_instead_of_an_answer(text):
 
 
 def test_yes_or_no_with_a_description():
-    r = understand_reply("no, the red one", "validation", 1, parse)
+    r = reply_form("no, the red one", "validation", 1, parse)
     assert r.kind == "no" and r.graph is not None and r.graph.target_node().attributes == ("red",)
     assert kind("yes the second one") == ("choice", 1)
 
@@ -103,27 +104,82 @@ def test_a_self_contradicting_answer_is_asked_again():
 
 @pytest.mark.parametrize("text, index", [("the first cup", 0), ("the second cup", 1), ("the third mug", 2)])
 def test_an_ordinal_with_the_options_noun_is_option_order(text, index):
-    r = understand_reply(text, "choice", 3, parse, option_nouns=frozenset({"cup", "mug"}))
+    r = reply_form(text, "choice", 3, parse, option_nouns=frozenset({"cup", "mug"}))
     assert (r.kind, r.index) == ("choice", index)
 
 
 @pytest.mark.parametrize("text, expected", [("I want the second one", ("choice", 1)), ("take the red one", ("describe", None)),
                                             ("bring me the first one", ("choice", 0)), ("grab the laptop", ("new_command", None))])
 def test_a_command_verb_before_an_answer(text, expected):
-    r = understand_reply(text, "choice", 3, parse)
+    r = reply_form(text, "choice", 3, parse)
     assert (r.kind, r.index if r.kind == "choice" else None) == expected
 
 
 def test_negation_and_alternatives():
-    r = understand_reply("not the green one", "choice", 3, parse)
+    r = reply_form("not the green one", "choice", 3, parse)
     assert r.kind == "exclude" and r.graph is not None
-    assert understand_reply("not the first one", "choice", 3, parse).kind == "exclude"
-    assert understand_reply("not the red one", "validation", 1, parse).kind == "no"
+    assert reply_form("not the first one", "choice", 3, parse).kind == "exclude"
+    assert reply_form("not the red one", "validation", 1, parse).kind == "no"
     assert kind("the first or the second")[0] == "unknown"
 
 
 def test_unicode_is_folded():
-    from dialogue.replies import normalise_utterance
+    from perception.vocabulary import normalise_utterance
 
     assert normalise_utterance("the cüp ☕") == "the cup"
     assert normalise_utterance("ｔｈｅ ｓｅｃｏｎｄ") == "the second"
+
+
+# --- the one understanding step: typed readings against the open question and the scene -------
+CUPS = ("the green cup on the table", "the white cup next to the laptop", "the red cup on the sofa")
+
+
+def _understand(text, question, demo, sim, parse_fn=parse):
+    from dialogue.options import DialogueOptions
+    from dialogue.policy import make_policy
+    from dialogue.understanding import understand
+
+    return understand(text, question, demo, parse=parse_fn, sim=sim, policy=make_policy(DialogueOptions()))
+
+
+def _choice():
+    from dialogue.asking import Option
+    from dialogue.policy import Move
+
+    return Move("choice", "Do you mean ...?", options=tuple(Option(i, t) for i, t in zip((4, 5, 6), CUPS)))
+
+
+@pytest.mark.parametrize("text, kind, picked", [
+    ("the second one", "choice", (5,)), ("the red one", "choice", (6,)), ("the one next to the laptop", "choice", (5,)),
+    ("none of them", "none", ()), ("not the green one", "exclude", (5, 6)), ("grab the laptop", "command", ()),
+    ("repeat", "repeat", ()), ("cancel", "cancel", ()), ("quit", "quit", ()), ("the cup", "not_understood", ()),
+    ("", "empty", ())])
+def test_understand_reads_an_answer_to_a_choice(demo, sim, text, kind, picked):
+    r = _understand(text, _choice(), demo, sim)
+    assert (r.kind, r.picked) == (kind, picked)
+
+
+def test_understand_reads_a_validation_and_a_correction(demo, sim):
+    from dialogue.asking import Option
+    from dialogue.policy import Move
+
+    question = Move("validate", "Do you mean the green cup on the table?", 4, (Option(4, CUPS[0]),))
+    assert (_understand("yes", question, demo, sim).kind, _understand("yes", question, demo, sim).picked) == ("yes", (4,))
+    assert _understand("no", question, demo, sim).kind == "no"
+    r = _understand("no, the red one", question, demo, sim)
+    assert r.kind == "correction" and r.graph.target_node().attributes == ("red",)
+
+
+def test_understand_with_no_question_open_parses_a_command_once(demo, sim):
+    calls = []
+
+    def counting(text):
+        calls.append(text)
+        return parse(text)
+
+    r = _understand("grab the laptop", None, demo, sim, counting)
+    assert r.kind == "command" and r.graph.target_node().name == "laptop" and calls.count("grab the laptop") == 1
+    assert _understand("yes", None, demo, sim).kind == "stray_answer"
+    assert _understand("the one on the left", None, demo, sim).kind == "stray_answer"
+    r = _understand("grab the laptop", _choice(), demo, sim, counting)
+    assert r.kind == "command" and calls.count("grab the laptop") == 2  # once more: one per utterance

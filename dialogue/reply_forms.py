@@ -1,8 +1,9 @@
-"""Reply understanding: what an answer to an open question means.
+"""Reply forms: what shape the words of an answer take, from the words alone (no scene).
 
-Handles yes/no and their everyday forms, ordinals, numbers (with recogniser homophones in a
-choice context), "none of them", "repeat", "cancel", "quit", descriptions matched against the
-options later by the engine, and a new command given instead of an answer.
+Yes/no and their everyday forms, ordinals, numbers (with recogniser homophones in a choice
+context), "none of them", "repeat", "cancel", "quit", an exclusion ("not the green one"), a
+description to be matched against the options, and a new command given instead of an answer.
+What a form means against the open question and the scene is :mod:`dialogue.understanding`.
 """
 from __future__ import annotations
 
@@ -13,20 +14,19 @@ from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.vocabulary import (CANCEL_PHRASES, COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS,
                                    ORDINALS, QUIT_PHRASES, REPEAT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES,
-                                   choice_words, normalise_utterance)
+                                   normalise_utterance)
 
-__all__ = ["Reply", "ReplyKind", "understand_reply", "normalise_utterance", "COMMAND_LEADS", "choice_words",
-           "QUIT_WORDS"]
+__all__ = ["ReplyForm", "FormKind", "reply_form", "COMMAND_LEADS"]
 
-ReplyKind = Literal["yes", "no", "choice", "none", "exclude", "repeat", "cancel", "quit", "describe", "new_command",
+FormKind = Literal["yes", "no", "choice", "none", "exclude", "repeat", "cancel", "quit", "describe", "new_command",
                     "unknown", "empty"]
 
 
 @dataclass(frozen=True)
-class Reply:
+class ReplyForm:
     """``index`` is the 0-based option for a choice; ``graph`` the parse of a description or command."""
 
-    kind: ReplyKind
+    kind: FormKind
     text: str
     index: int | None = None
     graph: LanguageGraph | None = None
@@ -42,54 +42,53 @@ _FILLER = {"the", "number", "option", "choice", "one", "please", "uh", "um", "er
            "me", "up", "us", "now"}
 # what starts a command rather than an answer ("grab the laptop"; "take the second one" still answers)
 COMMAND_LEADS = (*COMMAND_VERBS, *REQUEST_LEADS, *(f"please {v}" for v in COMMAND_VERBS))
-QUIT_WORDS = QUIT_PHRASES
 
 
 def _strip_fillers(words: list[str]) -> list[str]:
     return [w for w in words if w not in _FILLER]
 
 
-def understand_reply(text: str, question: Literal["choice", "validation"], n_options: int, parse,
-                     option_nouns: frozenset[str] = frozenset(), spoken: bool = False) -> Reply:
-    """Classify an answer. ``parse`` is the language parser (``perception.parser.parse``).
+def reply_form(text: str, question: Literal["choice", "validation"], n_options: int, parse,
+               option_nouns: frozenset[str] = frozenset(), spoken: bool = False) -> ReplyForm:
+    """The form of an answer. ``parse`` is the language parser (``perception.parser.parse``).
 
     ``option_nouns``: the names of the objects offered ("the first cup" is then the first option);
     ``spoken``: the text came from a recogniser, so "to" may be "two" and "for" "four"."""
     t = normalise_utterance(text)
     if not t:
-        return Reply("empty", text)
+        return ReplyForm("empty", text)
     words = t.split()
     if t in QUIT_PHRASES:
-        return Reply("quit", text)
+        return ReplyForm("quit", text)
     if t in CANCEL_PHRASES or (len(words) <= 3 and words[0] in ("cancel", "stop", "abort")):
-        return Reply("cancel", text)
+        return ReplyForm("cancel", text)
     if t in REPEAT_PHRASES or (len(words) <= 4 and words[0] in ("repeat", "pardon")):
-        return Reply("repeat", text)
+        return ReplyForm("repeat", text)
     if t in NONE_PHRASES or (question == "choice" and _strip_fillers(words) in (["none"], ["neither"])):
-        return Reply("no" if question == "validation" else "none", text)
+        return ReplyForm("no" if question == "validation" else "none", text)
     if t in YES_PHRASES:
-        return Reply("yes", text)
+        return ReplyForm("yes", text)
     if t in NO_PHRASES:
-        return Reply("none" if question == "choice" else "no", text)
-    again = lambda rest: understand_reply(rest, question, n_options, parse, option_nouns, spoken)  # noqa: E731
+        return ReplyForm("none" if question == "choice" else "no", text)
+    again = lambda rest: reply_form(rest, question, n_options, parse, option_nouns, spoken)  # noqa: E731
     verb = next((v for v in sorted(COMMAND_LEADS, key=len, reverse=True) if t.startswith(v + " ")), None)
     if verb is not None or t in COMMAND_LEADS:
         # "take the second one", "I want the red one" answer the question; "grab the laptop" is a new command
-        inner = again(t[len(verb):].strip()) if verb else Reply("unknown", text)
+        inner = again(t[len(verb):].strip()) if verb else ReplyForm("unknown", text)
         if inner.kind in ("choice", "yes", "no", "none", "exclude") or (
                 inner.kind == "describe" and inner.graph is not None and is_generic(inner.graph.target_node().name)):
             return replace(inner, text=text)
-        return Reply("new_command", text, graph=parse(text))
+        return ReplyForm("new_command", text, graph=parse(text))
     if words[0] in ("not", "isn't", "not the") and len(words) > 1:
         inner = again(" ".join(words[1:]))  # "not the green one": every option but that
         if inner.kind in ("choice", "describe"):
-            return Reply("no" if question == "validation" else "exclude", text, index=inner.index, graph=inner.graph)
-        return Reply("no" if question == "validation" else "none", text)
+            return ReplyForm("no" if question == "validation" else "exclude", text, index=inner.index, graph=inner.graph)
+        return ReplyForm("no" if question == "validation" else "none", text)
     if "or" in words and sum(1 for w in words if w in _ORD or w in _NUM) >= 2:
-        return Reply("unknown", text)  # "the first or the second": not a choice yet
+        return ReplyForm("unknown", text)  # "the first or the second": not a choice yet
     index = _choice_index(words, question, n_options, option_nouns, spoken)
     if index is not None:
-        return Reply("choice", text, index=index)
+        return ReplyForm("choice", text, index=index)
     # "yes the red one", "no, the one on the sofa": a lead word and then a description
     lead = words[0]
     rest = " ".join(words[1:])
@@ -98,21 +97,21 @@ def understand_reply(text: str, question: Literal["choice", "validation"], n_opt
         if inner.kind in ("choice", "describe"):
             if lead in YES_LEADS or question == "choice":
                 return inner
-            return Reply("no", text, graph=inner.graph, index=inner.index)
+            return ReplyForm("no", text, graph=inner.graph, index=inner.index)
         if inner.kind in ("yes", "no", "none"):
             inner_kind = inner.kind if inner.kind != "none" else ("no" if question == "validation" else "none")
             lead_kind = "yes" if lead in YES_LEADS else ("no" if question == "validation" else "none")
             if inner_kind != lead_kind:  # "yes, not that": contradicts itself, ask again
-                return Reply("unknown", text)
-            return Reply(inner_kind, text)
-        return Reply("yes" if lead in YES_LEADS else "no", text)
+                return ReplyForm("unknown", text)
+            return ReplyForm(inner_kind, text)
+        return ReplyForm("yes" if lead in YES_LEADS else "no", text)
     graph = parse(text)
     if graph.is_empty:
-        return Reply("unknown", text)
+        return ReplyForm("unknown", text)
     node = graph.target_node()
     if is_generic(node.name) and not (node.attributes or graph.edges or graph.positionals):
-        return Reply("unknown", text)
-    return Reply("describe", text, graph=graph)
+        return ReplyForm("unknown", text)
+    return ReplyForm("describe", text, graph=graph)
 
 
 def _choice_index(words: list[str], question: str, n: int, option_nouns: frozenset[str] = frozenset(),
