@@ -3,7 +3,7 @@
 ``assistant`` runs a session (text mode on the bundled demo scene by default); ``--scene``,
 ``--image`` or ``--camera`` choose what it looks at; ``--live`` or ``--recorded`` how it hears.
 ``assistant eval SUITE...`` runs evaluation suites; ``assistant scene --image F`` writes the
-scene graph the assistant sees.
+scene graph the assistant sees; ``assistant serve`` runs it as a WebSocket/HTTP service.
 """
 from __future__ import annotations
 
@@ -25,7 +25,8 @@ class CliError(Exception):
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="assistant", description="Offline assistant that finds the object you mean "
                                 "(IGSG scene-graph grounding with clarifying questions). Subcommands: "
-                                "'assistant eval SUITE...', 'assistant scene --image FILE'.")
+                                "'assistant eval SUITE...', 'assistant scene --image FILE', "
+                                "'assistant serve [--host H --port P --token T]'.")
     src = p.add_argument_group("what it looks at (default: the bundled demo scene)")
     src.add_argument("--scene", help="scene file (project JSON or Visual Genome)")
     src.add_argument("--image-id", help="image id in a scene file holding several images")
@@ -74,6 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] == "eval":
         from .evaluate import main as eval_main
         return eval_main(argv[1:])
+    if argv and argv[0] == "serve":
+        from .serve import main as serve_main
+        return serve_main(argv[1:])
     if argv and argv[0] == "scene":
         from .scene_cmd import main as scene_main
         return scene_main(argv[1:])

@@ -24,7 +24,8 @@ from .repair import repair_for
 from .tts import Speaker
 from .wav import AudioError, load_wav
 
-__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError"]
+__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError",
+           "transcript_utterance"]
 
 
 class ScriptError(ValueError):
@@ -65,7 +66,9 @@ def read_script(script: str | Path) -> list[Path]:
     return [(p.parent / x) if not Path(x).is_absolute() else Path(x) for x in data]
 
 
-def _utterance(tr: Transcript, expect: Expectation, repair: bool, audio_path: str | None) -> Utterance:
+def transcript_utterance(tr: Transcript, expect: Expectation, repair: bool, audio_path: str | None) -> Utterance:
+    """A transcript as the dialogue's utterance: repaired against the expectation's words when
+    ``repair``; what the recogniser heard stays in ``heard_text``."""
     fixed = repair_for(tr.text, expect) if repair and tr.text else None
     text = fixed.text if fixed else tr.text
     return Utterance(
@@ -148,7 +151,7 @@ class RecordedChannel:
         except (AudioError, RecogniserError) as exc:
             self._end(f"session script item {self.index}: {exc}", error=True)
             return None
-        utt = _utterance(tr, expect, self.options.repair, str(path))
+        utt = transcript_utterance(tr, expect, self.options.repair, str(path))
         self.log.write(event="heard", index=self.index, audio=str(path), expect=expect.kind,
                        backend=tr.backend, raw_text=tr.raw_text, recognised=tr.text,
                        text=utt.text, repairs=[list(p) for p in utt.repairs],
@@ -258,7 +261,7 @@ class LiveChannel:
         except KeyboardInterrupt:
             self.closed = True
             return None
-        return _utterance(tr, expect, self.options.repair, None)
+        return transcript_utterance(tr, expect, self.options.repair, None)
 
     def say(self, prompt: Prompt) -> None:
         try:

@@ -15,13 +15,17 @@ command -v espeak-ng >/dev/null 2>&1 || need_deb+=(espeak-ng)
 # WordNet 3.0 for object names (perception/wordnet.py reads /usr/share/wordnet)
 [ -f /usr/share/wordnet/data.noun ] || need_deb+=(wordnet-base)
 [ -f /usr/share/wordnet/index.sense ] || need_deb+=(wordnet-sense-index)
+if [ "$EXTRAS" = test ]; then  # the web view's browser test: headless Chromium driven by selenium
+  command -v chromium >/dev/null 2>&1 || need_deb+=(chromium)
+  command -v chromedriver >/dev/null 2>&1 || need_deb+=(chromium-driver)
+fi
 if [ ${#need_deb[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "setup: installing Debian packages: ${need_deb[*]}" >&2
     apt-get update -qq >/dev/null 2>&1 || true
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_deb[@]}" >/dev/null
   else
-    echo "setup: please install these Debian packages (speech, WordNet): ${need_deb[*]} (sudo apt-get install ${need_deb[*]})" >&2
+    echo "setup: please install these Debian packages (speech, WordNet; chromium for the browser test): ${need_deb[*]} (sudo apt-get install ${need_deb[*]})" >&2
   fi
 fi
 

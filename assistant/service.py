@@ -1,0 +1,298 @@
+"""The shared side of ``assistant serve``: one set of models, the current frame and scene graph,
+and the sessions that talk about it.
+
+Models are shared by every session (one :class:`~dialogue.similarity.Similarity`, one pair of
+recognisers, one detector); each session has its own :class:`~dialogue.engine.DialogueEngine`
+over the view (frame + scene graph) that was current when its command began. Every method here is
+blocking and thread-safe: the web layer runs them in worker threads, off the event loop.
+"""
+from __future__ import annotations
+
+import os
+import secrets
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from dialogue.channel import Expectation, Utterance
+from dialogue.engine import DialogueEngine
+from dialogue.options import DialogueOptions
+from dialogue.session import SessionLog
+from dialogue.similarity import Similarity
+from perception.scene import ObjectId, SceneGraph
+
+from .protocol import Limits, ProtocolError
+
+__all__ = ["View", "ServeSession", "Service", "ServiceError"]
+
+
+class ServiceError(Exception):
+    """Something a client asked for that cannot be done; one line, sent back as ``error``."""
+
+
+@dataclass(frozen=True)
+class View:
+    """What the assistant sees: a frame (BGR, or None for a scene file) and its scene graph."""
+
+    version: int
+    scene: SceneGraph
+    image: Any = None
+
+
+@dataclass
+class ServeSession:
+    """One WebSocket session: its engine, the view it grounds in, what it asked last, its log."""
+
+    id: str
+    view: View
+    engine: DialogueEngine
+    log: SessionLog
+    expect: Expectation
+    prompt_audio: bool = False
+    option_ids: tuple = ()
+    option_numbers: tuple = ()
+    grounded_id: ObjectId | None = None
+    started: float = field(default_factory=time.monotonic)
+
+
+class Service:
+    """Models, the current view and the session registry.
+
+    ``source`` is a :class:`assistant.wiring.SceneSource` (scene file, photo, camera);
+    ``log_dir`` None keeps no session logs."""
+
+    def __init__(self, source, options: DialogueOptions, speech, limits: Limits, *, log_dir: Path | None = None,
+                 detector_options=None, max_sessions: int = 64) -> None:
+        self.source = source
+        self.options = options
+        self.speech = speech
+        self.limits = limits
+        self.log_dir = log_dir
+        self.detector_options = detector_options
+        self.max_sessions = max_sessions
+        self.started = time.monotonic()
+        self.sessions: dict[str, ServeSession] = {}
+        self.last_active: str | None = None
+        self._lock = threading.Lock()
+        self._detect_lock = threading.Lock()
+        self._asr_lock = threading.Lock()
+        self._detector = None
+        self.recognisers = None
+        self.recogniser_error: str | None = None
+        scene, image = source.next()
+        self._view = View(1, scene, image)
+        self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
+        self.sentence_ready = threading.Event()
+        threading.Thread(target=self._warm, args=(scene,), name="serve-warm", daemon=True).start()
+        try:
+            from audio import RecogniserError, make_recognisers
+
+            self.recognisers = make_recognisers(speech)
+        except RecogniserError as exc:  # text still works; audio messages get this line
+            self.recogniser_error = str(exc)
+
+    def _warm(self, scene: SceneGraph) -> None:
+        """Load the sentence model and embed the first scene's labels in the background."""
+        try:
+            DialogueEngine(scene, self.options, sim=self.sim, warm_now=True)
+        except Exception:  # noqa: BLE001 - the first command raises it again, in its session
+            pass
+        self.sentence_ready.set()
+
+    # --- the view ------------------------------------------------------------------------------------
+    @property
+    def view(self) -> View:
+        return self._view
+
+    def _set_view(self, scene: SceneGraph, image) -> View:
+        with self._lock:
+            self._view = View(self._view.version + 1, scene, image)
+            return self._view
+
+    def refresh(self) -> View:
+        """With a camera, a fresh frame per command (as in the CLI); otherwise the current view."""
+        if not getattr(self.source, "live", False):
+            return self._view
+        from .wiring import WiringError
+
+        with self._detect_lock:
+            try:
+                scene, image = self.source.next()
+            except WiringError as exc:
+                raise ServiceError(f"camera: {exc}") from None
+        return self._set_view(scene, image)
+
+    def detector(self):
+        if self._detector is None:
+            from perception.detector import CenterNetDetector, DetectorOptions
+
+            self._detector = CenterNetDetector(options=self.detector_options or DetectorOptions())
+        return self._detector
+
+    def set_frame(self, data: bytes, source: str = "client frame") -> View:
+        """Decode JPEG/PNG bytes, detect, build the scene graph and make it the current view."""
+        from perception.detector import DetectorError
+        from perception.image_graph import build_scene_graph
+
+        try:
+            self.limits.check_bytes("frame", len(data))
+        except ProtocolError as exc:
+            raise ServiceError(str(exc)) from None
+        buf = np.frombuffer(data, dtype=np.uint8)
+        shape = _image_shape(data)
+        if shape is not None and shape[0] * shape[1] > self.limits.max_frame_pixels:
+            raise ServiceError(f"frame too large: expected at most {self.limits.max_frame_pixels} pixels, "
+                               f"got {shape[0]}x{shape[1]}")
+        image = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+        if image is None:
+            raise ServiceError("frame: expected JPEG or PNG bytes OpenCV can decode, got corrupt or unsupported data")
+        if image.shape[0] * image.shape[1] > self.limits.max_frame_pixels:
+            raise ServiceError(f"frame too large: expected at most {self.limits.max_frame_pixels} pixels, "
+                               f"got {image.shape[1]}x{image.shape[0]}")
+        try:
+            with self._detect_lock:
+                detections = self.detector().detect(image)
+        except DetectorError as exc:
+            raise ServiceError(str(exc).splitlines()[0]) from None
+        scene = build_scene_graph(image, detections, source=source, image_id=f"frame-{self._view.version + 1}")
+        return self._set_view(scene, image)
+
+    # --- sessions ------------------------------------------------------------------------------------
+    def open_session(self, prompt_audio: bool = False) -> ServeSession:
+        with self._lock:
+            if len(self.sessions) >= self.max_sessions:
+                raise ServiceError(f"too many sessions: expected at most {self.max_sessions} at once")
+        sid = secrets.token_hex(4)
+        path = self.log_dir / f"serve-{time.strftime('%Y%m%d-%H%M%S')}-{sid}.jsonl" if self.log_dir else None
+        try:
+            log = SessionLog(path)
+        except OSError as exc:
+            raise ServiceError(f"cannot write the session log {path}: {exc.strerror or exc}") from None
+        view = self._view
+        engine = DialogueEngine(view.scene, self.options, sim=self.sim, warm_now=False)
+        sess = ServeSession(sid, view, engine, log, engine.expect_command(), prompt_audio=prompt_audio)
+        log.write("session", {"policy": self.options.policy, "scene": view.scene.source, "session": sid,
+                              "image_id": view.scene.image_id, "objects": len(view.scene.objects),
+                              "settings": self.options.as_dict(), "service": True})
+        with self._lock:
+            self.sessions[sid] = sess
+        return sess
+
+    def renew_engine(self, sess: ServeSession) -> None:
+        """Before a command: ground in the newest view (a new engine when the view changed)."""
+        view = self.refresh() if getattr(self.source, "live", False) else self._view
+        if view.version != sess.view.version:
+            sess.view = view
+            sess.engine = DialogueEngine(view.scene, self.options, sim=self.sim, warm_now=False)
+            sess.expect = sess.engine.expect_command()
+            sess.option_ids, sess.option_numbers, sess.grounded_id = (), (), None
+            sess.log.write("scene", {"version": view.version, "scene": view.scene.source,
+                                     "objects": len(view.scene.objects)})
+
+    def close_session(self, sess: ServeSession) -> None:
+        with self._lock:
+            self.sessions.pop(sess.id, None)
+            if self.last_active == sess.id:
+                self.last_active = None
+        sess.log.close()
+
+    # --- speech --------------------------------------------------------------------------------------
+    def recognise(self, wav: bytes, expect: Expectation) -> Utterance:
+        """WAV bytes -> an utterance, with the same recognisers, biasing and repair as ``--live``."""
+        from audio import AudioError, RecogniserError, load_wav
+        from audio.channels import transcript_utterance
+
+        if self.recognisers is None:
+            raise ServiceError(f"no recogniser: {self.recogniser_error}")
+        try:
+            self.limits.check_bytes("audio", len(wav))
+        except ProtocolError as exc:
+            raise ServiceError(str(exc)) from None
+        with tempfile.TemporaryDirectory(prefix="assistant-serve-") as tmp:
+            path = Path(tmp) / "utterance.wav"
+            path.write_bytes(wav)
+            try:
+                samples = load_wav(path)
+            except AudioError as exc:
+                raise ServiceError(str(exc).replace(f": {path}", "")) from None
+        rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
+        try:
+            with self._asr_lock:   # one decoder at a time; text sessions never wait for it
+                tr = rec.transcribe(samples, expect)
+        except RecogniserError as exc:
+            raise ServiceError(str(exc)) from None
+        return transcript_utterance(tr, expect, self.speech.repair, None)
+
+    def speak(self, text: str) -> bytes | None:
+        """A prompt as WAV bytes (espeak-ng), or None when it cannot be synthesised."""
+        from audio import TTSError, synthesise
+
+        with tempfile.TemporaryDirectory(prefix="assistant-tts-") as tmp:
+            try:
+                path = synthesise(text, Path(tmp) / "prompt.wav", voice=self.speech.voice or "en-us",
+                                  rate_wpm=self.speech.rate_wpm or 160)
+            except TTSError:
+                return None
+            return path.read_bytes()
+
+    # --- pictures and status ---------------------------------------------------------------------------
+    def session_for_picture(self, sid: str | None) -> tuple[View, ServeSession | None]:
+        if sid:
+            sess = self.sessions.get(sid)
+            if sess is None:
+                raise ServiceError(f"no session {sid!r} (sessions: {', '.join(sorted(self.sessions)) or 'none'})")
+            return sess.view, sess
+        sess = self.sessions.get(self.last_active) if self.last_active else None
+        view = self._view
+        return view, (sess if sess is not None and sess.view.version == view.version else None)
+
+    def frame_png(self, sid: str | None = None) -> bytes:
+        """The frame annotated: every detection, the open question's numbered options, or the
+        grounded box highlighted (a plain canvas of the image size for a scene file)."""
+        from .pictures import annotated_frame
+
+        view, sess = self.session_for_picture(sid)
+        picture = annotated_frame(view.scene, view.image, sess.option_ids if sess else (),
+                                  sess.option_numbers if sess else (), sess.grounded_id if sess else None)
+        ok, buf = cv2.imencode(".png", picture)
+        if not ok:
+            raise ServiceError("cannot encode the frame as PNG")
+        return buf.tobytes()
+
+    def health(self) -> dict:
+        models: dict = {"sentence": "lexicon only" if not self.options.use_embeddings else
+                        ("loaded" if self.sentence_ready.is_set() else "loading")}
+        if self.recognisers is None:
+            models["recogniser"] = f"unavailable: {self.recogniser_error}"
+        else:
+            models["recogniser"] = self.speech.backend + ("" if self.speech.replies_with == self.speech.backend
+                                                          else f" + {self.speech.replies_with} for replies")
+        models["detector"] = "loaded" if self._detector is not None else "not loaded (loads with the first frame)"
+        view = self._view
+        return {"ok": True, "v": 1, "uptime_s": round(time.monotonic() - self.started, 1),
+                "sessions": len(self.sessions), "models": models, "pid": os.getpid(),
+                "scene": {"version": view.version, "source": view.scene.source, "objects": len(view.scene.objects),
+                          "frame": view.image is not None}}
+
+
+def _image_shape(data: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG or JPEG header without decoding, to refuse pixel bombs early."""
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) >= 24:
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    if data[:2] == b"\xff\xd8":
+        i = 2
+        while i + 9 < len(data):
+            if data[i] != 0xFF:
+                return None
+            marker = data[i + 1]
+            seg = int.from_bytes(data[i + 2:i + 4], "big")
+            if marker in (0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF):
+                return int.from_bytes(data[i + 7:i + 9], "big"), int.from_bytes(data[i + 5:i + 7], "big")
+            i += 2 + seg
+    return None
