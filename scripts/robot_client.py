@@ -23,6 +23,15 @@ from websockets.exceptions import InvalidStatus, WebSocketException
 from websockets.sync.client import connect
 
 
+def _ask() -> str:
+    """One answer from the terminal (the prompt on stderr: stdout carries only the result)."""
+    print("you: ", end="", file=sys.stderr, flush=True)
+    line = sys.stdin.readline()
+    if not line:
+        raise EOFError
+    return line.strip()
+
+
 def ground(url: str, token: str | None, command: str | None, wav: Path | None, frame: Path | None,
            answers: list[str]) -> dict | None:
     """One command to its result (the CLI's result JSON), or None when the session ended."""
@@ -49,7 +58,7 @@ def ground(url: str, token: str | None, command: str | None, wav: Path | None, f
                     print(f"  {o['number']}. {o['words']}  box_xywh={o['box_xywh']}", file=sys.stderr)
                 # a question, or a hint asking for the command again ("I didn't understand ...")
                 if msg["expect"] == "reply" or msg["kind"] == "hint":
-                    reply = answers.pop(0) if answers else input("you: ")
+                    reply = answers.pop(0) if answers else _ask()
                     send(type="text", text=reply)
             elif msg["type"] == "result":
                 return msg["result"]

@@ -1,0 +1,77 @@
+"""``assistant serve`` as a process, and ``scripts/robot_client.py`` grounding against it."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from audio_fixtures import synth  # noqa: F401  (fixture)
+
+ROOT = Path(__file__).resolve().parents[1]
+TOKEN = "cli-token-abcdefgh"
+
+
+@pytest.fixture(scope="module")
+def service_process(tmp_path_factory):
+    """``python -m assistant.cli serve --port 0`` on the demo scene; yields its base URL."""
+    logs = tmp_path_factory.mktemp("serve-logs")
+    env = {**os.environ, "ASSISTANT_TOKEN": TOKEN, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "assistant.cli", "serve", "--port", "0", "--log-dir", str(logs)],
+                            cwd=str(ROOT), env=env, stderr=subprocess.PIPE, text=True)
+    line = proc.stderr.readline()
+    match = re.search(r"listening on (http://127\.0\.0\.1:\d+)/", line)
+    if match is None:
+        proc.kill()
+        pytest.fail(f"serve did not start: {line!r}")
+    url = match.group(1)
+    deadline = time.monotonic() + 60
+    while httpx.get(url + "/healthz", headers={"X-Assistant-Token": TOKEN}).json()["models"]["sentence"] != "loaded":
+        assert time.monotonic() < deadline, "the sentence model never loaded"
+        time.sleep(0.2)
+    yield url, line
+    proc.terminate()
+    proc.wait(timeout=20)
+
+
+def _client(url: str, *args: str, stdin: str = "", token: str | None = TOKEN):
+    env = {k: v for k, v in os.environ.items() if k != "ASSISTANT_TOKEN"}
+    if token:
+        env["ASSISTANT_TOKEN"] = token
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "robot_client.py"), "--url",
+                           url.replace("http://", "ws://") + "/v1/session", *args],
+                          input=stdin, capture_output=True, text=True, timeout=180, env=env)
+
+
+def test_start_up_line_names_the_scene_and_the_token(service_process):
+    _, line = service_process
+    assert "demo_scene.json (16 objects)" in line and "token required" in line and TOKEN not in line
+
+
+def test_robot_client_answers_a_question_from_the_terminal(service_process):
+    url, _ = service_process
+    r = _client(url, "grab the cup", stdin="the one on the sofa\n")
+    assert r.returncode == 0, r.stderr
+    assert "Do you mean" in r.stderr and "box_xywh=" in r.stderr
+    first, json_line = r.stdout.strip().splitlines()
+    assert first.startswith("hand to the arm: cup (id 6) centre (323, 401) size 46x52 px")
+    assert json.loads(json_line)["box_xywh"] == [300.0, 375.0, 46.0, 52.0]
+
+
+def test_robot_client_spoken_command(service_process, synth):  # noqa: F811
+    url, _ = service_process
+    r = _client(url, "--wav", str(synth("pick up the laptop")))
+    assert r.returncode == 0, r.stderr
+    assert "heard: " in r.stderr and r.stdout.startswith("hand to the arm: laptop")
+
+
+def test_robot_client_without_a_token_is_one_line(service_process):
+    url, _ = service_process
+    r = _client(url, "the cup", token=None)
+    assert r.returncode == 2 and "HTTP 401" in r.stderr and len(r.stderr.strip().splitlines()) == 1
