@@ -16,6 +16,7 @@ import argparse
 import base64
 import json
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -37,6 +38,7 @@ def ground(url: str, token: str | None, command: str | None, wav: Path | None, f
     """One command to its result (the CLI's result JSON), or None when the session ended."""
     headers = {"Authorization": f"Bearer {token}"} if token else {}
     with connect(url, additional_headers=headers, max_size=None, open_timeout=10) as ws:
+        ws.socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)   # small messages go out at once
         def send(**msg) -> None:
             ws.send(json.dumps(msg))
 

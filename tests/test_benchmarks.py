@@ -32,3 +32,14 @@ def test_synthetic_scene_is_deterministic():
     assert max(names.count(n) for n in set(names)) > 2
     assert all(0 <= o.box_xywh[0] and o.box_xywh[0] + o.box_xywh[2] <= 1280 for o in a.objects)
     assert bg.make_commands(a, 5, 1) == bg.make_commands(b, 5, 1)
+
+
+def test_bench_serve_tiny_run_writes_json(tmp_path):
+    out = tmp_path / "serve.json"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_serve.py"), "--rounds", "2", "--sessions", "3",
+                        "--json", str(out)], capture_output=True, text=True, cwd=str(ROOT), timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["one_session"]["n"] == 2 and data["concurrent"]["n"] == 6 and data["sessions"] == 3
+    assert data["rss_sessions_open_mb"] > 0 and data["concurrent"]["command_p99_ms"] >= data["concurrent"]["command_p50_ms"]
+    assert "| 3 at once | 6 |" in r.stdout and "added per session" in r.stdout
