@@ -184,6 +184,12 @@ class _Connection:
                 except (ProtocolError, ServiceError) as exc:   # one line back; the connection stays
                     sess.log.write("error", {"error": str(exc)})
                     await self.send(error_message(str(exc)))
+                except (WebSocketDisconnect, OSError):
+                    raise
+                except Exception as exc:  # noqa: BLE001 - a fault on this side: say so in one line, go on
+                    line = f"internal error ({type(exc).__name__}): {(str(exc).splitlines() or [''])[0]}"
+                    sess.log.write("error", {"error": line})
+                    await self.send(error_message(line))
             if self.ended:
                 await self.ws.close(code=1000)
         except (WebSocketDisconnect, RuntimeError, OSError):

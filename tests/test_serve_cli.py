@@ -75,3 +75,32 @@ def test_robot_client_without_a_token_is_one_line(service_process):
     url, _ = service_process
     r = _client(url, "the cup", token=None)
     assert r.returncode == 2 and "HTTP 401" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.skipif(__import__("shutil").which("openssl") is None, reason="needs openssl to make a test certificate")
+def test_https_with_a_certificate(tmp_path):
+    """Browsers give the microphone to a page on another machine only over HTTPS."""
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-subj", "/CN=localhost", "-days", "1",
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True, timeout=60)
+    proc = subprocess.Popen([sys.executable, "-m", "assistant.cli", "serve", "--port", "0", "--no-log", "--lexical",
+                             "--tls-cert", str(cert), "--tls-key", str(key)],
+                            cwd=str(ROOT), stderr=subprocess.PIPE, text=True, env={**os.environ, "ASSISTANT_TOKEN": ""})
+    try:
+        line = proc.stderr.readline()
+        match = re.search(r"listening on (https://127\.0\.0\.1:\d+)/", line)
+        assert match, line
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                r = httpx.get(match.group(1) + "/healthz", verify=False)
+                break
+            except httpx.ConnectError:
+                assert time.monotonic() < deadline
+                time.sleep(0.2)
+        assert r.status_code == 200 and r.json()["models"]["sentence"] == "lexicon only"
+        with pytest.raises(httpx.HTTPError):
+            httpx.get(match.group(1).replace("https", "http") + "/healthz")
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
