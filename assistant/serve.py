@@ -34,6 +34,9 @@ def build_serve_parser() -> argparse.ArgumentParser:
 
     p = build_parser()
     p.prog = "assistant serve"
+    for action in p._actions:   # the CLI's session-only options are refused by serve: keep them out of --help
+        if action.dest in (*_NOT_FOR_SERVE, "quiet", "silence_s", "no_speech_timeout_s"):
+            action.help = argparse.SUPPRESS
     p.description = ("Serve the assistant over WebSocket (/v1/session) and HTTP (/v1/scene, /v1/frame.png, "
                      "POST /v1/frame, /healthz) with a live web view at /. Protocol: docs/protocol.md.")
     s = p.add_argument_group("service")
