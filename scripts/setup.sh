@@ -10,8 +10,8 @@ PY="${PYTHON:-python3}"
 need_deb=()
 LDCONFIG="$(command -v ldconfig || echo /sbin/ldconfig)"   # not on a normal user's PATH on Debian
 command -v espeak-ng >/dev/null 2>&1 || need_deb+=(espeak-ng)
-"$LDCONFIG" -p 2>/dev/null | grep -q libportaudio.so.2 || need_deb+=(libportaudio2)
-"$LDCONFIG" -p 2>/dev/null | grep -q libespeak-ng.so.1 || need_deb+=(libespeak-ng1)
+"$LDCONFIG" -p 2>/dev/null | grep libportaudio.so.2 >/dev/null || need_deb+=(libportaudio2)
+"$LDCONFIG" -p 2>/dev/null | grep libespeak-ng.so.1 >/dev/null || need_deb+=(libespeak-ng1)
 # WordNet 3.0 for object names (perception/wordnet.py reads /usr/share/wordnet)
 [ -f /usr/share/wordnet/data.noun ] || need_deb+=(wordnet-base)
 [ -f /usr/share/wordnet/index.sense ] || need_deb+=(wordnet-sense-index)
