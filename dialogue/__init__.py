@@ -1,7 +1,8 @@
 """Reasoning over scene graphs and talking about them: similarity, matching (IGSG Algorithms 1-2),
 asking (Algorithm 3), reply understanding, the dialogue state machine and sessions."""
 from .channel import Channel, Expectation, Prompt, Utterance
-from .engine import DialogueEngine, Event, State, Turn
+from .engine import DialogueEngine, State, Turn
+from .events import Event
 from .options import POLICIES, DialogueOptions
 from .result import GroundingResult
 from .session import Session, SessionLog, SessionReport

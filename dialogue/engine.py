@@ -1,12 +1,18 @@
 """The dialogue state machine: commands in, questions out, until the object is known.
 
-The flow is one declared ``transitions`` table over :class:`State`; :class:`DialogueEngine`
-wraps it in typed methods. The engine is pure: it takes utterances and returns a :class:`Turn`
-(prompts to say, events to log, what to expect next, a result when a command ends).
+The flow is declared in two tables: :data:`TRANSITIONS` (the ``transitions`` machine over
+:class:`State`, which also opens and closes the command in progress, so the machine's model is the
+one source of truth for both) and :data:`ON_READING` (what each reading of an utterance does, by
+whether a question is open). :class:`DialogueEngine` wraps them in typed methods. The engine is
+pure: it takes utterances and returns a :class:`Turn` (prompts to say, events to log, what to
+expect next, a result when a command ends).
+
+A command rests in ``grounded``, ``not_found`` or ``cancelled`` once it ends, until the next
+command; ``grounding`` is the engine deciding (matching or taking an answer) within one turn.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Callable
 
@@ -19,13 +25,15 @@ from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
 from .asking import describe
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
+from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
+                     NotUnderstood, Parsed, Replied, Widened)
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
-from .understanding import Reading, understand
 from .result import GroundingResult
 from .similarity import Similarity, SimilarityError
+from .understanding import Reading, ReadingKind, understand
 
-__all__ = ["State", "TRANSITIONS", "Event", "Turn", "DialogueEngine"]
+__all__ = ["State", "TRANSITIONS", "ON_READING", "Event", "Turn", "DialogueEngine"]
 
 
 class State(Enum):
@@ -39,27 +47,29 @@ class State(Enum):
 
 
 _DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
+_IDLE = [State.WAITING_COMMAND, *_DONE]
+# ``command`` opens the command in progress (its argument); every way out of it closes it.
 TRANSITIONS = [
-    {"trigger": "command", "source": [State.WAITING_COMMAND, State.WAITING_REPLY, *_DONE], "dest": State.GROUNDING},
+    {"trigger": "command", "source": [*_IDLE, State.WAITING_REPLY], "dest": State.GROUNDING, "before": "open_command"},
     {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
     {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
     {"trigger": "reask", "source": State.WAITING_REPLY, "dest": State.WAITING_REPLY},
-    {"trigger": "found", "source": State.GROUNDING, "dest": State.GROUNDED},
-    {"trigger": "give_up", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.NOT_FOUND},
-    {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED},
-    {"trigger": "ready", "source": [State.WAITING_COMMAND, *_DONE], "dest": State.WAITING_COMMAND},
-    {"trigger": "end", "source": "*", "dest": State.ENDED},
-    {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND},
+    {"trigger": "found", "source": State.GROUNDING, "dest": State.GROUNDED, "after": "close_command"},
+    {"trigger": "give_up", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.NOT_FOUND,
+     "after": "close_command"},
+    {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED,
+     "after": "close_command"},
+    {"trigger": "end", "source": "*", "dest": State.ENDED, "after": "close_command"},
+    {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND, "after": "close_command"},
 ]
 
-
-@dataclass(frozen=True)
-class Event:
-    """One logged step: ``kind`` is heard, parsed, matched, asked, reply, grounded, not_found,
-    cancelled, not_understood, ignored, ended."""
-
-    kind: str
-    data: dict = field(default_factory=dict)
+# What a reading of an utterance does: the handler, by whether a question is open.
+ON_READING: dict[bool, dict[ReadingKind, str]] = {
+    False: {"quit": "_quit", "empty": "_nothing_said", "stray_answer": "_stray_answer", "command": "_new_command"},
+    True: {"empty": "_blank_reply", "quit": "_quit", "cancel": "_cancel", "repeat": "_repeat",
+           "command": "_new_command", "not_understood": "_not_understood", "exclude": "_exclude",
+           "choice": "_choose", "yes": "_choose", "no": "_reject", "none": "_reject", "correction": "_reject"},
+}
 
 
 @dataclass(frozen=True)
@@ -73,6 +83,8 @@ class Turn:
 
 @dataclass
 class _Command:
+    """The command in progress: what was said, what matched, what is left, what was asked."""
+
     text: str
     graph: LanguageGraph
     match: MatchResult
@@ -92,8 +104,24 @@ def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
                   tuple(o.object_id for o in move.options), groups)
 
 
+def _ask_kind(move: Move) -> PromptKind:
+    return "question" if move.kind == "choice" else "validation"
+
+
 class _Model:
+    """The machine's model: the state and the command in progress, changed only by the table."""
+
     state: State
+    command: _Command | None = None
+
+    def open_command(self, command: _Command | None = None) -> None:
+        self.command = command
+
+    def close_command(self, *_: object) -> None:
+        self.command = None
+
+
+_STILL_UNSURE = "I'm sorry, I still don't know which one you mean."
 
 
 class DialogueEngine:
@@ -114,7 +142,6 @@ class DialogueEngine:
         self._model = _Model()
         self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
-        self._cmd: _Command | None = None
         self._cold = True
         self._spoken = False
         if warm_now:
@@ -123,7 +150,8 @@ class DialogueEngine:
     def _warm(self) -> None:
         """Embed every label of the scene in one batch (once; the cache is per process)."""
         if self._cold:
-            self.sim.warm(self._scene_labels())
+            labels = {w for o in self.scene.objects for w in (*o.names, *o.attributes)}
+            self.sim.warm(labels | {r.predicate for r in self.scene.relations})
             self._cold = False
 
     # --- typed wrappers over the transitions table -------------------------------------------
@@ -131,27 +159,36 @@ class DialogueEngine:
     def state(self) -> State:
         return self._model.state
 
-    def _fire(self, trigger: str) -> None:
-        getattr(self._model, "trigger")(trigger)
+    def _fire(self, trigger: str, *args: object) -> None:
+        getattr(self._model, "trigger")(trigger, *args)
 
-    def _scene_labels(self) -> set[str]:
-        labels: set[str] = set()
-        for o in self.scene.objects:
-            labels.update(o.names)
-            labels.update(o.attributes)
-        labels.update(r.predicate for r in self.scene.relations)
-        return labels
+    @property
+    def _cmd(self) -> _Command:
+        """The command in progress (only while grounding or waiting for a reply)."""
+        if self._model.command is None:
+            raise RuntimeError("no command in progress")
+        return self._model.command
+
+    @property
+    def _open_question(self) -> Move | None:
+        return self._model.command.move if self.state is State.WAITING_REPLY and self._model.command else None
 
     # --- expectations ----------------------------------------------------------------------------
     def expect_command(self) -> Expectation:
         words = sorted(self.scene.vocabulary())
         return Expectation("command", vocabulary=tuple(words), replies=(), options=())
 
-    def _expect_reply(self, move: Move) -> Expectation:
+    def _expect(self) -> Expectation:
+        move = self._open_question
+        if move is None:
+            return self.expect_command()
         opts = tuple(o.text for o in move.options)
         vocab = sorted({w for t in opts for w in t.split()})
         replies = choice_words(len(opts)) if move.kind == "choice" else SHORT_ANSWERS
         return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)
+
+    def _turn(self, events: list[Event], *prompts: Prompt, result: GroundingResult | None = None) -> Turn:
+        return Turn(prompts, tuple(events), self._expect(), result=result, ended=self.state is State.ENDED)
 
     # --- the flow --------------------------------------------------------------------------------
     def handle(self, utterance: Utterance | None) -> Turn:
@@ -165,83 +202,141 @@ class DialogueEngine:
         except SimilarityError:
             raise  # the sentence model cannot load: nothing to go on with, the caller says why
         except Exception as exc:  # defence in depth: keep the session alive, keep the evidence
-            result = self._result("error") if self._cmd is not None else None
-            self._cmd = None
+            result = self._result("error") if self._model.command is not None else None
             self._fire("recover")
-            event = Event("error", {"error": f"{type(exc).__name__}: {exc}",
-                                    "text": utterance.text if utterance is not None else None})
-            return Turn((Prompt("Sorry, something went wrong on my side. Please say the command again.", "hint"),),
-                        (event,), self.expect_command(), result=result)
+            event = Failed(f"{type(exc).__name__}: {exc}", utterance.text if utterance is not None else None)
+            return self._turn([event], Prompt("Sorry, something went wrong on my side. Please say the command again.",
+                                              "hint"), result=result)
 
     def _handle(self, utterance: Utterance | None) -> Turn:
         if self.state is State.ENDED:
-            return Turn((), (Event("ignored", {"reason": "session ended"}),), self.expect_command(), ended=True)
+            return self._turn([Ignored("session ended")])
         if utterance is None:
-            return self._end("end of input")
+            return self._end("end of input", [])
         text = " ".join(utterance.text.split())
         self._spoken = utterance.source == "speech"
-        heard = Event("heard", {"text": text, "source": utterance.source, "state": self.state.value,
-                                **({"heard_text": utterance.heard_text} if utterance.heard_text is not None else {}),
-                                **({"repairs": [list(r) for r in utterance.repairs]} if utterance.repairs else {})})
+        heard = Heard(text, utterance.source, self.state.value, utterance.heard_text, tuple(utterance.repairs))
         if len(text) > 1000:
-            return self._say_only([heard, Event("not_understood", {"reason": "too long", "length": len(text)})],
-                                  "That was too long for me. Please say it in a few words.")
-        question = self._cmd.move if self.state is State.WAITING_REPLY and self._cmd is not None else None
+            return self._turn([heard, NotUnderstood("too long", length=len(text))],
+                              Prompt("That was too long for me. Please say it in a few words.", "hint"))
+        question = self._open_question
         reading = understand(text, question, self.scene, parse=self.parse, sim=self.sim, policy=self.policy,
                              spoken=self._spoken)
+        events: list[Event] = [heard]
         if question is not None:
-            return self._on_reply(heard, reading)
-        if reading.kind == "quit":
-            return self._end("quit", [heard])
-        if reading.kind == "empty":
-            return self._say_only([heard], "I didn't catch that. What should I get?")
-        if reading.kind == "stray_answer":
-            return self._say_only([heard, Event("ignored", {"reason": "reply with no open question"})],
-                                  "There is no open question. What should I get?")
-        return self._on_command(heard, text, reading.graph)
+            form = reading.form
+            events.append(Replied(form.kind if form else reading.kind, form.index if form else None, text, reading.kind))
+        handler: Callable[[list[Event], Reading], Turn] = getattr(self, ON_READING[question is not None][reading.kind])
+        return handler(events, reading)
 
-    def _say_only(self, events: list[Event], text: str, kind: PromptKind = "hint") -> Turn:
-        expect = self._expect_reply(self._cmd.move) if (self.state is State.WAITING_REPLY and self._cmd and self._cmd.move) \
-            else self.expect_command()
-        return Turn((Prompt(text, kind),), tuple(events), expect)
+    # --- readings with no question open -------------------------------------------------------
+    def _quit(self, events: list[Event], reading: Reading) -> Turn:
+        return self._end("quit", events)
 
-    def _end(self, reason: str, events: list[Event] | None = None) -> Turn:
-        ev = list(events or [])
-        result = None
-        if self.state is State.WAITING_REPLY and self._cmd is not None:
-            result = self._result("no_reply")
-            ev.append(Event("not_found", {"status": "no_reply", "reason": reason}))
-        self._fire("end")
-        ev.append(Event("ended", {"reason": reason}))
-        return Turn((), tuple(ev), self.expect_command(), result=result, ended=True)
+    def _nothing_said(self, events: list[Event], reading: Reading) -> Turn:
+        return self._turn(events, Prompt("I didn't catch that. What should I get?", "hint"))
 
-    def _on_command(self, heard: Event, text: str, graph: LanguageGraph | None = None) -> Turn:
-        graph = graph if graph is not None else self.parse(text)
+    def _stray_answer(self, events: list[Event], reading: Reading) -> Turn:
+        return self._turn([*events, Ignored("reply with no open question")],
+                          Prompt("There is no open question. What should I get?", "hint"))
+
+    def _new_command(self, events: list[Event], reading: Reading) -> Turn:
+        if self._open_question is not None:
+            events.append(Ignored("new command instead of an answer"))
+        graph = reading.graph if reading.graph is not None else self.parse(reading.text)
         self._warm()
-        self._fire("command")
-        events = [heard, Event("parsed", {"graph": graph.describe(), "target": graph.target_node().name if graph.nodes else None,
-                                          "triplets": [list(t) for t in graph.triplets()]})]
+        events.append(Parsed(graph.describe(), graph.target_node().name if graph.nodes else None,
+                             tuple(graph.triplets())))
         if graph.is_empty:
+            self._fire("command", None)
             self._fire("give_up")
-            self._fire("ready")
-            events.append(Event("not_understood", {"reason": "no object named"}))
-            return Turn((Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"),),
-                        tuple(events), self.expect_command())
+            return self._turn([*events, NotUnderstood("no object named")],
+                              Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"))
         result = self.policy.match(graph, self.scene, self.sim)
-        self._cmd = _Command(text, graph, result, list(result.candidates))
-        events.append(self._matched_event(result))
+        self._fire("command", _Command(reading.text, graph, result, list(result.candidates)))
+        events.append(Matched(tuple(c.object_id for c in result.candidates), tuple(c.tier for c in result.candidates),
+                              result.stage, result.missing_name, result.positional_resolved, result.trace))
         return self._advance(events)
 
-    def _matched_event(self, result: MatchResult) -> Event:
-        return Event("matched", {"candidates": [c.object_id for c in result.candidates],
-                                 "tiers": [list(c.tier) for c in result.candidates], "stage": result.stage,
-                                 "missing_name": result.missing_name, "positional": result.positional_resolved,
-                                 "trace": list(result.trace)})
+    # --- readings of an answer -------------------------------------------------------------------
+    def _blank_reply(self, events: list[Event], reading: Reading) -> Turn:
+        """A blank line: ask again, nothing counted."""
+        move = self._cmd.move
+        self._fire("reask")
+        return self._turn(events, _question(move, "hint", f"I didn't catch that. {move.text}"))
 
-    def _advance(self, events: list[Event]) -> Turn:
+    def _repeat(self, events: list[Event], reading: Reading) -> Turn:
+        move = self._cmd.move
+        self._fire("reask")
+        return self._turn(events, _question(move, _ask_kind(move)))
+
+    def _cancel(self, events: list[Event], reading: Reading) -> Turn:
+        return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
+
+    def _exclude(self, events: list[Event], reading: Reading) -> Turn:
+        """ "not the green one": every offered option but that."""
         cmd = self._cmd
-        if cmd is None:
-            raise RuntimeError("no command in progress")
+        self._fire("answer")
+        cmd.rejections += 1
+        cmd.rejected_ids |= set(reading.excluded)
+        cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates
+        if len(cmd.candidates) == 1:
+            return self._finish("grounded", events, cmd.candidates[0].object_id)
+        return self._advance(events)
+
+    def _choose(self, events: list[Event], reading: Reading) -> Turn:
+        """A choice or a yes: one object is the answer; several (a group, a description) narrow."""
+        cmd = self._cmd
+        self._fire("answer")
+        cmd.misunderstood = 0
+        if len(reading.picked) == 1:
+            return self._finish("grounded", events, reading.picked[0])
+        cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates
+        return self._advance(events)
+
+    def _reject(self, events: list[Event], reading: Reading) -> Turn:
+        """ "no", "none of them", or a correction ("no, the red one")."""
+        cmd = self._cmd
+        offered = {i for o in (cmd.move.options if cmd.move else ()) for i in o.ids}
+        self._fire("answer")
+        cmd.misunderstood = 0
+        cmd.rejections += 1
+        cmd.rejected_ids |= offered
+        cmd.candidates = drop(cmd.candidates, offered)
+        wider = self.policy.widen(cmd.match, frozenset(cmd.rejected_ids)) if not cmd.candidates and not cmd.widened \
+            else None
+        if wider is not None:  # every best candidate was turned down: offer the next tier once
+            cmd.widened, cmd.candidates = True, wider
+            events.append(Widened(tuple(c.object_id for c in wider)))
+        if reading.kind == "correction" and reading.graph is not None:
+            corrected = self.policy.correct(reading.graph, cmd.graph, tuple(cmd.candidates),
+                                            frozenset(cmd.rejected_ids), self.scene, self.sim)
+            if corrected:
+                cmd.candidates = corrected
+                events.append(Corrected(tuple(c.object_id for c in corrected)))
+        return self._advance(events)
+
+    def _not_understood(self, events: list[Event], reading: Reading) -> Turn:
+        cmd = self._cmd
+        move = cmd.move
+        cmd.misunderstood += 1
+        events.append(NotUnderstood("not an answer", count=cmd.misunderstood))
+        if cmd.questions >= self.options.max_questions:
+            return self._finish("too_many_questions", events, prompt=Prompt(_STILL_UNSURE, "not_found"))
+        if cmd.misunderstood > 1:
+            return self._finish("not_understood", events,
+                                prompt=Prompt("Sorry, I didn't understand. Let's start again.", "not_found"))
+        if move.kind == "choice":
+            ords = ORDINAL_WORDS[:len(move.options)]
+            hint = f"Please say {', '.join(ords[:-1])} or {ords[-1]}, or none of them."
+        else:
+            hint = "Please say yes or no."
+        return self._ask(events, move, "reask", f"{hint} {move.text}")
+
+    # --- moves and endings -------------------------------------------------------------------
+    def _advance(self, events: list[Event]) -> Turn:
+        """Ask the policy for the next move on the command in progress, and make it."""
+        cmd = self._cmd
         progress = Progress(cmd.graph, cmd.match, tuple(cmd.candidates),
                             rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
                             rejected_some=cmd.rejections > 0, widened=cmd.widened)
@@ -251,126 +346,51 @@ class DialogueEngine:
         if move.kind == "not_found":
             return self._finish("not_found", events, prompt=Prompt(move.text, "not_found"))
         if cmd.questions >= self.options.max_questions:
-            return self._finish("too_many_questions", events,
-                                prompt=Prompt("I'm sorry, I still don't know which one you mean.", "not_found"))
+            return self._finish("too_many_questions", events, prompt=Prompt(_STILL_UNSURE, "not_found"))
         cmd.move = move
+        return self._ask(events, move, "ask")
+
+    def _ask(self, events: list[Event], move: Move, trigger: str, hint_text: str | None = None) -> Turn:
+        """Ask ``move``'s question (``hint_text``: again, with a hint); every question is counted."""
+        cmd = self._cmd
         cmd.questions += 1
         cmd.asked.append(tuple(o.text for o in move.options))
-        self._fire("ask")
-        kind: PromptKind = "question" if move.kind == "choice" else "validation"
-        events.append(Event("asked", {"question": move.kind, "text": move.text, "options": [o.text for o in move.options],
-                                      "option_ids": [o.object_id for o in move.options], "number": cmd.questions}))
-        return Turn((_question(move, kind),), tuple(events), self._expect_reply(move))
+        self._fire(trigger)
+        text = move.text if hint_text is None else hint_text
+        events.append(Asked(move.kind, text, tuple(o.text for o in move.options),
+                            tuple(o.object_id for o in move.options), cmd.questions, hint=hint_text is not None))
+        return self._turn(events, _question(move, "hint" if hint_text else _ask_kind(move), text))
 
     def _finish(self, status: str, events: list[Event], object_id: ObjectId | None = None,
                 prompt: Prompt | None = None) -> Turn:
         result = self._result(status, object_id)
-        if status == "grounded":
+        if status == "grounded" and object_id is not None:
             self._fire("found")
-            events.append(Event("grounded", {"object_id": object_id, "name": result.name, "box_xywh": list(result.box_xywh or ()),
-                                             "questions": result.questions}))
+            events.append(Grounded(object_id, result.name, tuple(result.box_xywh or ()), result.questions))
             prompt = Prompt(f"OK, {describe(self.scene.object(object_id), None)}.", "result")
         elif status == "cancelled":
             self._fire("cancel")
-            events.append(Event("cancelled", {"questions": result.questions}))
+            events.append(Cancelled(result.questions))
         else:
             self._fire("give_up")
-            events.append(Event("not_found", {"status": status, "questions": result.questions}))
-        self._fire("ready")
-        self._cmd = None
-        return Turn((prompt,) if prompt else (), tuple(events), self.expect_command(), result=result)
+            events.append(NotFound(status, result.questions))
+        return self._turn(events, *((prompt,) if prompt else ()), result=result)
+
+    def _end(self, reason: str, events: list[Event]) -> Turn:
+        result = None
+        if self._open_question is not None:
+            result = self._result("no_reply")
+            events.append(NotFound("no_reply", result.questions, reason))
+        self._fire("end")
+        events.append(Ended(reason))
+        return Turn((), tuple(events), self.expect_command(), result=result, ended=True)
 
     def _result(self, status: str, object_id: ObjectId | None = None) -> GroundingResult:
-        cmd = self._cmd
+        cmd = self._model.command
         common = {"command": cmd.text if cmd else "", "questions": cmd.questions if cmd else 0,
                   "policy": self.options.policy, "options_asked": tuple(cmd.asked) if cmd else (),
                   "settings": self.options.as_dict()}
         if object_id is not None:
             return GroundingResult.for_object(self.scene, object_id, **common)
-        return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id, **common)
-
-    # --- replies ---------------------------------------------------------------------------------
-    def _on_reply(self, heard: Event, reading: Reading) -> Turn:
-        cmd = self._cmd
-        if cmd is None or cmd.move is None:
-            raise RuntimeError("no open question")
-        move, kind = cmd.move, reading.kind
-        form = reading.form
-        events = [heard, Event("reply", {"reply": form.kind if form else kind, "index": form.index if form else None,
-                                         "text": reading.text})]
-        if kind == "empty":  # a blank line: ask again, nothing counted
-            self._fire("reask")
-            return Turn((_question(move, "hint", f"I didn't catch that. {move.text}"),), tuple(events),
-                        self._expect_reply(move))
-        if kind == "quit":
-            return self._end("quit", events)
-        if kind == "cancel":
-            return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
-        if kind == "repeat":
-            self._fire("reask")
-            return Turn((_question(move, "question" if move.kind == "choice" else "validation"),), tuple(events),
-                        self._expect_reply(move))
-        if kind == "command":
-            events.append(Event("ignored", {"reason": "new command instead of an answer"}))
-            self._cmd = None
-            turn = self._on_command(Event("heard", {"text": reading.text, "restart": True}), reading.text, reading.graph)
-            return Turn(turn.prompts, (*events, *turn.events[1:]), turn.expect, turn.result, turn.ended)
-        if kind == "not_understood":
-            return self._not_understood(events, move)
-        self._fire("answer")
-        if kind == "exclude":  # "not the green one": every offered option but that
-            cmd.rejections += 1
-            cmd.rejected_ids |= set(reading.excluded)
-            cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates
-            if len(cmd.candidates) == 1:
-                return self._finish("grounded", events, cmd.candidates[0].object_id)
-            return self._advance(events)
-        cmd.misunderstood = 0
-        if kind in ("choice", "yes"):
-            if len(reading.picked) == 1:
-                return self._finish("grounded", events, reading.picked[0])
-            cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates  # a narrowed set
-            return self._advance(events)
-        # "no", "none of them", or a correction ("no, the red one")
-        offered = {i for o in move.options for i in o.ids}
-        cmd.rejections += 1
-        cmd.rejected_ids |= offered
-        cmd.candidates = drop(cmd.candidates, offered)
-        wider = self.policy.widen(cmd.match, frozenset(cmd.rejected_ids)) if not cmd.candidates and not cmd.widened \
-            else None
-        if wider is not None:  # every best candidate was turned down: offer the next tier once
-            cmd.widened = True
-            cmd.candidates = wider
-            events.append(Event("widened", {"candidates": [c.object_id for c in cmd.candidates]}))
-        if kind == "correction" and reading.graph is not None:
-            corrected = self.policy.correct(reading.graph, cmd.graph, tuple(cmd.candidates),
-                                            frozenset(cmd.rejected_ids), self.scene, self.sim)
-            if corrected:
-                cmd.candidates = corrected
-                events.append(Event("corrected", {"candidates": [c.object_id for c in corrected]}))
-        return self._advance(events)
-
-    def _not_understood(self, events: list[Event], move: Move) -> Turn:
-        cmd = self._cmd
-        if cmd is None:
-            raise RuntimeError("no command in progress")
-        cmd.misunderstood += 1
-        events.append(Event("not_understood", {"count": cmd.misunderstood}))
-        if cmd.questions >= self.options.max_questions:
-            return self._finish("too_many_questions", events,
-                                prompt=Prompt("I'm sorry, I still don't know which one you mean.", "not_found"))
-        if cmd.misunderstood > 1:
-            return self._finish("not_understood", events,
-                                prompt=Prompt("Sorry, I didn't understand. Let's start again.", "not_found"))
-        self._fire("reask")
-        n = len(move.options)
-        if move.kind == "choice":
-            ords = ORDINAL_WORDS[:n]
-            hint = f"Please say {', '.join(ords[:-1])} or {ords[-1]}, or none of them."
-        else:
-            hint = "Please say yes or no."
-        cmd.questions += 1
-        cmd.asked.append(tuple(o.text for o in move.options))
-        events.append(Event("asked", {"question": move.kind, "text": f"{hint} {move.text}", "hint": True,
-                                      "options": [o.text for o in move.options], "number": cmd.questions}))
-        return Turn((_question(move, "hint", f"{hint} {move.text}"),), tuple(events), self._expect_reply(move))
+        return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id,
+                               **common)

@@ -10,7 +10,8 @@ from typing import Callable, TextIO
 from perception.scene import SceneGraph
 
 from .channel import Channel, Prompt
-from .engine import DialogueEngine, Event
+from .engine import DialogueEngine
+from .events import Event, Said
 from .options import DialogueOptions
 from .result import GroundingResult
 
@@ -82,7 +83,7 @@ class Session:
 
         def say(p: Prompt) -> None:
             prompts.append(p)
-            ev = Event("said", {"text": p.text, "prompt_kind": p.kind, "options": list(p.options)})
+            ev = Said(p.text, p.kind, tuple(p.options))
             events.append(ev)
             self.log.write(ev.kind, ev.data)
             self.channel.say(p)

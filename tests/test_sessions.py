@@ -398,3 +398,28 @@ def test_the_built_in_policies_are_the_literal_and_unknown_names_are_refused():
         assert isinstance(policy, Policy) and policy.name == name
     with pytest.raises(ValueError, match="expected a policy among default, paper, ingress"):
         DialogueOptions(policy="nonsense")
+
+
+# --- the flow in the tables, one state, one dataclass per event ------------------------------
+def test_every_reading_has_a_handler_and_every_event_one_shape(engine_for, demo):
+    from typing import get_args
+
+    from dialogue.channel import Utterance
+    from dialogue.engine import ON_READING, DialogueEngine, State
+    from dialogue.understanding import ReadingKind
+
+    answers = set(get_args(ReadingKind)) - {"stray_answer"}
+    assert set(ON_READING[True]) == answers and all(hasattr(DialogueEngine, h) for t in ON_READING.values() for h in t.values())
+    engine = engine_for(demo)
+    first = engine.handle(Utterance("the cup"))
+    assert engine.state is State.WAITING_REPLY and first.expect.kind == "reply"
+    again = engine.handle(Utterance("the cup"))  # fits every option: asked again with a hint
+    asked = [e.to_json() for e in (*first.events, *again.events) if e.kind == "asked"]
+    assert [sorted(a) for a in asked] == [sorted(asked[0])] * 2 and [a["hint"] for a in asked] == [False, True]
+    done = engine.handle(Utterance("the second one"))
+    assert engine.state is State.GROUNDED and done.expect.kind == "command" and done.result.object_id == 5
+    assert [e.kind for e in done.events] == ["heard", "reply", "grounded"]
+    assert done.events[1].to_json() == {"kind": "reply", "reply": "choice", "index": 1, "text": "the second one",
+                                         "reading": "choice"}
+    engine.handle(Utterance("the banana"))
+    assert engine.state is State.NOT_FOUND
