@@ -1,7 +1,7 @@
 """The assistant: channels, options and the command line (``assistant``, ``assistant eval``,
 ``assistant scene``); the evaluation harness in ``assistant.evaluate``."""
 from .channels import ScriptedChannel, TextChannel
-from .options import demo_scene_path
+from .paths import demo_scene_path
 
 __all__ = ["TextChannel", "ScriptedChannel", "demo_scene_path", "main"]
 

@@ -125,7 +125,7 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
     from dialogue.session import SessionLog
     from dialogue.similarity import Similarity, SimilarityError
 
-    from .options import default_log_path
+    from .paths import default_log_path
     from .wiring import AnnotatingChannel, WiringError, make_channel
 
     try:

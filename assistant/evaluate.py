@@ -288,28 +288,10 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def parse_class_thresholds(items: list[str]) -> tuple[tuple[str, float], ...]:
-    """ "dining table=0.2" -> (("dining table", 0.2),); one clear error for anything else."""
-    out = []
-    for item in items:
-        name, sep, value = item.rpartition("=")
-        try:
-            out.append((name.strip(), float(value)))
-        except ValueError:
-            sep = ""
-        if not sep or not name.strip():
-            raise ValueError(f"expected CLASS=SCORE (e.g. 'dining table=0.2'), got {item!r}")
-        from perception.detector import coco_class_names
-
-        if name.strip() not in coco_class_names():
-            raise ValueError(f"expected a detector class name (e.g. 'dining table', 'cup'), got {name.strip()!r}")
-    return tuple(out)
-
-
 def _detector(score_min: float | None, class_items: list[str]):
     if score_min is None and not class_items:
         return None
-    from perception.detector import CenterNetDetector, DetectorOptions
+    from perception.detector import CenterNetDetector, DetectorOptions, parse_class_thresholds
 
     base = DetectorOptions()
     return CenterNetDetector(options=DetectorOptions(score_min=base.score_min if score_min is None else score_min,

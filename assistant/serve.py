@@ -67,11 +67,10 @@ def _limits(args: argparse.Namespace) -> Limits:
 
 def build_app(args: argparse.Namespace):
     """(Starlette app, Service, Limits) from parsed ``assistant serve`` arguments."""
-    from perception.detector import DetectorOptions
+    from perception.detector import DetectorOptions, parse_class_thresholds
 
     from .cli import CliError, _options
-    from .evaluate import parse_class_thresholds
-    from .options import default_log_path
+    from .paths import default_log_path
     from .service import Service, ServiceError
     from .web_app import AccessPolicy, create_app
     from .wiring import SceneSource, WiringError, speech_options

@@ -52,7 +52,7 @@ class SceneSource:
                 raise WiringError(str(exc)) from None
         from perception.loaders import SceneError, load_scene
 
-        from .options import demo_scene_path
+        from .paths import demo_scene_path
 
         image_id = args.image_id
         if image_id is not None and str(image_id).isdigit():
@@ -66,10 +66,8 @@ class SceneSource:
         from dataclasses import replace
 
         from perception.camera import CameraError, ImageError, read_image
-        from perception.detector import CenterNetDetector, DetectorError, DetectorOptions
+        from perception.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
         from perception.image_graph import scene_from_image
-
-        from .evaluate import parse_class_thresholds
 
         try:
             detector = CenterNetDetector(options=DetectorOptions(

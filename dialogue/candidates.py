@@ -2,7 +2,7 @@
 (duplicate merging, positional resolution) used by every matching policy."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 from perception.language import LanguageGraph, Positional
 from perception.lexicon import canonical_colour, hypernym_covers, synonyms_of
@@ -43,7 +43,6 @@ class MatchResult:
     positional_resolved: bool = False
     stage: str = ""
     fallback: tuple[Candidate, ...] = ()     # the next tier, offered when every candidate is turned down
-    extra: dict = field(default_factory=dict, compare=False)
 
     @property
     def ids(self) -> list[ObjectId]:

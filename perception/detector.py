@@ -26,7 +26,7 @@ from .scene import iou, merge_overlapping
 __all__ = [
     "match_detections",
     "Detection", "Detector", "DetectorOptions", "DetectorError", "CenterNetDetector", "YoloV8OnnxDetector",
-    "locate_model", "coco_class_names", "decode_centernet", "decode_yolov8", "merge_detections",
+    "locate_model", "coco_class_names", "parse_class_thresholds", "decode_centernet", "decode_yolov8", "merge_detections",
     "as_bgr", "MODEL_FILE_NAME", "MODELS_DIR",
 ]
 
@@ -134,6 +134,23 @@ def as_bgr(image: np.ndarray) -> np.ndarray:
     if image.ndim == 3 and image.shape[2] == 4:
         return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
     raise DetectorError(f"expected an HxW, HxWx3 or HxWx4 image, got shape {image.shape}")
+
+
+def parse_class_thresholds(items: Sequence[str]) -> tuple[tuple[str, float], ...]:
+    """ "dining table=0.2" -> (("dining table", 0.2),) for ``DetectorOptions.class_score_min``;
+    one clear error for anything else (the CLI's ``--class-score-min``)."""
+    out = []
+    for item in items:
+        name, sep, value = item.rpartition("=")
+        try:
+            out.append((name.strip(), float(value)))
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise ValueError(f"expected CLASS=SCORE (e.g. 'dining table=0.2'), got {item!r}")
+        if name.strip() not in coco_class_names():
+            raise ValueError(f"expected a detector class name (e.g. 'dining table', 'cup'), got {name.strip()!r}")
+    return tuple(out)
 
 
 def match_detections(detections: Sequence[Detection], truths: Sequence[tuple[str, Sequence[float]]],

@@ -62,9 +62,6 @@ class LanguageGraph:
     def target_node(self) -> Node:
         return self.nodes[self.target]
 
-    def edges_of_target(self) -> tuple[Edge, ...]:
-        return tuple(e for e in self.edges if e.subject == self.target)
-
     def triplets(self) -> list[tuple[str, str, str]]:
         """(subject, predicate, object) names of every edge, plus (node, "is", attribute)."""
         out = [(self.nodes[e.subject].name, e.predicate, self.nodes[e.object].name) for e in self.edges]

@@ -22,7 +22,7 @@ from typing import Any
 from .lexicon import normalise_name, normalise_predicate
 from .scene import ObjectId, Relation, SceneGraph, SceneObject
 
-__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict", "list_image_ids"]
+__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict"]
 
 
 class SceneError(ValueError):
@@ -45,11 +45,6 @@ def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph
     except json.JSONDecodeError as exc:
         raise SceneError(f"invalid JSON in {p} at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
     return scene_from_dict(data, image_id=image_id, source=str(p))
-
-
-def list_image_ids(data: Any) -> list[ObjectId]:
-    """Image ids of every entry of an already-parsed scene file."""
-    return [_entry_image_id(e, i) for i, e in enumerate(_entries(data, "?"))]
 
 
 def scene_from_dict(data: Any, image_id: ObjectId | None = None, source: str = "<data>") -> SceneGraph:

@@ -5,7 +5,8 @@ Reply understanding (the recogniser's text, repaired and read by dialogue.reply_
 Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as a choice of three,
 silence/noise must give nothing; word error rate on 16 human sentences; per-utterance latency
 (end of speech -> transcript, i.e. the transcribe() call on an endpointed clip) and real-time
-factor, as medians. Prints a Markdown table; ``--json PATH`` writes the figures.
+factor, as medians. Prints a Markdown table; ``--json PATH`` writes the figures. A figure below
+its floor (:data:`FLOORS`) is named in one line and the exit status is 1.
 
     .venv/bin/python scripts/bench_speech.py [--limit N] [--backends whisper,pocketsphinx] [--json out.json]
 """
@@ -27,6 +28,9 @@ from dialogue.channel import Expectation  # noqa: E402
 
 DEFAULT_DATA = ROOT.parent / "shared" / "data" / "speech"
 OPTIONS4 = ("the red cup", "the blue cup", "the cup on the table", "the cup next to the laptop")
+# Accuracy floors this benchmark checks: (backend, reply set) -> the lowest acceptable figure.
+# Prompted Whisper reads FSDD digits 1-4 as a choice of four at 0.94 on 50 clips (README, Speech).
+FLOORS = {("whisper", "fsdd 1-4"): 0.80}
 
 
 def wer(ref: str, hyp: str) -> tuple[int, int]:
@@ -148,6 +152,17 @@ def run_backend(label: str, rec, sets, sents, repair: bool) -> dict:
     return res
 
 
+def below_floors(results: list[dict]) -> list[str]:
+    """One line per figure under its floor (backends or sets not run are not checked)."""
+    out = []
+    for r in results:
+        for (backend, name), floor in FLOORS.items():
+            if r["backend"] == backend and name in r and r[name]["accuracy"] < floor:
+                out.append(f"{backend} {name}: accuracy {r[name]['accuracy']:.2f} is below its floor {floor:.2f}"
+                           f" (n={r[name]['n']})")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the speech data folder")
@@ -191,11 +206,16 @@ def main(argv: list[str] | None = None) -> int:
         row = [r["backend"], *[f"{r[n]['accuracy']:.2f}" for n in names], f"{r['sentences']['wer']:.2f}",
                f"{lat['p50']:.2f} / {lat['p90']:.2f} / {lat['max']:.2f}", f"{r['rtf_p50']:.2f}", f"{r['load_s']:.2f}"]
         print("| " + " | ".join(row) + " |")
+    low = below_floors(results)
+    checked = [f"{b} {n} >= {f:.2f}" for (b, n), f in FLOORS.items() if any(r["backend"] == b for r in results)]
+    print(f"\nFloors: {'; '.join(checked) or 'none checked'}: {'BELOW: ' + '; '.join(low) if low else 'all met'}.")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"limit": args.limit, "seed": args.seed, "repair": not args.no_repair,
-                                         "results": results}, indent=1))
-    return 0
+                                         "results": results, "below_floors": low}, indent=1))
+    for line in low:
+        print(f"bench_speech: {line}", file=sys.stderr)
+    return 1 if low else 0
 
 
 if __name__ == "__main__":

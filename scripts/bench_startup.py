@@ -47,7 +47,7 @@ import sentence_transformers; mark("import sentence_transformers")
 import %s; mark("import project modules")
 from dialogue.similarity import Similarity
 sim = Similarity(); sim._model(); mark("load sentence model")
-from assistant.options import demo_scene_path
+from assistant.paths import demo_scene_path
 from perception.loaders import load_scene
 from dialogue.engine import DialogueEngine
 DialogueEngine(load_scene(demo_scene_path()), sim=sim); mark("demo scene + DialogueEngine (embed labels)")

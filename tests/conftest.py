@@ -29,7 +29,7 @@ def sim():
 
 @pytest.fixture(scope="session")
 def demo():
-    from assistant.options import demo_scene_path
+    from assistant.paths import demo_scene_path
     from perception.loaders import load_scene
 
     return load_scene(demo_scene_path())

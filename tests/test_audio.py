@@ -407,6 +407,23 @@ def test_bench_without_data_exits_2(tmp_path):
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and "no speech data" in res.stderr
 
 
+def test_bench_checks_its_accuracy_floors():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_speech.py"
+    spec = importlib.util.spec_from_file_location("bench_speech", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert ("whisper", "fsdd 1-4") in bench.FLOORS
+    floor = bench.FLOORS[("whisper", "fsdd 1-4")]
+    ok = {"backend": "whisper", "fsdd 1-4": {"accuracy": floor, "n": 50}}
+    low = {"backend": "whisper", "fsdd 1-4": {"accuracy": floor - 0.01, "n": 50}}
+    other = {"backend": "pocketsphinx", "fsdd 1-4": {"accuracy": 0.1, "n": 50}}
+    assert bench.below_floors([ok, other]) == []
+    assert bench.below_floors([low]) == [f"whisper fsdd 1-4: accuracy {floor - 0.01:.2f} is below its floor "
+                                         f"{floor:.2f} (n=50)"]
+
+
 def test_repair_of_command_pronoun_and_positional_words():
     from audio import repair_text
 

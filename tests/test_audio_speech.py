@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import json
-import random
 
 import numpy as np
 import pytest
@@ -136,18 +135,3 @@ def test_speech_commands_yes_no_and_silence_noise(whisper):
     for clip in ("silence", "noise"):
         for expect in (YESNO, CHOICE):
             assert whisper.transcribe(load_wav(d / f"{clip}_1000ms.wav"), expect).text == ""
-
-
-FSDD_FLOOR = 0.80     # measured 0.90 on this seeded sample of 40 (bench: 0.93 on 100, see report)
-
-
-@needs_shared
-def test_fsdd_digits_as_choices(whisper):
-    files = sorted((SHARED_SPEECH / "fsdd" / "recordings").glob("[1-4]_*.wav"))
-    sample = random.Random(11).sample(files, 40)
-    four = Expectation("reply", replies=choice_words(4), options=(*OPTIONS3, "the plate"))
-    ok = 0
-    for p in sample:
-        _, text = hear(whisper, load_wav(p), four)
-        ok += meaning(text, "choice", 4) == str(int(p.name[0]) - 1)
-    assert ok / len(sample) >= FSDD_FLOOR, ok / len(sample)

@@ -78,7 +78,7 @@ def write_suite(tmp_path, lines):
 
 
 def test_missing_scene_is_skipped_not_failed(tmp_path, demo):
-    from assistant.options import demo_scene_path
+    from assistant.paths import demo_scene_path
 
     suite = write_suite(tmp_path, [
         {"id": "a", "scene": str(demo_scene_path()), "command": "the cup", "target": 6, "category": "vague"},
@@ -104,7 +104,7 @@ def test_bad_suite_lines(tmp_path, line, message):
 
 
 def test_eval_command_writes_table_report_and_histogram(tmp_path, capsys):
-    from assistant.options import demo_scene_path
+    from assistant.paths import demo_scene_path
 
     demo_path = str(demo_scene_path())
     suite = write_suite(tmp_path, [

@@ -29,7 +29,7 @@ def server(tmp_path_factory):
 def _cli_result(lines: list[str]) -> dict:
     """The CLI's result JSON for the same typed session (same engine, text channel)."""
     from assistant.channels import ScriptedChannel
-    from assistant.options import demo_scene_path
+    from assistant.paths import demo_scene_path
     from dialogue.options import DialogueOptions
     from dialogue.session import Session
     from perception.loaders import load_scene
