@@ -27,7 +27,7 @@ class SpokenChannel:
 
     def hear(self, expect: Expectation) -> Utterance | None:
         from audio import load_wav, synthesise
-        from audio.channels import utterance_from
+        from audio.channels import transcript_utterance
 
         said = self.inner.hear(expect)
         if said is None or not said.text.strip():
@@ -36,7 +36,7 @@ class SpokenChannel:
         wav = synthesise(said.text, self.work_dir / f"utt_{self.count:03d}.wav", voice=self.voice)
         rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
         tr = rec.transcribe(load_wav(wav), expect)
-        return utterance_from(tr, expect, self.repair, None, typed=said.text)
+        return transcript_utterance(tr, expect, self.repair, None, typed=said.text)
 
     def say(self, prompt: Prompt) -> None:
         self.inner.say(prompt)

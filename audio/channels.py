@@ -24,7 +24,7 @@ from .repair import repair_for, repair_options_for
 from .tts import Speaker
 from .wav import AudioError, load_wav
 
-__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError", "utterance_from",
+__all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError", "transcript_utterance",
            "readings"]
 
 
@@ -89,8 +89,8 @@ def readings(tr: Transcript, expect: Expectation, repair: bool) -> tuple[tuple[s
     return tuple((t, round(p / z, 4)) for t, p in ranked)
 
 
-def utterance_from(tr: Transcript, expect: Expectation, repair: bool = True, audio_path: str | None = None,
-                   **info) -> Utterance:
+def transcript_utterance(tr: Transcript, expect: Expectation, repair: bool = True, audio_path: str | None = None,
+                         **info) -> Utterance:
     """The :class:`Utterance` a speech channel hands the dialogue for one transcript: the top
     hypothesis repaired as ``text``, every reading in ``alternatives`` (only when there are
     several), the recogniser's confidence, and what it did in ``info``."""
@@ -177,7 +177,7 @@ class RecordedChannel:
         except (AudioError, RecogniserError) as exc:
             self._end(f"session script item {self.index}: {exc}", error=True)
             return None
-        utt = utterance_from(tr, expect, self.options.repair, str(path))
+        utt = transcript_utterance(tr, expect, self.options.repair, str(path))
         self.log.write(event="heard", index=self.index, audio=str(path), expect=expect.kind,
                        backend=tr.backend, raw_text=tr.raw_text, recognised=tr.text,
                        text=utt.text, repairs=[list(p) for p in utt.repairs],
@@ -290,7 +290,7 @@ class LiveChannel:
         except KeyboardInterrupt:
             self.closed = True
             return None
-        return utterance_from(tr, expect, self.options.repair, None)
+        return transcript_utterance(tr, expect, self.options.repair, None)
 
     def say(self, prompt: Prompt) -> None:
         try:

@@ -5,7 +5,8 @@ returns what the policy already decided, so typed behaviour is unchanged figure 
 """
 from __future__ import annotations
 
-from typing import Callable
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar
 
 from perception.language import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
@@ -14,9 +15,27 @@ from .asking import Option, choice_question, phrase_options, validation_question
 from .belief import Belief, BeliefOptions, command_belief
 from .candidates import Candidate, MatchResult
 from .channel import Utterance
+from .events import Event
 from .policy import Move
 
-__all__ = ["readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods"]
+__all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods"]
+
+
+@dataclass(frozen=True)
+class Believed(Event):
+    """The belief over what was heard and meant: ``step`` is "reading" (a spoken command's readings
+    were grounded; ``text`` the one the dialogue goes on with), "validate" / "choice" (a shaky
+    hearing asks instead of handing over) or "confirm" (a shakily heard answer is confirmed);
+    ``belief`` the distribution (objects, misheard mass, readings with their fit)."""
+
+    kind: ClassVar[str] = "belief"
+    step: str
+    text: str
+    belief: dict
+
+    @property
+    def data(self) -> dict[str, Any]:
+        return {"step": self.step, "text": self.text, **self.belief}
 
 
 def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:

@@ -2,10 +2,11 @@
 """Benchmark the speech recognisers on the shared human speech data (../shared/data/speech).
 
 Part ``recognisers``: reply understanding (the recogniser's text, repaired and read by
-dialogue.replies): Speech Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as
+dialogue.reply_forms): Speech Commands yes/no, FSDD digits 1-4 as a choice of four, one/two/three as
 a choice of three, silence/noise must give nothing; word error rate on 16 human sentences;
 per-utterance latency (end of speech -> transcript, i.e. the transcribe() call on an endpointed
-clip) and real-time factor, as medians.
+clip) and real-time factor, as medians. A figure below its floor (:data:`FLOORS`) is named in one
+line and the exit status is 1.
 Parts ``choices``, ``yesno``, ``commands``: whole spoken sessions through the dialogue engine
 (scripts/speech_sessions.py): human digits answering real choice questions, yes/no in six
 variants, household commands in four espeak-ng voices, end of speech -> next prompt.
@@ -35,6 +36,9 @@ from dialogue.channel import Expectation  # noqa: E402
 
 DEFAULT_DATA = ROOT.parent / "shared" / "data" / "speech"
 OPTIONS4 = ("the red cup", "the blue cup", "the cup on the table", "the cup next to the laptop")
+# Accuracy floors this benchmark checks: (backend, reply set) -> the lowest acceptable figure.
+# Prompted Whisper reads FSDD digits 1-4 as a choice of four at 0.94 on 50 clips (README, Speech).
+FLOORS = {("whisper", "fsdd 1-4"): 0.80}
 
 
 def wer(ref: str, hyp: str) -> tuple[int, int]:
@@ -99,18 +103,18 @@ def reply_sets(data: Path, limit: int | None, seed: int) -> dict[str, list[tuple
 
 def understood(text: str, kind: str, n_options: int) -> str:
     """What an answer means: "yes", "no", "" (nothing), a 0-based choice index, or "?"."""
-    from dialogue.replies import understand_reply
+    from dialogue.reply_forms import reply_form
     from perception.language import LanguageGraph
     if not text:
         return ""
-    r = understand_reply(text, kind, n_options, lambda t: LanguageGraph(t, ()))
+    r = reply_form(text, kind, n_options, lambda t: LanguageGraph(t, ()))
     if r.kind == "choice":
         return str(r.index)
     return r.kind if r.kind in ("yes", "no") else "?"
 
 
 def expectation(name: str) -> tuple[Expectation, str, int]:
-    from dialogue.replies import choice_words
+    from perception.vocabulary import choice_words
     if name in ("yes/no", "silence/noise"):
         return Expectation("reply", replies=("yes", "no")), "validation", 2
     n = 4 if name == "fsdd 1-4" else 3
@@ -154,6 +158,17 @@ def run_backend(label: str, rec, sets, sents, repair: bool) -> dict:
                         "p90": round(lat[int(0.9 * (len(lat) - 1))], 3), "max": round(lat[-1], 3)}
     res["rtf_p50"] = round(statistics.median(rtf), 3)
     return res
+
+
+def below_floors(results: list[dict]) -> list[str]:
+    """One line per figure under its floor (backends or sets not run are not checked)."""
+    out = []
+    for r in results:
+        for (backend, name), floor in FLOORS.items():
+            if r["backend"] == backend and name in r and r[name]["accuracy"] < floor:
+                out.append(f"{backend} {name}: accuracy {r[name]['accuracy']:.2f} is below its floor {floor:.2f}"
+                           f" (n={r[name]['n']})")
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -211,17 +226,22 @@ def main(argv: list[str] | None = None) -> int:
                                 parts=tuple(p for p in ("choices", "yesno", "commands") if p in parts))
         print(f"done sessions ({Path(audio.__file__).parent.parent})", file=sys.stderr)
     names = list(sets)
+    low = below_floors(results)
     if results:
         _table(results, names, sets, sents)
+        checked = [f"{b} {n} >= {f:.2f}" for (b, n), f in FLOORS.items() if any(r["backend"] == b for r in results)]
+        print(f"\nFloors: {'; '.join(checked) or 'none checked'}: {'BELOW: ' + '; '.join(low) if low else 'all met'}.")
     if sessions:
         from speech_sessions import markdown
         print("\n".join(markdown(sessions)))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"limit": args.limit, "seed": args.seed, "repair": not args.no_repair,
-                                         "results": results,
+                                         "results": results, "below_floors": low,
                                          "sessions": sessions, "code": str(args.code or ROOT)}, indent=1))
-    return 0
+    for line in low:
+        print(f"bench_speech: {line}", file=sys.stderr)
+    return 1 if low else 0
 
 
 def _table(results, names, sets, sents) -> None:

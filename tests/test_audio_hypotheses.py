@@ -7,7 +7,7 @@ import pytest
 
 from audio import Hypothesis, Transcript, load_wav
 from audio.backend_vosk import vosk_hypotheses
-from audio.channels import RecordedChannel, readings, utterance_from
+from audio.channels import RecordedChannel, readings, transcript_utterance
 from audio.recognition import make_recogniser
 from audio.repair import repair_options
 from dialogue.channel import Expectation
@@ -37,7 +37,7 @@ def test_readings_combine_hypotheses_and_repairs():
     rs = dict(readings(tr, expect, repair=True))
     assert set(rs) >= {"the remote cup", "the red cup"} and sum(rs.values()) == pytest.approx(1.0, abs=1e-3)
     assert rs["the red cup"] > rs["the remote cup"]        # two routes lead to it
-    utt = utterance_from(tr, expect)
+    utt = transcript_utterance(tr, expect)
     assert utt.text == "the remote cup" and len(utt.alternatives) >= 2 and utt.heard_text == "the rent cut"
 
 

@@ -72,8 +72,7 @@ def kinds(turn):
 
 def test_typed_command_is_unchanged_by_the_belief(demo, sim):
     typed = DialogueEngine(demo, sim=sim).handle(Utterance("grab the laptop"))
-    assert kinds(typed) == ["heard", "parsed", "matched", "grounded"]
-    assert "belief" not in typed.events[0].data and typed.result.object_id == LAPTOP
+    assert kinds(typed) == ["heard", "parsed", "matched", "grounded"] and typed.result.object_id == LAPTOP
 
 
 def test_reading_that_names_something_wins_and_is_confirmed(demo, sim):
@@ -81,9 +80,9 @@ def test_reading_that_names_something_wins_and_is_confirmed(demo, sim):
     utt = speech("and leave the red book on the shelf", [("and leave the red book on the shelf", 0.8),
                                                          ("hand me the red book on the shelf", 0.2)])
     turn = engine.handle(utt)
-    assert kinds(turn) == ["heard", "parsed", "matched", "belief", "asked"]
-    assert turn.events[0].data["reading"] == "hand me the red book on the shelf"
-    assert turn.events[3].data["move"] == "validate" and turn.prompts[0].kind == "validation"
+    assert kinds(turn) == ["heard", "belief", "parsed", "matched", "belief", "asked"]
+    assert turn.events[1].data["step"] == "reading" and turn.events[1].data["text"] == "hand me the red book on the shelf"
+    assert turn.events[4].data["step"] == "validate" and turn.prompts[0].kind == "validation"
     assert turn.prompts[0].option_ids == (12,)
     done = engine.handle(speech("yes", confidence=0.99))
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == 12
