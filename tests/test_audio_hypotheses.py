@@ -11,7 +11,7 @@ from audio.channels import RecordedChannel, readings, transcript_utterance
 from audio.recognition import make_recogniser
 from audio.repair import repair_options
 from dialogue.channel import Expectation
-from dialogue.replies import choice_words
+from perception.vocabulary import choice_words
 
 from audio_fixtures import needs_espeak, synth, whisper  # noqa: F401
 
@@ -64,8 +64,12 @@ def test_whisper_scores_the_expected_answers(whisper, synth, said, want):
 
 @needs_espeak
 def test_whisper_takes_open_transcription_when_no_answer_fits(whisper, synth):
+    """A new command instead of an answer stays what it is; an option said by what sets it
+    apart is one of the expected answers."""
+    tr = whisper.transcribe(load_wav(synth("grab the laptop", "en-us")), CHOICE)
+    assert tr.answer is None and "laptop" in tr.text.split(), tr
     tr = whisper.transcribe(load_wav(synth("the one on the sofa", "en-us")), CHOICE)
-    assert tr.answer is None and "sofa" in tr.text.split(), tr
+    assert tr.answer == "the one on the sofa", tr
 
 
 @needs_espeak
