@@ -253,9 +253,11 @@ class DialogueEngine:
         text, graph, result, belief = reading.text, reading.graph, None, None
         readings = readings_of(self._utterance)
         if readings:  # several readings of speech: go on with the one the scene fits best
+            top = text
             belief, text, graph, result = choose_reading(readings, text, self.parse,
                                                          lambda g: self.policy.match(g, self.scene, self.sim))
-            events.append(Believed("reading", text, belief.to_json()))
+            if text != top:  # logged when the belief goes on with another reading than the top one
+                events.append(Believed("reading", text, belief.to_json()))
         graph = graph if graph is not None else self.parse(text)
         events.append(Parsed(graph.describe(), graph.target_node().name if graph.nodes else None,
                              tuple(graph.triplets())))
