@@ -10,11 +10,12 @@ import random
 
 from dialogue.channel import Expectation, Prompt
 from perception.scene import BoxXYWH, SceneGraph, iou
+from perception.vocabulary import NUMBER_WORDS, ORDINAL_WORDS
 
 __all__ = ["SimulatedUser"]
 
-_ORD = ["first", "second", "third", "fourth", "fifth", "sixth"]
-_NUM = ["one", "two", "three", "four", "five", "six"]
+_ORD = list(ORDINAL_WORDS[:6])
+_NUM = list(NUMBER_WORDS[:6])
 _YES = ["yes", "yeah", "yes, that's it", "yep", "correct", "sure"]
 _NO = ["no", "nope", "not that one", "no, wrong one"]
 _NONE = ["none of them", "neither", "no, none of those"]
