@@ -1,4 +1,6 @@
-"""Word similarity for matching: the lexicon first, Sentence-BERT cosine (Algorithm 2) after.
+"""Word similarity for matching: the lexicon first, then WordNet (synonyms and kinds that
+embeddings miss: urn -> vase, armchair -> chair, tumbler -> glass), Sentence-BERT cosine
+(Algorithm 2) after.
 
 Every label is embedded at most once per process (a shared cache); a batch of new labels is
 embedded in one call. The sentence model is located by :func:`locate_sentence_model`.
@@ -13,7 +15,7 @@ from typing import Iterable
 
 import numpy as np
 
-from perception import lexicon
+from perception import lexicon, wordnet
 
 __all__ = ["Similarity", "SimilarityError", "WordMatch", "locate_sentence_model"]
 
@@ -42,7 +44,9 @@ def locate_sentence_model(path: str | os.PathLike | None = None) -> Path:
 class WordMatch:
     """How well a command word matches a scene word: ``score`` in [0, 1] and ``how`` it matched.
 
-    ``how`` is one of exact, alias, synonym, hypernym, generic, embedding, contradiction, unknown, none.
+    ``how`` is one of exact, alias, synonym, hypernym (the word said is more general than the
+    name: "chair" for an armchair), kind (more specific: "armchair" for a chair), generic,
+    embedding, contradiction, unknown, none.
     """
 
     score: float
@@ -50,7 +54,7 @@ class WordMatch:
 
     @property
     def ok(self) -> bool:
-        return self.how in ("exact", "alias", "synonym", "hypernym", "generic", "embedding")
+        return self.how in ("exact", "alias", "synonym", "hypernym", "kind", "generic", "embedding")
 
 
 NONE = WordMatch(0.0, "none")
@@ -61,15 +65,17 @@ _LOAD_LOCK = threading.Lock()
 
 class Similarity:
     """Compares names, attributes and predicates. ``threshold`` is the Sentence-BERT cosine above
-    which two words match (the paper's 0.8); ``use_embeddings=False`` keeps to the lexicon."""
+    which two words match (the paper's 0.8); ``use_embeddings=False`` keeps to the lexicon and
+    WordNet; ``use_wordnet=False`` leaves WordNet out (it is also left out when not installed)."""
 
     def __init__(self, threshold: float = 0.8, model_path: str | None = None, use_embeddings: bool = True,
-                 predicate_threshold: float | None = None) -> None:
+                 predicate_threshold: float | None = None, use_wordnet: bool = True) -> None:
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"expected a similarity threshold in (0, 1], got {threshold}")
         self.threshold = threshold
         self.predicate_threshold = predicate_threshold if predicate_threshold is not None else threshold
         self.use_embeddings = use_embeddings
+        self.use_wordnet = use_wordnet
         self.model_path = str(locate_sentence_model(model_path)) if use_embeddings else ""
         self._pair_cache: dict[tuple[str, str], float] = {}
 
@@ -162,8 +168,25 @@ class Similarity:
             return WordMatch(0.95, "synonym")
         if lexicon.hypernym_covers(said, name):
             return WordMatch(0.9, "hypernym")
+        wn = self._wordnet()
+        if wn is not None:
+            m = wordnet_match(wn, said, name)
+            if m is not None:
+                return m
         cos = self.cosine(said, name) if self.use_embeddings else 0.0
         return WordMatch(cos, "embedding") if cos >= self.threshold else NONE
+
+    def _wordnet(self) -> "wordnet.WordNet | None":
+        return wordnet.get() if self.use_wordnet else None
+
+    def closeness(self, said: str, name: str) -> float:
+        """How near two names are as kinds of things, in [0, 1]: WordNet's Wu-Palmer similarity,
+        else the embedding cosine (for what a person may have meant when the name is not there)."""
+        wn = self._wordnet()
+        near = wn.closeness(said, name) if wn is not None else 0.0
+        if not near and self.use_embeddings:
+            near = max(0.0, self.cosine(said, name))
+        return near
 
     # --- attributes -----------------------------------------------------------------------------
     def attribute(self, said: str, attributes: Iterable[str]) -> WordMatch:
@@ -208,6 +231,38 @@ class Similarity:
 
 
 _EMBED_CACHE_KEYS: set[tuple[str, str]] = set()
+
+
+# "armchair" names a chair (1 hypernym link), "tree" a plant (3), "laptop" a computer (4); a
+# "giraffe" is not an object named "animal" (8). People are named by their role at any depth
+# ("catcher", "mother" -> person, 6), as a detector's "person" class covers them all.
+KIND_STEPS = 4
+_ANY_DEPTH = frozenset({"person", "people", "human"})
+
+
+def wordnet_match(wn: "wordnet.WordNet", said: str, name: str) -> WordMatch | None:
+    """WordNet's opinion of a said noun and an object's name: a synonym ("sofa"/"couch"), the word
+    said more general ("chair" for an armchair: hypernym) or a close kind of the name ("armchair"
+    for a chair, "alarm clock" for a clock: kind, at most ``KIND_STEPS`` hypernym links, so that a
+    scene's general names such as "animal" do not take every specific word); a multiword name is
+    also tried by its head ("potted plant")."""
+    lemma = wn.noun_lemma(said)
+    if lemma is not None and lemma == wn.noun_lemma(name):
+        return WordMatch(0.95, "synonym")        # two forms of one noun ("skis", "ski")
+    heads = [name] + ([name.rsplit(" ", 1)[1]] if " " in name and not wn.is_noun(name) else [])
+    if " " in said and lemma is None:          # "office chair" for a chair, "lawn chairs"
+        head = said.rsplit(" ", 1)[1]
+        if head in heads or wn.noun_lemma(head) in {wn.noun_lemma(n) for n in heads}:
+            return WordMatch(0.86, "kind")
+        said = head
+    for n in heads:
+        if n in wn.synonyms(said) or said in wn.synonyms(n):
+            return WordMatch(0.93, "synonym")
+        if wn.is_kind_of(n, said):
+            return WordMatch(0.88, "hypernym")
+        if wn.is_kind_of(said, n, max_steps=None if n in _ANY_DEPTH else KIND_STEPS):
+            return WordMatch(0.86, "kind")
+    return None
 
 
 def cache_size() -> int:

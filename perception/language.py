@@ -16,10 +16,13 @@ POSITIONAL_KINDS = (
 
 @dataclass(frozen=True)
 class Node:
-    """An object mentioned in the command: its head noun and its attributes ("green", "wooden")."""
+    """An object mentioned in the command: its head noun, its attributes ("green", "wooden"), and
+    the modifiers before the head that are not attributes ("tv" in "the tv remote", "apple brand"
+    in "an apple brand laptop"): they may match an attribute or a name, and never veto the head."""
 
     name: str
     attributes: tuple[str, ...] = ()
+    modifiers: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -73,7 +76,7 @@ class LanguageGraph:
         """A readable form: "green cup -on-> table"."""
         def label(i: int) -> str:
             n = self.nodes[i]
-            return " ".join((*n.attributes, n.name))
+            return " ".join((*n.attributes, *(f"({m})" for m in n.modifiers), n.name))
         parts = [f"{label(e.subject)} -{e.predicate}-> {label(e.object)}" for e in self.edges]
         if not parts and self.nodes:
             parts.append(label(self.target))

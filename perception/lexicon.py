@@ -5,12 +5,15 @@ when the lexicon has no opinion. All lookups take normalised (lower-case, singul
 """
 from __future__ import annotations
 
+import functools
 import re
+from pathlib import Path
+from typing import Iterable
 
 from .vocabulary import fold_text
 
 __all__ = [
-    "everyday_names", "REGION_NOUNS", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -183,6 +186,50 @@ def canonical_colour(word: str) -> str | None:
     return COLOURS.get(word)
 
 
+def _edits(a: str, b: str) -> int:
+    """Levenshtein distance, with a swap of two neighbours counted as one edit."""
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        cur = [i]
+        for j, cb in enumerate(b, 1):
+            d = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (ca != cb))
+            if i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
+                d = min(d, prev2[j - 2] + 1)
+            cur.append(d)
+        prev2, prev = prev, cur
+    return prev[-1]
+
+
+def _closest(word: str, vocabulary: Iterable[str]) -> str | None:
+    """The one vocabulary word a misspelling stands for: one edit for words of five letters or
+    more, two from eight; None for short words, distant ones, or a tie."""
+    if len(word) < 5:
+        return None
+    allowed = 2 if len(word) >= 8 else 1
+    best = sorted((d, c) for c in vocabulary
+                  if abs(len(c) - len(word)) <= allowed and (d := _edits(word, c)) <= allowed)
+    if best and (len(best) == 1 or best[0][0] < best[1][0]):
+        return best[0][1]
+    return None
+
+
+@functools.lru_cache(maxsize=4096)
+def closest_colour(word: str) -> str | None:
+    """A colour word a misspelling stands for ("lavendar" -> "lavender", "yelow" -> "yellow")."""
+    if word in COLOURS:
+        return None
+    return _closest(word, (c for c in COLOURS if " " not in c and len(c) >= 5))
+
+
+@functools.lru_cache(maxsize=4096)
+def closest_object_noun(word: str) -> str | None:
+    """An object noun a misspelling stands for ("umprella" -> "umbrella", "bannanas" -> "banana"),
+    from the lexicon's nouns and the detector's classes; None when none is close or two tie."""
+    vocab = [w for w in object_nouns() if len(w) >= 5]
+    return _closest(word, vocab) or _closest(singular(word), vocab)
+
+
 _SIZE_GROUPS = {
     "big": {"big", "large", "huge", "giant", "tall", "bigger", "biggest", "larger", "largest", "long"},
     "small": {"small", "little", "tiny", "short", "mini", "smaller", "smallest", "miniature"},
@@ -276,6 +323,21 @@ REGION_NOUNS = frozenset({"corner", "side", "edge", "end", "back", "front", "mid
                           "row", "part", "area", "view", "scene", "frame"})
 
 
+def is_known_name(name: str) -> bool:
+    """True when the lexicon lists this (multiword) name: "remote control", "tv remote", "potted plant"."""
+    if not _NAMES:
+        _NAMES.update(n for g in _SYNONYM_SETS for n in g)
+        _NAMES.update(_HYPERNYMS)
+        _NAMES.update(n for ms in _HYPERNYMS.values() for n in ms)
+        _NAMES.update(_EVERYDAY)
+        _NAMES.update(n for ns in _EVERYDAY.values() for n in ns)
+    return name in _NAMES
+
+
+_NAMES: set[str] = set()
+
+
+@functools.lru_cache(maxsize=1)
 def object_nouns() -> frozenset[str]:
     """Every word this lexicon knows as (part of) an object's name: what a recogniser that heard
     "the couch" or "the bowl" most likely heard right."""
@@ -291,7 +353,15 @@ def object_nouns() -> frozenset[str]:
         words.update(cls.split())
         for n in names:
             words.update(n.split())
-    return frozenset(words | _HOUSEHOLD)
+    return frozenset(words | _HOUSEHOLD | _detector_class_words())
+
+
+def _detector_class_words() -> set[str]:
+    path = Path(__file__).resolve().parent / "models" / "coco_classes.txt"
+    try:
+        return {w for line in path.read_text(encoding="utf-8").splitlines() for w in line.lower().split()}
+    except OSError:
+        return set()
 
 
 _HOUSEHOLD = frozenset("""cable cord wire charger plug ball toy box tray pan pot kettle jar can basket towel napkin spoon

@@ -16,8 +16,13 @@ Readings (documented choices):
   gives (man, wearing, backpack); "X of Y" gives (Y, has, X) (a part), except for containers and
   portions ("a cup of coffee" -> (cup, of, coffee)) and quantities ("a bunch of birds" -> bird);
   "the man's hat" gives (man, has, hat) with the hat as target.
-* A material word modifying a noun is an attribute ("glass table" -> table[glass]); other noun
-  modifiers form a compound name ("coffee table", "tv remote", "blorft cup").
+* The head noun is the name: the last noun of the phrase, or the last two or three words when the
+  lexicon or WordNet knows them as one name ("coffee table", "alarm clock", "remote control").
+  A material word modifying a noun is an attribute ("glass table" -> table[glass]); other words
+  before the head are modifiers ("universal remote" -> remote, modifier "universal"; "an apple
+  brand laptop" -> laptop), as are nouns WordNet also knows as adjectives before an adjective
+  ("the solid white computer mouse"); numbers never are ("a silver, 4 slice toaster" -> toaster).
+* "ATTR with X NOUN" ("white with grey stripes pillow") reads as "ATTR NOUN with X".
 * Positional words ("leftmost", "on the right", "second from the left", "closest to the lamp")
   become :class:`Positional` entries, never edges; a bare ordinal ("the second cup") counts from
   the left, "last" alone means rightmost.
@@ -31,8 +36,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from . import parser_words as W
+from . import wordnet
 from .language import Edge, LanguageGraph, Node, Positional
-from .lexicon import normalise_name
+from .lexicon import canonical_colour, is_known_name, normalise_name, singular
 
 __all__ = ["parse"]
 
@@ -43,6 +49,7 @@ class _NP:
 
     words: list[str] = field(default_factory=list)
     attrs: list[str] = field(default_factory=list)
+    mods: list[str] = field(default_factory=list)       # words before the head that are not attributes
     kinds: list[str] = field(default_factory=list)      # positionals inside the phrase
     ordinal: int = 0
     has_det: bool = False
@@ -97,10 +104,19 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
             np.kinds.append(t.extra)
         elif k == "ADJ" and not np.words:
             np.attrs.append(t.text)
+        elif k in ("ADJ", "NUM") and np.words and _noun_follows(toks, i) and (
+                all(map(_adjectival, np.words)) or (k == "ADJ" and t.text.endswith(("ed", "ing")))):
+            # "heart shaped purse", "gray haired man": a noun and a participle make one adjective
+            # "the solid white mouse", "silver 4 slice toaster": the nouns so far were modifiers
+            for w in np.words:
+                (np.attrs if canonical_colour(w) or w in W.ADJECTIVES else np.mods).append(w)
+            np.words = []
+            if k == "ADJ":
+                np.attrs.append(t.text)
         elif k == "ADV" and not np.words and i + 1 < len(toks) and toks[i + 1].kind in ("ADJ", "POSW"):
             pass
         elif k == "CONJ" and np.attrs and not np.words and i + 1 < len(toks) and toks[i + 1].kind == "ADJ" \
-                and (i + 2 >= len(toks) or toks[i + 2].kind in ("ADJ", "NOUN", "CONJ")):
+                and (i + 2 >= len(toks) or toks[i + 2].kind in ("ADJ", "NOUN", "CONJ", "NUM")):
             np.listed = True        # an attribute list ("red and white")
         elif k == "NOUN":
             np.words.append(t.text)
@@ -114,8 +130,70 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         np.attrs.append(np.words.pop(0))
     if not np.words and np.attrs and np.attrs[-1] in W.NOUNY_ADJECTIVES and not np.kinds and not np.listed:
         np.words.append(np.attrs.pop())
+    if len(np.words) > 1:
+        mods, np.words = _split_head(" ".join(np.words).split())
+        np.mods.extend(mods)
     np.quant = bool(np.words) and normalise_name(np.words[-1]) in W.QUANTITY_NOUNS
     return np, i
+
+
+def _noun_follows(toks: list[W.Tok], i: int) -> bool:
+    """A noun ends the run of adjectives and numbers that starts at ``i``."""
+    while i < len(toks) and toks[i].kind in ("ADJ", "NUM", "ADV"):
+        i += 1
+    return i < len(toks) and toks[i].kind == "NOUN"
+
+
+def _adjectival(word: str) -> bool:
+    """A noun-tagged word that can modify: WordNet lists it as an adjective too ("solid", "silver")."""
+    wn = wordnet.get()
+    return wn is not None and "a" in wn.parts_of_speech(word)
+
+
+def _known_name(words: list[str]) -> bool:
+    if tuple(words) in W.COMPOUND_NOUNS:
+        return True
+    name = normalise_name(" ".join(words))
+    if is_known_name(name):
+        return True
+    wn = wordnet.get()
+    return wn is not None and wn.noun_lemma(name) is not None
+
+
+def _split_head(words: list[str]) -> tuple[list[str], list[str]]:
+    """(modifiers, head): the head is the longest known name of up to three words ending the
+    phrase ("alarm clock", "tv remote control" -> "remote control"), else the last word."""
+    if len(words) > 1 and singular(words[-1]) in W.PORTION_NOUNS:
+        words = words[:-1]      # "the sandwich piece", "orange slices": the thing itself
+    for n in (3, 2):
+        if len(words) >= n and _known_name(words[-n:]):
+            return [w for w in words[:-n] if not w.isdigit()], [" ".join(words[-n:])]
+    return [w for w in words[:-1] if not w.isdigit()], [words[-1]]
+
+
+def _headed_description(toks: list[W.Tok]) -> list[W.Tok]:
+    """ "white with grey stripes pillow": attributes, "with", a plural feature noun, then the head
+    noun. Read as "white pillow with grey stripes" (plural nouns do not modify a following noun)."""
+    i = 0
+    while i < len(toks) and toks[i].kind in ("DET", "ADJ", "CONJ", "ADV"):
+        i += 1
+    if i == 0 or not any(t.kind == "ADJ" for t in toks[:i]) or i >= len(toks) \
+            or toks[i].kind != "PREP" or toks[i].extra != "with":
+        return toks
+    j = i + 1
+    while j < len(toks) and toks[j].kind in ("DET", "ADJ", "NUM", "CONJ"):
+        j += 1
+    k = j
+    while k < len(toks) and toks[k].kind == "NOUN":
+        k += 1
+    nouns = toks[j:k]
+    if len(nouns) < 2:
+        return toks
+    split = next((n for n in range(len(nouns) - 1) if singular(nouns[n].text) != nouns[n].text), None)
+    if split is None:
+        return toks
+    head = nouns[split + 1:]
+    return toks[:i] + head + toks[i:j] + nouns[:split + 1] + toks[k:]
 
 
 # --- graph building ------------------------------------------------------------------------------
@@ -129,7 +207,8 @@ class _Builder:
 
     def add(self, np: _NP) -> int:
         attrs = tuple(dict.fromkeys(a for a in np.attrs if a))
-        self.nodes.append(Node(np.pronoun or np.name(), attrs))
+        mods = tuple(dict.fromkeys(m for m in np.mods if m and m not in attrs))
+        self.nodes.append(Node(np.pronoun or np.name(), attrs, mods))
         idx = len(self.nodes) - 1
         if np.ordinal:
             self.ordinal[idx] = np.ordinal
@@ -139,7 +218,7 @@ class _Builder:
 
     def attrs(self, idx: int, np: _NP) -> None:
         n = self.nodes[idx]
-        self.nodes[idx] = Node(n.name, tuple(dict.fromkeys((*n.attributes, *np.attrs))))
+        self.nodes[idx] = Node(n.name, tuple(dict.fromkeys((*n.attributes, *np.attrs))), n.modifiers)
         for kind in np.kinds:
             self.position(idx, kind, False)
 
@@ -196,7 +275,7 @@ def parse(text: str) -> LanguageGraph:
 
 def _parse(text: str) -> LanguageGraph:
     words = W.strip_command(W.split_words(text))
-    links, nps = _chunk(W.tag(words))
+    links, nps = _chunk(_headed_description(W.tag(words)))
     # "one of the cups", "the biggest of the cups", "a bunch of birds": the later phrase is the head
     i = 0
     while i + 1 < len(nps):

@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .lexicon import COLOURS
+from .lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, object_nouns
 from .vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS, ORDINALS as _ORDINALS, fold_text
 
 # --- command prefixes and politeness (stripped from the start; longest phrase first) -----------
@@ -55,11 +55,15 @@ ADVERBS = frozenset(
 QUANTITY_NOUNS = frozenset(
     "bunch group pair couple lot lots herd flock row pile stack set bits bit number variety kind "
     "type sort collection cluster crowd bundle handful series array assortment team swarm "
-    "most rest plenty dozen alot mound".split())
+    "most rest plenty dozen alot mound "
+    # portions and parts of a thing: "a slice of pizza", "the back of the chair" mean the thing
+    "slice piece half portion chunk bite part back front side edge end corner rear".split())
+# "the sandwich piece", "orange slices": a portion noun after a noun names a portion of that thing
+PORTION_NOUNS = frozenset("slice piece half portion chunk bit wedge quarter section".split())
 # "a cup of coffee" keeps ``of``; other "X of Y" read as Y having X ("the seat of the toilet")
 CONTAINER_NOUNS = frozenset(
     "cup glass bowl bottle plate box jar bag basket can mug pot pan tray bucket carton pack packet "
-    "slice piece bunch vase sack jug pitcher container".split())
+    "bunch vase sack jug pitcher container".split())
 
 # --- prepositions: the predicate text to emit for each surface phrase --------------------------
 _PREP_SINGLE = (
@@ -199,6 +203,8 @@ PLACE_NOUNS = frozenset(
     "base edge end side top bottom front back middle center centre corner rear foot tip surface "
     "inside outside rim head".split())
 COLOUR_SHADES = frozenset("light dark bright pale deep pastel neon dull".split())
+# "green color chair", "white coloured mug": after a colour these say nothing more
+COLOUR_FILLERS = frozenset("color colour colored coloured".split())
 # words that are adjectives before a noun but nouns as the head ("the orange", "the glass")
 NOUNY_ADJECTIVES = frozenset("orange lime lemon olive cream gold silver chocolate glass metal "
                              "plastic wood paper stone brick steel iron marble tile wire "
@@ -264,6 +270,7 @@ TAG_PRECEDENCE: tuple[tuple[str, frozenset[str]], ...] = (
 _MAX_WORDS = 200
 _CLEAN = re.compile(r"[^a-z0-9' ]+")   # hyphens too: speech has none ("t-shirt" == "t shirt")
 _MOST = re.compile(r"\b(left|right|top|bottom) most\b")
+_SPACED_S = re.compile(r"\s*'\s+s\b")
 _IS_AFTER = frozenset("it that there here where what who which this he she".split())
 NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
 _NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
@@ -283,6 +290,7 @@ class Tok:
 # --- words -------------------------------------------------------------------------------------
 def split_words(text: str) -> list[str]:
     t = fold_text(text).replace("\u2019", "'").replace("n't", " not")  # "ｃｕｐ", "cüp" -> "cup"
+    t = _SPACED_S.sub("'s", t)            # "a person ' s hand" (tokenised text) -> "person's"
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
     t = _MOST.sub(r"\1most", t)           # "left-most", "left most" -> "leftmost"
     out: list[str] = []
@@ -380,6 +388,9 @@ def _first_pass(words: list[str]) -> list[Tok]:
             if words[i + m:i + m + 1] and words[i + m] in PLACE_NOUNS and words[i + m + 1:i + m + 2] == ["of"]:
                 n = m + 2                   # "at the base of", "on the edge of"
                 val = " ".join(words[i:i + n])
+        if n and kind == "POS" and not n_prep and after in ("NOUN", "ADJ") and \
+                (not toks or toks[-1].kind in ("DET", "ADJ", "ORD")):
+            kind = "POSW"                   # "the far left zebra", "a left side horse"
         if n:
             toks.append(Tok(kind, " ".join(words[i:i + n]), val))
             i += n
@@ -387,6 +398,11 @@ def _first_pass(words: list[str]) -> list[Tok]:
         if i + 1 < len(words) and (w, words[i + 1]) in COMPOUND_NOUNS:
             toks.append(Tok("NOUN", f"{w} {words[i + 1]}"))
             i += 2
+            continue
+        if w in COLOUR_FILLERS and toks and (toks[-1].text in COLOUR_SHADES or (
+                toks[-1].kind == "ADJ" and canonical_colour(toks[-1].text.split()[-1]))):
+            toks[-1] = Tok("ADJ", toks[-1].text)
+            i += 1
             continue
         if w in COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in COLOURS:
             toks.append(Tok("ADJ", f"{w} {words[i + 1]}"))
@@ -432,7 +448,62 @@ def _tag_word(w: str) -> Tok:
     if len(w) > 4 and w.endswith("y") and w[-2] not in "aeiouylr" and not w.endswith("ity") \
             and w not in Y_NOUNS:
         return Tok("ADJ", w)
+    return _open_class(w)
+
+
+_WORD_LISTS = frozenset()    # filled below, once every list exists
+
+
+def _open_class(w: str) -> Tok:
+    """A word no list knows: an adjective when WordNet lists it only as one ("solid" is also a
+    noun, "matte" is not), a misspelt colour when WordNet does not know it at all ("lavendar"),
+    else a noun (unknown nouns stay nouns: the scene may use them)."""
+    from . import wordnet
+
+    wn = wordnet.get()
+    if wn is None:
+        return Tok("NOUN", w)
+    pos = wn.parts_of_speech(w)
+    if pos and "n" not in pos and "a" in pos:
+        return Tok("ADJ", w)
+    if not pos and _comparative(w, wn):
+        return Tok("ADJ", w)            # "the taller white vase"
+    if not pos:
+        colour = closest_colour(w)
+        if colour is not None:
+            return Tok("ADJ", colour)
+        noun = closest_object_noun(w)
+        if noun is not None and w not in _WORD_LISTS:
+            return Tok("NOUN", noun)    # "umprella" -> umbrella
+        joined = _run_together(w, wn)
+        if joined:
+            return Tok("NOUN", joined)  # "firetruck" -> "fire truck"
     return Tok("NOUN", w)
+
+
+def _comparative(w: str, wn) -> bool:
+    """ "taller", "bigger", "larger", "happier": -er / -est of a WordNet adjective."""
+    for suffix in ("est", "er"):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2:
+            stem = w[: -len(suffix)]
+            for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else "",
+                         stem[:-1] + "y" if stem.endswith("i") else ""):
+                if cand and "a" in wn.parts_of_speech(cand):
+                    return True
+    return False
+
+
+def _run_together(w: str, wn) -> str:
+    """ "firetruck", "schoolbus": a WordNet noun run together with an object noun the lexicon or
+    detector knows -> "fire truck"; "" when the word does not split that way."""
+    if len(w) < 7:
+        return ""
+    nouns = object_nouns()
+    for cut in range(3, len(w) - 2):
+        head, tail = w[:cut], w[cut:]
+        if tail in nouns and len(tail) >= 3 and wn.is_noun(head):
+            return f"{head} {tail}"
+    return ""
 
 
 def _plural(w: str) -> bool:
@@ -463,6 +534,13 @@ def tag(words: list[str]) -> list[Tok]:
         elif k in ("ING", "ED", "VERBS"):
             if inside and nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC"):
                 k = "ADJ"
+            elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and (t.text.endswith("ed") or t.text == "looking") \
+                    and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
+                k = "ADJ"                               # "heart shaped purse", "gray haired man"
+            elif prev == "ADJ" and out[-1].text in NOUNY_ADJECTIVES and not canonical_colour(out[-1].text) \
+                    and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
+                out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
+                k = "VERB"
             elif prev in ("DET", "ADJ", "POSS") and k != "VERBS":
                 k = "NOUN"
             else:
@@ -478,7 +556,12 @@ def tag(words: list[str]) -> list[Tok]:
             k = "VERB"
         elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
                                                                 and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
-                                                                       "VERBC", "CONJ", "SIDE"):
+                                                                       "VERBC", "CONJ", "SIDE") \
+                and not (nxt == "NUM" and i + 2 < len(raw) and raw[i + 2].kind in ("NOUN", "ADJ")):
             k = "NOUN"
         out.append(Tok(k, t.text, t.extra, t.rank))
     return out
+
+
+_WORD_LISTS = frozenset(DETERMINERS | NUMBERS | AUXILIARIES | RELATIVES | CONJUNCTIONS | NEGATIONS | PRONOUNS
+                        | SPEAKER | ADVERBS | ADJECTIVES | HARD_VERBS | PLAIN_VERBS | PREPOSITIONS_TEXT)

@@ -33,7 +33,7 @@ __all__ = [
 log = logging.getLogger("perception.wordnet")
 
 DEBIAN_DIR = Path("/usr/share/wordnet")
-_FORMAT = "igsg-wordnet/2"
+_FORMAT = "igsg-wordnet/3"
 _NEEDED = ("data.noun", "index.noun", "data.verb", "index.verb", "data.adj", "index.adj",
            "data.adv", "index.adv", "noun.exc", "verb.exc", "adj.exc", "adv.exc")
 _OPTIONAL = ("index.sense", "cntlist.rev")
@@ -96,6 +96,7 @@ class WordNet:
         # rows of [offset, lexname number, lemmas, hypernym row numbers], kept as read (fast start)
         self._rows: list[list] = data["synsets"]
         self._nouns: dict[str, list[int]] = data["nouns"]
+        self._counts: dict[str, list[int]] = data.get("counts", {})   # tagged uses of each sense
         self._by_offset: dict[int, int] = {}
         self._pos: dict[str, str] = data["pos"]
         self._noun_exc: dict[str, str] = data["noun_exc"]
@@ -140,14 +141,25 @@ class WordNet:
             pos = "n" + pos
         return pos
 
-    def senses(self, noun: str, things_only: bool = True, limit: int = _MAX_SENSES) -> tuple[int, ...]:
+    def senses(self, noun: str, things_only: bool = True, limit: int = _MAX_SENSES,
+               dominant: bool = False) -> tuple[int, ...]:
+        """The noun's synsets, most frequent first: thing senses only (``things_only``), and only
+        the usual ones (``dominant``: senses used at least a quarter as often as the most used one in
+        the tagged corpus: "man" the person, not the chess piece; "tumbler" the glass and the
+        acrobat), where fruit and vegetable words name the food, not the plant ("banana")."""
         lemma = self.noun_lemma(noun)
         if lemma is None:
             return ()
-        out = tuple(self._nouns[lemma][:limit])
+        out = self._nouns[lemma]
+        if dominant:
+            counts = dict(zip(out, self._counts.get(lemma, ())))
+            top = max(counts.values(), default=0)
+            out = [i for i in out if counts.get(i, 0) * 4 >= top] if top else out[:1]
         if things_only:
-            out = tuple(i for i in out if self.lexname(i) in THING_FILES)
-        return out
+            out = [i for i in out if self.lexname(i) in THING_FILES]
+        if dominant and any(self.lexname(i) == "noun.food" for i in out):
+            out = [i for i in out if self.lexname(i) != "noun.plant"]
+        return tuple(out[:limit])
 
     # --- relations ----------------------------------------------------------------------------
     def ancestors(self, index: int) -> dict[int, int]:
@@ -186,19 +198,25 @@ class WordNet:
         out = {lem for i in self.senses(noun, limit=2) for lem in self._rows[i][2]}
         return frozenset(out - {lemma, noun})
 
-    def is_kind_of(self, noun: str, other: str) -> bool:
-        """True when a thing sense of ``noun`` is (transitively) a kind of a sense of ``other``
-        ("armchair" of "chair", "man" of "person", "urn" of "vase"); False for the same word."""
-        a, b = self.senses(noun), self.senses(other, things_only=False)
+    def is_kind_of(self, noun: str, other: str, max_steps: int | None = None) -> bool:
+        """True when a usual thing sense of ``noun`` is (transitively, within ``max_steps``
+        hypernym links when given) a kind of a sense of ``other`` ("armchair" of "chair", "man" of
+        "person", "urn" of "vase"); False for the same word."""
+        a, b = self.senses(noun, dominant=True), self.senses(other, things_only=False)
         if not a or not b or self.noun_lemma(noun) == self.noun_lemma(other):
             return False
         targets = set(b)
-        return any(targets & self.ancestors(i).keys() for i in a)
+        for i in a:
+            anc = self.ancestors(i)
+            if any(t in anc and (max_steps is None or anc[t] <= max_steps) for t in targets):
+                return True
+        return False
 
     def closeness(self, a: str, b: str) -> float:
-        """Wu-Palmer similarity of the closest thing senses: 1.0 the same thing, about 0.9 for
-        siblings such as "cup" and "mug", lower for "cup" and "sofa", 0.0 when either is unknown."""
-        sa, sb = self.senses(a), self.senses(b)
+        """Wu-Palmer similarity of the closest senses (the usual reading of ``a``, the word said; any
+        thing sense of ``b``, a name in the scene): 1.0 the same thing, about 0.9 for siblings such
+        as "goat" and "sheep", lower for "cup" and "sofa", 0.0 when either is unknown."""
+        sa, sb = self.senses(a, dominant=True), self.senses(b)
         best = 0.0
         for i in sa:
             anc_i = self.ancestors(i)
@@ -318,13 +336,21 @@ def derive(root: Path, where: Path) -> dict:
         for name in reader.all_lemma_names(tag):
             key = name.replace("_", " ").lower()
             pos[key] = pos.get(key, "") + letter
+    tagged: dict[tuple[str, int], int] = {}
+    sense_index = corpus / "index.sense"
+    if sense_index.is_file():        # "banana%1:13:00:: 07753592 2 1": lemma, offset, sense number, uses
+        for line in sense_index.read_text(encoding="utf-8").splitlines():
+            parts = line.split()
+            if len(parts) >= 4 and "%1:" in parts[0]:
+                tagged[(parts[0].split("%")[0].replace("_", " ").lower(), int(parts[1]))] = int(parts[3])
+    counts = {k: [tagged.get((k, rows[i][0]), 0) for i in v] for k, v in nouns.items()}
     noun_exc = {}
     for line in (corpus / "noun.exc").read_text(encoding="utf-8").splitlines():
         parts = line.split()
         if len(parts) >= 2:
             noun_exc[parts[0].replace("_", " ")] = parts[1].replace("_", " ")
     return {"format": _FORMAT, "source": _source_key(root), "lexnames": lexnames, "synsets": rows,
-            "nouns": nouns, "pos": pos, "noun_exc": noun_exc}
+            "nouns": nouns, "counts": counts, "pos": pos, "noun_exc": noun_exc}
 
 
 def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None = None) -> WordNet:

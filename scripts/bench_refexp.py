@@ -1,0 +1,133 @@
+"""Benchmark of head nouns on real referring expressions: Google RefExp (5,000 human descriptions of
+COCO objects, each with the target's category).
+
+Usage::
+
+    .venv/bin/python scripts/bench_refexp.py [--data DIR] [--limit N] [--quick] [--no-wordnet]
+        [--errors 40] [--json PATH]
+
+Every expression is parsed by ``perception.parser.parse``; the target node's name (the head noun)
+is compared with the target's COCO category the way the matcher compares a said name with an
+object's names, through the lexicon and WordNet only (no embeddings): the category and the
+everyday names a detector class carries (``lexicon.everyday_names``: "couch" -> sofa, "person" ->
+man, woman, ...). A generic head ("one", "thing") or an empty parse counts as a miss.
+
+Figures: the share of expressions whose head maps to the category, per category and overall, and
+the words taken as the head when it fails, most frequent first, with an example each.
+``--no-wordnet`` measures the lexicon alone.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / ".." / "shared" / "data" / "refexp"
+sys.path.insert(0, str(ROOT))
+
+
+def load(data: Path) -> list[dict]:
+    path = data / "refexp_gt_5000.json"
+    if not path.is_file():
+        raise SystemExit(f"skipped: {path} is absent (../shared/data/refexp)")
+    items = json.loads(path.read_text(encoding="utf-8"))
+    if not isinstance(items, list) or not all("refexp" in i and "target_category" in i for i in items[:10]):
+        raise SystemExit(f"expected a list of {{refexp, target_category}} in {path}")
+    return items
+
+
+def run(items: list[dict], use_wordnet: bool) -> dict:
+    from dialogue.similarity import Similarity
+    from perception.lexicon import everyday_names, normalise_name
+    from perception.parser import parse
+
+    try:
+        sim = Similarity(use_embeddings=False, use_wordnet=use_wordnet)
+    except TypeError:  # the code before WordNet (for a "before" figure)
+        sim = Similarity(use_embeddings=False)
+    per_cat: dict[str, list[int]] = collections.defaultdict(lambda: [0, 0])
+    fails: collections.Counter[str] = collections.Counter()
+    example: dict[str, str] = {}
+    how_counts: collections.Counter[str] = collections.Counter()
+    whole = 0
+    t0 = time.perf_counter()
+    for item in items:
+        text, cat = item["refexp"], item["target_category"]
+        g = parse(text)
+        head = "" if g.is_empty else g.target_node().name
+        m = sim.name(head, (cat, normalise_name(cat), *everyday_names(cat))) if head else None
+        ok = m is not None and m.ok and m.how != "generic"
+        per_cat[cat][0] += ok
+        per_cat[cat][1] += 1
+        if ok:
+            how_counts[m.how] += 1
+        elif head and any(_maps(sim, w, cat) for w in wholes(g)):
+            whole += 1      # "the arm of the man", "the chair leg": grounded on the whole when no part is there
+        if not ok:
+            key = f"{head or '(nothing)'} -> {cat}"
+            fails[key] += 1
+            example.setdefault(key, text)
+    seconds = time.perf_counter() - t0
+    use_wordnet = bool(getattr(sim, "use_wordnet", False)) and sim._wordnet() is not None
+    hits = sum(v[0] for v in per_cat.values())
+    return {"expressions": len(items), "head_matches_category": hits, "accuracy": hits / max(1, len(items)),
+            "whole_matches_category": whole, "accuracy_with_wholes": (hits + whole) / max(1, len(items)),
+            "wordnet": use_wordnet, "how": dict(how_counts), "seconds": seconds,
+            "per_category": {c: {"n": v[1], "accuracy": v[0] / v[1]} for c, v in sorted(per_cat.items())},
+            "failures": [{"head_to_category": k, "count": n, "example": example[k]} for k, n in fails.most_common()]}
+
+
+def _maps(sim, said: str, cat: str) -> bool:
+    from perception.lexicon import everyday_names, normalise_name
+
+    m = sim.name(said, (cat, normalise_name(cat), *everyday_names(cat)))
+    return m.ok and m.how != "generic"
+
+
+def wholes(g) -> list[str]:
+    """What the target is a part of: the holder of a "has" edge ("the arm of the man", "the man's
+    arm") and noun modifiers ("the chair leg")."""
+    node = g.target_node()
+    return [g.nodes[e.subject].name for e in g.edges if e.object == g.target and e.predicate == "has"] + \
+        list(getattr(node, "modifiers", ()))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--data", type=Path, default=DATA, help="folder with refexp_gt_5000.json")
+    ap.add_argument("--limit", type=int, default=0, help="only the first N expressions")
+    ap.add_argument("--quick", action="store_true", help="the first 1,000 expressions")
+    ap.add_argument("--no-wordnet", action="store_true", help="the lexicon alone")
+    ap.add_argument("--errors", type=int, default=40, help="failure head words to list")
+    ap.add_argument("--json", type=Path, help="write every figure and failure here")
+    a = ap.parse_args(argv)
+    items = load(a.data)
+    limit = a.limit or (1000 if a.quick else 0)
+    if limit:
+        items = items[:limit]
+    r = run(items, not a.no_wordnet)
+    print(f"## Head nouns on Google RefExp ({r['expressions']} human expressions)\n")
+    print("| expressions | head maps to the target's category | accuracy | through | or its whole (a part: \"the arm of the man\") | accuracy with wholes | WordNet | parse + match per expression |")
+    print("|---|---|---|---|---|---|---|---|")
+    how = ", ".join(f"{k} {v}" for k, v in sorted(r["how"].items(), key=lambda kv: -kv[1]))
+    print(f"| {r['expressions']} | {r['head_matches_category']} | **{r['accuracy']:.3f}** | {how} | "
+          f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.3f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
+    worst = sorted(((c, v) for c, v in r["per_category"].items() if v["n"] >= 20), key=lambda cv: cv[1]["accuracy"])[:8]
+    print("\nLowest categories (20+ expressions): " + ", ".join(f"{c} {v['accuracy']:.2f} ({v['n']})" for c, v in worst))
+    print(f"\nHeads taken when the category was missed (top {a.errors} of {len(r['failures'])} kinds):\n")
+    print("| head -> category | count | example |")
+    print("|---|---|---|")
+    for f in r["failures"][:a.errors]:
+        print(f"| {f['head_to_category']} | {f['count']} | {f['example']} |")
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(r, indent=1), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
