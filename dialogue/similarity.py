@@ -233,10 +233,10 @@ class Similarity:
 _EMBED_CACHE_KEYS: set[tuple[str, str]] = set()
 
 
-# "armchair" names a chair (1 hypernym link), "tree" a plant (3), "laptop" a computer (4); a
+# "armchair" names a chair (1 hypernym link), "tree" a plant (3), not "laptop" a computer (4); a
 # "giraffe" is not an object named "animal" (8). People are named by their role at any depth
 # ("catcher", "mother" -> person, 6), as a detector's "person" class covers them all.
-KIND_STEPS = 4
+KIND_STEPS = 3
 _ANY_DEPTH = frozenset({"person", "people", "human"})
 
 

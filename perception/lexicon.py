@@ -20,7 +20,7 @@ __all__ = [
 
 _KEEP_PLURAL = {
     "glasses", "pants", "jeans", "shorts", "scissors", "trousers", "clothes", "sunglasses",
-    "goggles", "headphones", "earphones", "tongs", "pliers", "binoculars", "leggings", "tights",
+    "goggles", "shades", "headphones", "earphones", "tongs", "pliers", "binoculars", "leggings", "tights",
     "stairs", "news", "dishes_rack", "series", "species", "glass", "grass", "bus", "gas", "lens",
     "canvas", "dress", "cactus", "octopus", "hummus", "boss", "class", "mattress", "compass",
     "iris", "tennis", "chess", "process", "focus", "campus", "virus", "bonus", "status", "lotus",
