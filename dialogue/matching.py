@@ -11,10 +11,11 @@ from __future__ import annotations
 from dataclasses import replace
 
 from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import REGION_NOUNS, kinds_alike, predicate_group
+from perception.lexicon import REGION_NOUNS, inverse_groups, kinds_alike, predicate_group
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
+from .closest import modifier_fit, name_closeness
 from .similarity import Similarity, WordMatch
 
 __all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among"]
@@ -47,17 +48,20 @@ def _edge_quality(edge: Edge, graph: LanguageGraph, obj: SceneObject, scene: Sce
     best, best_rel = "missing", None
     rank = {"missing": 0, "contradiction": 1, "partial": 2, "exact": 3}
     symmetric = bool(predicate_group(edge.predicate) & _SYMMETRIC)
+    inverse = inverse_groups(edge.predicate)
     for r in scene.relations_of(obj.id):
         forward = (r.subject_id == obj.id) == target_is_subject
-        if not forward and not (symmetric and predicate_group(r.predicate) & _SYMMETRIC):
+        inverted = not forward and bool(inverse & predicate_group(r.predicate))
+        if not forward and not inverted and not (symmetric and predicate_group(r.predicate) & _SYMMETRIC):
             continue
         other_obj = scene.object(r.object_id if r.subject_id == obj.id else r.subject_id)
         if other_obj.id == obj.id or not sim.name(other.name, other_obj.names).ok:
             continue
         if any(sim.attribute(a, other_obj.attributes).how == "contradiction" for a in other.attributes):
             continue
-        p = sim.predicate(edge.predicate, r.predicate)
-        q = "exact" if p.ok else ("contradiction" if p.how == "contradiction" else "partial")
+        # "the rug under the table" is the scene's "table on rug", read from the other side
+        p = WordMatch(1.0, "inverse") if inverted else sim.predicate(edge.predicate, r.predicate)
+        q = "exact" if p.ok or inverted else ("contradiction" if p.how == "contradiction" else "partial")
         if rank[q] > rank[best]:
             best, best_rel = q, r
     return best, best_rel
@@ -88,8 +92,47 @@ def _evaluate(obj: SceneObject, name: WordMatch, graph: LanguageGraph, scene: Sc
         elif q != "exact":
             partial += 1
             notes.append(f"{rel.predicate if rel else '?'} instead of {e.predicate}")
-    return Candidate(obj.id, name.how, tier=(contra, partial, unknown), score=name.score,
-                     relation=first_rel, notes=tuple(notes))
+    matched, unmatched = modifier_fit(node, obj, sim)   # words before the head rank, never veto
+    return Candidate(obj.id, name.how, tier=(contra, partial, unknown),
+                     score=name.score + _MODIFIER_WEIGHT * (matched - unmatched), relation=first_rel, notes=tuple(notes))
+
+
+_MODIFIER_WEIGHT = 0.02
+_STRONG_NAMES = frozenset({"exact", "alias", "synonym", "hypernym", "generic"})
+
+
+def _prefer_named(kept: list[Candidate], graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> list[Candidate]:
+    """Among equally good candidates, the ones named outright beat ones that are only a close kind
+    ("the alarm clock": an alarm clock before a clock), and the ones a modifier names beat the rest
+    ("the tv stand" before another stand)."""
+    if len(kept) < 2:
+        return kept
+    strong = [c for c in kept if c.name_how in _STRONG_NAMES]
+    if strong and len(strong) < len(kept):
+        kept = strong
+    node = graph.target_node()
+    if node.modifiers:
+        fit = {c.object_id: modifier_fit(node, scene.object(c.object_id), sim)[0] for c in kept}
+        most = max(fit.values())
+        if most > 0:
+            kept = [c for c in kept if fit[c.object_id] == most]
+    return kept
+
+
+def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: list[Candidate]) -> list[Candidate]:
+    """When no object has the name: objects whose name is close to it (WordNet, embeddings, a
+    modifier naming them), with what of the rest of the command they fit; those fitting the rest
+    of the command come first when the name tells nothing. Scored by closeness."""
+    node = graph.target_node()
+    fit_ids = {c.object_id for c in fits}
+    out = []
+    for o in scene.objects:
+        near, _ = name_closeness(node, o, sim)
+        if near <= 0.0 and o.id not in fit_ids:
+            continue
+        c = _evaluate(o, WordMatch(0.0, "none"), graph, scene, sim)
+        out.append(replace(c, score=near + c.score))
+    return out
 
 
 def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:
@@ -131,8 +174,10 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         # evidence: every edge reaches the right object (maybe under another predicate) and at
         # least one edge or attribute was actually found
         said = len(node.attributes) + sum(1 for e in graph.edges if graph.target in (e.subject, e.object))
-        cands = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
-        trace.append(f"no '{node.name}': {len(cands)} objects fit the rest of the command")
+        fits = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
+        trace.append(f"no '{node.name}': {len(fits)} objects fit the rest of the command")
+        cands = _closest(graph, scene, sim, fits)
+        trace.append(f"closest to '{node.name}' or fitting the rest: {len(cands)}")
         if not cands:  # nothing fits the rest either: offer things of the same kind ("a cat" for "the dog")
             alike = [(o, sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0) for o, _ in pool
                      if any(kinds_alike(node.name, n) for n in o.names)]
@@ -150,6 +195,7 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         kept = sorted((c for c in cands if c.tier[0] == least), key=lambda c: (c.tier, -c.score))
     else:
         kept = sorted((c for c in cands if c.tier == best), key=lambda c: -c.score)
+        kept = _prefer_named(kept, graph, scene, sim)
     trace.append(f"best tier {best}: {len(kept)} of {len(cands)}")
     kept = merge_duplicates(kept, scene, duplicate_iou)
     resolved = False

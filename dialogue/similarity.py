@@ -168,7 +168,7 @@ class Similarity:
             return WordMatch(0.95, "synonym")
         if lexicon.hypernym_covers(said, name):
             return WordMatch(0.9, "hypernym")
-        wn = self._wordnet()
+        wn = self.wordnet()
         if wn is not None:
             m = wordnet_match(wn, said, name)
             if m is not None:
@@ -176,13 +176,14 @@ class Similarity:
         cos = self.cosine(said, name) if self.use_embeddings else 0.0
         return WordMatch(cos, "embedding") if cos >= self.threshold else NONE
 
-    def _wordnet(self) -> "wordnet.WordNet | None":
+    def wordnet(self) -> "wordnet.WordNet | None":
+        """The WordNet tables this similarity consults, or None (left out, or not installed)."""
         return wordnet.get() if self.use_wordnet else None
 
     def closeness(self, said: str, name: str) -> float:
         """How near two names are as kinds of things, in [0, 1]: WordNet's Wu-Palmer similarity,
         else the embedding cosine (for what a person may have meant when the name is not there)."""
-        wn = self._wordnet()
+        wn = self.wordnet()
         near = wn.closeness(said, name) if wn is not None else 0.0
         if not near and self.use_embeddings:
             near = max(0.0, self.cosine(said, name))

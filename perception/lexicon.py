@@ -14,7 +14,7 @@ from .vocabulary import fold_text
 
 __all__ = [
     "everyday_names", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
-    "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite",
+    "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite", "inverse_groups",
     "COLOURS", "GENERIC_NOUNS",
 ]
 
@@ -281,6 +281,19 @@ def _drop_auxiliary(pred: str) -> str:
         if pred.startswith(aux) and pred[len(aux):] in {m for ms in _PREDICATE_GROUPS.values() for m in ms}:
             return pred[len(aux):]
     return pred
+
+
+# "X under Y" is said of the same pair as "Y on X": the groups of the predicate seen from the other side
+_INVERSES: dict[str, set[str]] = {
+    "on": {"under"}, "under": {"on", "above"}, "above": {"under"}, "in front of": {"behind"},
+    "behind": {"in front of"}, "left of": {"right of"}, "right of": {"left of"}, "in": {"has"}, "has": {"in"},
+}
+
+
+def inverse_groups(pred: str) -> set[str]:
+    """The predicate groups that state the same relation from the other object's side
+    ("under" -> on, above; "left of" -> right of)."""
+    return {inv for g in predicate_group(pred) for inv in _INVERSES.get(g, ())}
 
 
 def predicates_opposite(a: str, b: str) -> bool:

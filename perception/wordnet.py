@@ -151,12 +151,12 @@ class WordNet:
         if lemma is None:
             return ()
         out = self._nouns[lemma]
-        if dominant:
-            counts = dict(zip(out, self._counts.get(lemma, ())))
-            top = max(counts.values(), default=0)
-            out = [i for i in out if counts.get(i, 0) * 4 >= top] if top else out[:1]
+        counts = dict(zip(out, self._counts.get(lemma, ())))
         if things_only:
             out = [i for i in out if self.lexname(i) in THING_FILES]
+        if dominant and out:
+            top = max(counts.get(i, 0) for i in out)
+            out = [i for i in out if counts.get(i, 0) * 4 >= top] if top else out[:1]
         if dominant and any(self.lexname(i) == "noun.food" for i in out):
             out = [i for i in out if self.lexname(i) != "noun.plant"]
         return tuple(out[:limit])

@@ -72,7 +72,7 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
             fails[key] += 1
             example.setdefault(key, text)
     seconds = time.perf_counter() - t0
-    use_wordnet = bool(getattr(sim, "use_wordnet", False)) and sim._wordnet() is not None
+    use_wordnet = bool(getattr(sim, "use_wordnet", False)) and sim.wordnet() is not None
     hits = sum(v[0] for v in per_cat.values())
     return {"expressions": len(items), "head_matches_category": hits, "accuracy": hits / max(1, len(items)),
             "whole_matches_category": whole, "accuracy_with_wholes": (hits + whole) / max(1, len(items)),

@@ -1,0 +1,67 @@
+"""The objects closest to a name the scene does not have, and how the words before a head noun
+and the parts of a long description weigh on a match.
+
+* :func:`name_closeness`: how near an object's names are to the noun said ("urn" and a vase,
+  "goat" and a sheep, "clock radio" and a clock, "tv cabinet" and a tv stand), from WordNet
+  (Wu-Palmer), else embeddings, and from a modifier or a word of the said name that names it.
+* :func:`closest_candidates`: when no object has the name, the objects to offer: those whose name
+  is close, ranked by closeness and by how much of the rest of the command they fit.
+* :func:`modifier_fit`: the modifiers of a node ("tv" in "the tv remote", "alarm" in "alarm
+  clock") against one object: each matches an attribute or a word of a name, or nothing; they
+  only ever rank, never exclude.
+"""
+from __future__ import annotations
+
+from perception.language import Node
+from perception.scene import SceneObject
+
+from .similarity import Similarity
+
+__all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING"]
+
+CLOSE_WORDNET = 0.8      # Wu-Palmer: siblings such as goat/sheep 0.94, dog/cat 0.86; cup/sofa 0.67
+CLOSE_EMBEDDING = 0.6    # cosine, for words WordNet does not know
+_NAMED_BY_WORD = 0.9     # "clock radio" for a clock, "tv cabinet" for a tv stand
+
+
+def _name_words(obj: SceneObject) -> set[str]:
+    return {w for n in obj.names for w in n.split()}
+
+
+def name_closeness(node: Node, obj: SceneObject, sim: Similarity) -> tuple[float, str]:
+    """(closeness in [0, 1], how): ``wordnet``, ``embedding`` or ``word`` (a modifier or a word
+    of the said compound is a word of the object's name)."""
+    best, how = 0.0, "none"
+    said_words = set(node.name.split()[:-1]) | set(node.modifiers)
+    if said_words & _name_words(obj):
+        best, how = _NAMED_BY_WORD, "word"
+    wn = sim.wordnet()
+    for n in obj.names:
+        if wn is not None and wn.is_noun(node.name) and (wn.is_noun(n) or wn.is_noun(n.rsplit(" ", 1)[-1])):
+            target = n if wn.is_noun(n) else n.rsplit(" ", 1)[-1]
+            c = wn.closeness(node.name, target)
+            if c >= CLOSE_WORDNET and c > best:
+                best, how = c, "wordnet"
+        elif sim.use_embeddings:
+            c = sim.cosine(node.name, n)
+            if c >= CLOSE_EMBEDDING and c > best:
+                best, how = c, "embedding"
+    return best, how
+
+
+def is_close(node: Node, obj: SceneObject, sim: Similarity) -> bool:
+    return name_closeness(node, obj, sim)[0] > 0.0
+
+
+def modifier_fit(node: Node, obj: SceneObject, sim: Similarity) -> tuple[int, int]:
+    """(matched, unmatched) modifiers of a node against an object: a modifier matches a word of
+    the object's names or one of its attributes ("silver", "wooden"); a colour that contradicts
+    counts as unmatched, never as a veto."""
+    words = _name_words(obj)
+    matched = unmatched = 0
+    for m in node.modifiers:
+        if m in words or sim.attribute(m, obj.attributes).how in ("exact", "embedding"):
+            matched += 1
+        else:
+            unmatched += 1
+    return matched, unmatched
