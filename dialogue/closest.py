@@ -19,7 +19,7 @@ from .similarity import Similarity
 
 __all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING"]
 
-CLOSE_WORDNET = 0.8      # Wu-Palmer: siblings such as goat/sheep 0.94, dog/cat 0.86; cup/sofa 0.67
+CLOSE_WORDNET = 0.85     # Wu-Palmer: goat/sheep 0.94, dog/cat 0.86; keyboard/mirror 0.82, cup/sofa 0.67
 CLOSE_EMBEDDING = 0.6    # cosine, for words WordNet does not know
 _NAMED_BY_WORD = 0.9     # "clock radio" for a clock, "tv cabinet" for a tv stand
 

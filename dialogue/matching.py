@@ -8,10 +8,12 @@ it (:func:`describe_among`). Algorithm 1 of the paper lives with its policy in
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import REGION_NOUNS, inverse_groups, kinds_alike, predicate_group
+from perception.lexicon import REGION_NOUNS, canonical_colour, inverse_groups, kinds_alike, predicate_group, size_group
+from perception.parser_words import MATERIALS
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
@@ -74,19 +76,25 @@ def _evaluate(obj: SceneObject, name: WordMatch, graph: LanguageGraph, scene: Sc
     node = graph.target_node()
     contra = partial = unknown = 0
     notes: list[str] = []
+    unjudged = 0
     for a in node.attributes:
         how = sim.attribute(a, obj.attributes).how
         if how == "contradiction":
             contra += 1
             notes.append(f"not {a}")
         elif how not in ("exact", "embedding"):
-            unknown += 1
+            if _judged(a, scene):
+                unknown += 1
+            else:
+                unjudged += 1       # "many buttoned", "comfy": words this scene graph never uses rank only
     first_rel = None
     for e in graph.edges:
         if graph.target not in (e.subject, e.object):
             continue
         q, rel = _edge_quality(e, graph, obj, scene, sim)
         first_rel = first_rel or rel
+        if q == "missing" and _feature(e, graph, obj, scene, sim):
+            continue                # "pillow with grey stripes": no stripes object, a striped pillow
         if q == "missing":
             contra += 1
         elif q != "exact":
@@ -94,7 +102,32 @@ def _evaluate(obj: SceneObject, name: WordMatch, graph: LanguageGraph, scene: Sc
             notes.append(f"{rel.predicate if rel else '?'} instead of {e.predicate}")
     matched, unmatched = modifier_fit(node, obj, sim)   # words before the head rank, never veto
     return Candidate(obj.id, name.how, tier=(contra, partial, unknown),
-                     score=name.score + _MODIFIER_WEIGHT * (matched - unmatched), relation=first_rel, notes=tuple(notes))
+                     score=name.score + _MODIFIER_WEIGHT * (matched - unmatched - unjudged), relation=first_rel,
+                     notes=tuple(notes))
+
+
+def _judged(attribute: str, scene: SceneGraph) -> bool:
+    """Whether the scene graph can say yes or no to an attribute: colours, sizes, materials, and
+    any word it uses as an attribute somewhere."""
+    return bool(canonical_colour(attribute) or size_group(attribute) or attribute in MATERIALS
+                or attribute in _scene_attributes(scene))
+
+
+@functools.lru_cache(maxsize=16)
+def _scene_attributes(scene: SceneGraph) -> frozenset[str]:
+    return frozenset(w for o in scene.objects for a in o.attributes for w in (a, *a.split()))
+
+
+def _feature(edge: Edge, graph: LanguageGraph, obj: SceneObject, scene: SceneGraph, sim: Similarity) -> bool:
+    """An edge to something no object is named after that the target has as an attribute:
+    "with grey stripes" of a striped pillow, "with flowers" of a floral cushion."""
+    if edge.subject != graph.target:
+        return False
+    other = graph.nodes[edge.object]
+    if any(sim.name(other.name, o.names).ok for o in scene.objects):
+        return False
+    stem = other.name.rstrip("es") if len(other.name) > 4 else other.name
+    return sim.attribute(other.name, obj.attributes).ok or any(a.startswith(stem) for a in obj.attributes)
 
 
 _MODIFIER_WEIGHT = 0.02
@@ -125,14 +158,19 @@ def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: lis
     of the command come first when the name tells nothing. Scored by closeness."""
     node = graph.target_node()
     fit_ids = {c.object_id for c in fits}
+    near = {o.id: name_closeness(node, o, sim)[0] for o in scene.objects}
+    top = max(near.values(), default=0.0)
     out = []
     for o in scene.objects:
-        near, _ = name_closeness(node, o, sim)
-        if near <= 0.0 and o.id not in fit_ids:
+        # the closest few: a name within a small margin of the best one, or the rest of the command
+        if o.id not in fit_ids and (near[o.id] <= 0.0 or near[o.id] < top - _CLOSE_MARGIN):
             continue
         c = _evaluate(o, WordMatch(0.0, "none"), graph, scene, sim)
-        out.append(replace(c, score=near + c.score))
+        out.append(replace(c, score=near[o.id] + c.score))
     return out
+
+
+_CLOSE_MARGIN = 0.05
 
 
 def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:

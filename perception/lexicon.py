@@ -285,8 +285,9 @@ def _drop_auxiliary(pred: str) -> str:
 
 # "X under Y" is said of the same pair as "Y on X": the groups of the predicate seen from the other side
 _INVERSES: dict[str, set[str]] = {
-    "on": {"under"}, "under": {"on", "above"}, "above": {"under"}, "in front of": {"behind"},
-    "behind": {"in front of"}, "left of": {"right of"}, "right of": {"left of"}, "in": {"has"}, "has": {"in"},
+    "on": {"under", "has"}, "under": {"on", "above"}, "above": {"under"}, "in front of": {"behind"},
+    "behind": {"in front of"}, "left of": {"right of"}, "right of": {"left of"}, "in": {"has"},
+    "has": {"in", "on"},      # "the sofa with the pillow": the scene's "pillow on sofa"
 }
 
 

@@ -537,6 +537,9 @@ def tag(words: list[str]) -> list[Tok]:
             elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and (t.text.endswith("ed") or t.text == "looking") \
                     and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
                 k = "ADJ"                               # "heart shaped purse", "gray haired man"
+            elif prev == "NOUN" and t.text in _PLAIN_HARD_VERBS and nxt in ("PREP", "POS", "") \
+                    and not _plural(out[-1].text) and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
+                k = "NOUN"                              # "the tv stand", "the night stand on the left"
             elif prev == "ADJ" and out[-1].text in NOUNY_ADJECTIVES and not canonical_colour(out[-1].text) \
                     and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
                 out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
@@ -565,3 +568,7 @@ def tag(words: list[str]) -> list[Tok]:
 
 _WORD_LISTS = frozenset(DETERMINERS | NUMBERS | AUXILIARIES | RELATIVES | CONJUNCTIONS | NEGATIONS | PRONOUNS
                         | SPEAKER | ADVERBS | ADJECTIVES | HARD_VERBS | PLAIN_VERBS | PREPOSITIONS_TEXT)
+# plain verb forms that also end a noun compound ("tv stand", "coat hang"): not -s, -ing, -ed, irregular past
+_PLAIN_HARD_VERBS = frozenset(w for w in HARD_VERBS if not w.endswith(("s", "ing", "ed")) and w not in
+                              "made held worn hung laid shown grown seen drawn written thrown stuck sold kept left sat "
+                              "stood set".split())
