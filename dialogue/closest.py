@@ -1,9 +1,10 @@
 """The objects closest to a name the scene does not have, and how the words before a head noun
 and the parts of a long description weigh on a match.
 
-* :func:`name_closeness`: how near an object's names are to the noun said ("urn" and a vase,
-  "goat" and a sheep, "clock radio" and a clock, "tv cabinet" and a tv stand), from WordNet
-  (Wu-Palmer), else embeddings, and from a modifier or a word of the said name that names it.
+* :func:`name_closeness`: how near an object's names are to the noun said ("goat" and a sheep,
+  "planter" and a potted plant, "tv cabinet" and a tv stand): WordNet's Wu-Palmer similarity
+  backed by the embedding cosine, a strong cosine alone, or a modifier or a word of the said name
+  that names it.
 * :func:`closest_candidates`: when no object has the name, the objects to offer: those whose name
   is close, ranked by closeness and by how much of the rest of the command they fit.
 * :func:`modifier_fit`: the modifiers of a node ("tv" in "the tv remote", "alarm" in "alarm
@@ -17,10 +18,11 @@ from perception.scene import SceneObject
 
 from .similarity import Similarity
 
-__all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING"]
+__all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING", "AGREE_EMBEDDING"]
 
 CLOSE_WORDNET = 0.85     # Wu-Palmer: goat/sheep 0.94, dog/cat 0.86; keyboard/mirror 0.82, cup/sofa 0.67
-CLOSE_EMBEDDING = 0.6    # cosine, for words WordNet does not know
+CLOSE_EMBEDDING = 0.6    # cosine alone: planter/potted plant 0.61, lamb/sheep 0.74; purse/backpack 0.59
+AGREE_EMBEDDING = 0.4    # cosine that must back a WordNet closeness: dog/cat 0.66, spoon/fork 0.45; purse/cup 0.38
 _NAMED_BY_WORD = 0.9     # "clock radio" for a clock, "tv cabinet" for a tv stand
 
 
@@ -28,24 +30,26 @@ def _name_words(obj: SceneObject) -> set[str]:
     return {w for n in obj.names for w in n.split()}
 
 
-def name_closeness(node: Node, obj: SceneObject, sim: Similarity) -> tuple[float, str]:
-    """(closeness in [0, 1], how): ``wordnet``, ``embedding`` or ``word`` (a modifier or a word
-    of the said compound is a word of the object's name)."""
+def name_closeness(node: Node, obj: SceneObject, sim: Similarity, wholes: tuple[str, ...] = ()) -> tuple[float, str]:
+    """(closeness in [0, 1], how): ``wordnet``, ``embedding``, ``word`` (a modifier or a word
+    of the said compound is a word of the object's name: "clock radio", "chair leg") or ``whole``
+    (the node is a part of a whole the object is: ``wholes`` from "the arm of the man")."""
     best, how = 0.0, "none"
     said_words = set(node.name.split()[:-1]) | set(node.modifiers)
     if said_words & _name_words(obj):
         best, how = _NAMED_BY_WORD, "word"
+    if any(sim.name(w, obj.names).ok for w in wholes):
+        best, how = _NAMED_BY_WORD, "whole"
     wn = sim.wordnet()
     for n in obj.names:
+        cos = sim.cosine(node.name, n) if sim.use_embeddings else 0.0
+        if cos >= CLOSE_EMBEDDING and cos > best:
+            best, how = cos, "embedding"
         if wn is not None and wn.is_noun(node.name) and (wn.is_noun(n) or wn.is_noun(n.rsplit(" ", 1)[-1])):
-            target = n if wn.is_noun(n) else n.rsplit(" ", 1)[-1]
-            c = wn.closeness(node.name, target)
-            if c >= CLOSE_WORDNET and c > best:
+            c = wn.closeness(node.name, n if wn.is_noun(n) else n.rsplit(" ", 1)[-1])
+            # two signals must agree: Wu-Palmer alone calls a purse and a cup near (both containers)
+            if c >= CLOSE_WORDNET and (cos >= AGREE_EMBEDDING or not sim.use_embeddings) and c > best:
                 best, how = c, "wordnet"
-        elif sim.use_embeddings:
-            c = sim.cosine(node.name, n)
-            if c >= CLOSE_EMBEDDING and c > best:
-                best, how = c, "embedding"
     return best, how
 
 

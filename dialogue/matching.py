@@ -154,11 +154,12 @@ def _prefer_named(kept: list[Candidate], graph: LanguageGraph, scene: SceneGraph
 
 def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: list[Candidate]) -> list[Candidate]:
     """When no object has the name: objects whose name is close to it (WordNet, embeddings, a
-    modifier naming them), with what of the rest of the command they fit; those fitting the rest
-    of the command come first when the name tells nothing. Scored by closeness."""
+    modifier naming them, the whole a part belongs to: "the arm of the man" offers the man), with
+    what of the rest of the command they fit. Scored by closeness."""
     node = graph.target_node()
     fit_ids = {c.object_id for c in fits}
-    near = {o.id: name_closeness(node, o, sim)[0] for o in scene.objects}
+    wholes = tuple(graph.nodes[e.subject].name for e in graph.edges if e.object == graph.target and e.predicate == "has")
+    near = {o.id: name_closeness(node, o, sim, wholes)[0] for o in scene.objects}
     top = max(near.values(), default=0.0)
     out = []
     for o in scene.objects:

@@ -146,7 +146,8 @@ class WordNet:
         """The noun's synsets, most frequent first: thing senses only (``things_only``), and only
         the usual ones (``dominant``: senses used at least a quarter as often as the most used one in
         the tagged corpus: "man" the person, not the chess piece; "tumbler" the glass and the
-        acrobat), where fruit and vegetable words name the food, not the plant ("banana")."""
+        acrobat; with no tagged use, the first artifact: "mug" the cup, not the face), where fruit
+        and vegetable words name the food, not the plant ("banana")."""
         lemma = self.noun_lemma(noun)
         if lemma is None:
             return ()
@@ -156,7 +157,10 @@ class WordNet:
             out = [i for i in out if self.lexname(i) in THING_FILES]
         if dominant and out:
             top = max(counts.get(i, 0) for i in out)
-            out = [i for i in out if counts.get(i, 0) * 4 >= top] if top else out[:1]
+            if top:
+                out = [i for i in out if counts.get(i, 0) * 4 >= top]
+            else:   # no tagged use of any sense: a thing made by people before a gullible "mug"
+                out = [next((i for i in out if self.lexname(i) == "noun.artifact"), out[0])]
         if dominant and any(self.lexname(i) == "noun.food" for i in out):
             out = [i for i in out if self.lexname(i) != "noun.plant"]
         return tuple(out[:limit])

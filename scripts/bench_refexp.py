@@ -12,9 +12,19 @@ object's names, through the lexicon and WordNet only (no embeddings): the catego
 everyday names a detector class carries (``lexicon.everyday_names``: "couch" -> sofa, "person" ->
 man, woman, ...). A generic head ("one", "thing") or an empty parse counts as a miss.
 
-Figures: the share of expressions whose head maps to the category, per category and overall, and
-the words taken as the head when it fails, most frequent first, with an example each.
-``--no-wordnet`` measures the lexicon alone.
+Figures, overall and per category:
+
+* **head maps to the category**: the strict figure, the parse's head noun against the category;
+* **or its whole**: the head is a part ("the arm of the man", "the man's arm", "the chair leg")
+  and the whole maps: the matcher offers the whole when the scene has no such part;
+* **or offered as the closest**: no name matches, but the matcher would offer an object of the
+  target's category as the closest one ("goat" for a sheep, "planter" for a potted plant), so
+  one yes/no question reaches it (uses the sentence model as the matcher does).
+
+And the words taken as the head when it fails, most frequent first, with an example each.
+Many misses are the dataset's own category choices (a "chair" annotated as couch, a "goat" as
+sheep, a "van" as car), which no head-noun rule should "fix". ``--no-wordnet`` measures the
+lexicon alone.
 """
 from __future__ import annotations
 
@@ -53,7 +63,8 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
     fails: collections.Counter[str] = collections.Counter()
     example: dict[str, str] = {}
     how_counts: collections.Counter[str] = collections.Counter()
-    whole = 0
+    whole = near = 0
+    offered = _offer_check(use_wordnet)
     t0 = time.perf_counter()
     for item in items:
         text, cat = item["refexp"], item["target_category"]
@@ -66,7 +77,9 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
         if ok:
             how_counts[m.how] += 1
         elif head and any(_maps(sim, w, cat) for w in wholes(g)):
-            whole += 1      # "the arm of the man", "the chair leg": grounded on the whole when no part is there
+            whole += 1      # "the arm of the man", "the chair leg": offered the whole when no part is there
+        elif head and offered(g, cat):
+            near += 1       # "goat" for a sheep: offered as the closest object ("Do you mean the sheep?")
         if not ok:
             key = f"{head or '(nothing)'} -> {cat}"
             fails[key] += 1
@@ -76,6 +89,7 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
     hits = sum(v[0] for v in per_cat.values())
     return {"expressions": len(items), "head_matches_category": hits, "accuracy": hits / max(1, len(items)),
             "whole_matches_category": whole, "accuracy_with_wholes": (hits + whole) / max(1, len(items)),
+            "offered_as_closest": near, "accuracy_with_offers": (hits + whole + near) / max(1, len(items)),
             "wordnet": use_wordnet, "how": dict(how_counts), "seconds": seconds,
             "per_category": {c: {"n": v[1], "accuracy": v[0] / v[1]} for c, v in sorted(per_cat.items())},
             "failures": [{"head_to_category": k, "count": n, "example": example[k]} for k, n in fails.most_common()]}
@@ -86,6 +100,27 @@ def _maps(sim, said: str, cat: str) -> bool:
 
     m = sim.name(said, (cat, normalise_name(cat), *everyday_names(cat)))
     return m.ok and m.how != "generic"
+
+
+def _offer_check(use_wordnet: bool):
+    """Whether the matcher, finding no object of the head's name in a scene that holds the target,
+    would offer the target as the closest object (WordNet backed by embeddings, or embeddings):
+    the category stands in for the target object (the sentence model is loaded for this)."""
+    from dialogue.similarity import Similarity
+    from perception.scene import SceneObject
+
+    try:
+        from dialogue.closest import name_closeness
+        sim = Similarity(use_wordnet=use_wordnet)
+    except (ImportError, TypeError):      # the code before closest offers (a "before" figure)
+        return lambda g, cat: False
+
+    def check(g, cat: str) -> bool:
+        from perception.lexicon import everyday_names
+
+        obj = SceneObject(0, cat, (0.0, 0.0, 1.0, 1.0), (), tuple(everyday_names(cat)))
+        return name_closeness(g.target_node(), obj, sim)[0] > 0.0
+    return check
 
 
 def wholes(g) -> list[str]:
@@ -111,11 +146,12 @@ def main(argv: list[str] | None = None) -> int:
         items = items[:limit]
     r = run(items, not a.no_wordnet)
     print(f"## Head nouns on Google RefExp ({r['expressions']} human expressions)\n")
-    print("| expressions | head maps to the target's category | accuracy | through | or its whole (a part: \"the arm of the man\") | accuracy with wholes | WordNet | parse + match per expression |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| expressions | head maps to the target's category | accuracy | through | or its whole (\"the arm of the man\") | accuracy with wholes | or offered as the closest (\"goat\" for a sheep) | accuracy with offers | WordNet | parse + match per expression |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     how = ", ".join(f"{k} {v}" for k, v in sorted(r["how"].items(), key=lambda kv: -kv[1]))
     print(f"| {r['expressions']} | {r['head_matches_category']} | **{r['accuracy']:.3f}** | {how} | "
-          f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.3f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
+          f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.3f} | {r['offered_as_closest']} | "
+          f"{r['accuracy_with_offers']:.3f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
     worst = sorted(((c, v) for c, v in r["per_category"].items() if v["n"] >= 20), key=lambda cv: cv[1]["accuracy"])[:8]
     print("\nLowest categories (20+ expressions): " + ", ".join(f"{c} {v['accuracy']:.2f} ({v['n']})" for c, v in worst))
     print(f"\nHeads taken when the category was missed (top {a.errors} of {len(r['failures'])} kinds):\n")
