@@ -97,9 +97,16 @@ def _without_question(text: str, parse: Parse, spoken: bool) -> Reading:
     if form.kind in ("yes", "no", "choice", "none", "exclude", "repeat", "cancel"):
         return Reading("stray_answer", text, form)
     graph = parse(text)  # "the one on the left": an answer's words, no object named
-    if not graph.is_empty and graph.target_node().name in ("one", "ones"):
+    if not graph.is_empty and graph.target_node().name in ("one", "ones") and not _describes(graph):
         return Reading("stray_answer", text, form)
     return Reading("command", text, form, graph=graph)
+
+
+def _describes(graph: LanguageGraph) -> bool:
+    """ "the silver one on the table": with no question open, a thing described by what it looks
+    like and what it stands by is a command; "the one on the left" (only where) stays an answer."""
+    node = graph.target_node()
+    return bool(node.attributes) and any(graph.target in (e.subject, e.object) for e in graph.edges)
 
 
 def _option_nouns(question: Move, scene: SceneGraph) -> frozenset[str]:

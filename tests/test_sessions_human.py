@@ -161,6 +161,15 @@ def test_a_description_naming_an_object_is_a_new_command_during_a_question(run_s
     assert grounded(r) == ("grounded", 9, 0)
 
 
+def test_with_no_question_open_a_described_one_is_a_command(run_session, rooms, need_wordnet):
+    r = run_session(rooms["kitchen"], ["the silver one on the table", "the knife"])
+    assert flow(r)[:4] == ["heard", "parsed", "matched", "asked"]
+    assert said(r)[0] == "Do you mean the silver knife on the table or the silver toaster on the counter?"
+    assert r.results[0].object_id == 8
+    r = run_session(rooms["kitchen"], ["the one on the left"])        # only where: still an answer
+    assert said(r) == ["There is no open question. What should I get?"]
+
+
 # --- shouted, plural and sloppy text ------------------------------------------------------------------
 def test_shouted_text_grounds(run_session, rooms, need_wordnet):
     r = run_session(rooms["living"], ["GREY SOFA WITH WHITE PILLOW"])
