@@ -133,6 +133,9 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
     if len(np.words) > 1:
         mods, np.words = _split_head(" ".join(np.words).split())
         np.mods.extend(mods)
+    if np.words and np.attrs and np.attrs[-1] not in W.ADJECTIVES and np.attrs[-1] not in W.MATERIALS \
+            and not canonical_colour(np.attrs[-1]) and not np.mods and _known_name([np.attrs[-1], *np.words[0].split()]):
+        np.words = [f"{np.attrs.pop()} {np.words[0]}"]     # "polar bear", "baby carrot": one name
     np.quant = bool(np.words) and normalise_name(np.words[-1]) in W.QUANTITY_NOUNS
     return np, i
 

@@ -205,6 +205,10 @@ PLACE_NOUNS = frozenset(
 COLOUR_SHADES = frozenset("light dark bright pale deep pastel neon dull".split())
 # "green color chair", "white coloured mug": after a colour these say nothing more
 COLOUR_FILLERS = frozenset("color colour colored coloured".split())
+# the second half of a compound adjective after a noun: "heart shaped purse", "gray haired man"
+COMPOUND_PARTICIPLES = frozenset(
+    "shaped haired colored coloured dotted striped themed topped handled legged eyed sided sleeved "
+    "framed faced looking tipped lined patterned rimmed capped tiled paneled panelled".split())
 # words that are adjectives before a noun but nouns as the head ("the orange", "the glass")
 NOUNY_ADJECTIVES = frozenset("orange lime lemon olive cream gold silver chocolate glass metal "
                              "plastic wood paper stone brick steel iron marble tile wire "
@@ -534,7 +538,7 @@ def tag(words: list[str]) -> list[Tok]:
         elif k in ("ING", "ED", "VERBS"):
             if inside and nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC"):
                 k = "ADJ"
-            elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and (t.text.endswith("ed") or t.text == "looking") \
+            elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and t.text in COMPOUND_PARTICIPLES \
                     and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
                 k = "ADJ"                               # "heart shaped purse", "gray haired man"
             elif prev == "NOUN" and t.text in _PLAIN_HARD_VERBS and nxt in ("PREP", "POS", "") \

@@ -124,9 +124,15 @@ def gold_graph(text: str) -> tuple[set[tuple[str, str, str]], set[str]]:
 
 
 def predicted_graph(graph) -> tuple[set[tuple[str, str, str]], set[str]]:
-    triplets = {norm_triplet(*t) for t in graph.triplets()}
-    linked = {graph.nodes[e.subject].name for e in graph.edges} | {graph.nodes[e.object].name for e in graph.edges}
-    singles = {normalise_name(n.name) for n in graph.nodes if not n.attributes and n.name not in linked}
+    """Our triplets; a node reads as its modifiers and head ("train track": head track, modifier
+    train), as FACTUAL names nodes by the whole compound."""
+    def label(i: int) -> str:
+        n = graph.nodes[i]
+        return " ".join((*getattr(n, "modifiers", ()), n.name))
+    triplets = {norm_triplet(label(e.subject), e.predicate, label(e.object)) for e in graph.edges}
+    triplets |= {norm_triplet(label(i), "is", a) for i, n in enumerate(graph.nodes) for a in n.attributes}
+    linked = {label(e.subject) for e in graph.edges} | {label(e.object) for e in graph.edges}
+    singles = {normalise_name(label(i)) for i, n in enumerate(graph.nodes) if not n.attributes and label(i) not in linked}
     return triplets, singles
 
 
