@@ -124,6 +124,7 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
     from dialogue.engine import DialogueEngine
     from dialogue.session import SessionLog
     from dialogue.similarity import Similarity, SimilarityError
+    from perception import wordnet
 
     from .paths import default_log_path
     from .wiring import AnnotatingChannel, WiringError, make_channel
@@ -132,6 +133,7 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
         scene, image = source.next()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
         sim.preload()  # the greeting need not wait for sentence-transformers; the first command does
+        wordnet.preload()  # nor for the WordNet tables (read from the cache in the background)
         engine = DialogueEngine(scene, options, sim=sim, warm_now=False)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:

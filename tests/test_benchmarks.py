@@ -43,3 +43,26 @@ def test_bench_serve_tiny_run_writes_json(tmp_path):
     assert data["one_session"]["n"] == 2 and data["concurrent"]["n"] == 6 and data["sessions"] == 3
     assert data["rss_sessions_open_mb"] > 0 and data["concurrent"]["command_p99_ms"] >= data["concurrent"]["command_p50_ms"]
     assert "| 3 at once | 6 |" in r.stdout and "added per session" in r.stdout
+def test_bench_refexp_reports_head_nouns_and_their_failures(tmp_path):
+    data = tmp_path / "refexp"
+    data.mkdir()
+    (data / "refexp_gt_5000.json").write_text(json.dumps([
+        {"refexp": "the white alarm clock on the table", "target_category": "clock"},
+        {"refexp": "a catcher in a blue jersey", "target_category": "person"},
+        {"refexp": "blue next to the girl feeding the giraffes", "target_category": "person"},
+    ]))
+    out = tmp_path / "refexp.json"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_refexp.py"), "--data", str(data),
+                        "--json", str(out)], capture_output=True, text=True, cwd=str(ROOT), timeout=300)
+    assert r.returncode == 0, r.stderr
+    res = json.loads(out.read_text())
+    assert res["expressions"] == 3
+    if res["wordnet"]:
+        assert res["head_matches_category"] == 2 and res["failures"][0]["head_to_category"] == "one -> person"
+    assert "| head -> category | count | example |" in r.stdout
+
+
+def test_bench_refexp_without_its_data_says_skipped(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_refexp.py"), "--data", str(tmp_path)],
+                       capture_output=True, text=True, cwd=str(ROOT), timeout=120)
+    assert r.returncode != 0 and "skipped:" in r.stderr and "Traceback" not in r.stderr
