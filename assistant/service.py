@@ -98,8 +98,11 @@ class Service:
             self.recogniser_error = str(exc)
 
     def _warm(self, scene: SceneGraph) -> None:
-        """Load the sentence model and embed the first scene's labels in the background."""
+        """Load the sentence model and the WordNet tables and embed the first scene's labels in the background."""
         try:
+            from perception import wordnet
+
+            wordnet.get()
             DialogueEngine(scene, self.options, sim=self.sim, warm_now=True)
         except Exception:  # noqa: BLE001 - the first command raises it again, in its session
             pass
