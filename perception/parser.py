@@ -165,9 +165,12 @@ def _known_name(words: list[str]) -> bool:
 
 def _split_head(words: list[str]) -> tuple[list[str], list[str]]:
     """(modifiers, head): the head is the longest known name of up to three words ending the
-    phrase ("alarm clock", "tv remote control" -> "remote control"), else the last word."""
+    phrase ("alarm clock", "tv remote control" -> "remote control"), a known name split in two
+    ("lap top" -> laptop, as a recogniser may write it), else the last word."""
     if len(words) > 1 and singular(words[-1]) in W.PORTION_NOUNS:
         words = words[:-1]      # "the sandwich piece", "orange slices": the thing itself
+    if len(words) >= 2 and _known_name(["".join(words[-2:])]):
+        return [w for w in words[:-2] if not w.isdigit()], ["".join(words[-2:])]   # "lap top" -> laptop
     for n in (3, 2):
         if len(words) >= n and _known_name(words[-n:]):
             return [w for w in words[:-n] if not w.isdigit()], [" ".join(words[-n:])]
