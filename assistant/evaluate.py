@@ -95,11 +95,23 @@ def _histogram(rows: list[CaseResult]) -> dict[str, int]:
 
 
 class _Scenes:
-    """Scene graphs per source, built once (photos go through the detector once per image)."""
+    """Scene graphs per source, built once (photos go through the detector once per image; their
+    :class:`~perception.second_look.FrameEvidence` is kept for the second look of every case)."""
 
-    def __init__(self, detector=None) -> None:
+    def __init__(self, detector=None, look=None) -> None:
         self._cache: dict[tuple[str, str], SceneGraph | str] = {}
+        self.evidence: dict[tuple[str, str], object] = {}
         self.detector = detector
+        self.look = look
+
+    def looker(self, case: Case, scene: SceneGraph, on_scene: Callable[[SceneGraph], None]):
+        """A fresh second look for one case (each case starts from the photo's first scene)."""
+        ev = self.evidence.get((str(case.source), str(case.image_id)))
+        if ev is None:
+            return None
+        from perception.second_look import SecondLook
+
+        return SecondLook(ev, scene, on_scene=on_scene)
 
     def get(self, case: Case) -> SceneGraph | str:
         key = (str(case.source), str(case.image_id))
@@ -114,7 +126,17 @@ class _Scenes:
             if case.image is not None:
                 from perception.image_graph import scene_from_image
 
-                return scene_from_image(str(case.image), self.detector)
+                if self.look is None:
+                    return scene_from_image(str(case.image), self.detector)
+                from dataclasses import replace
+
+                from perception.camera import read_image
+                from perception.image_graph import default_detector
+                from perception.second_look import FrameEvidence
+
+                ev = FrameEvidence([read_image(case.image)], self.detector or default_detector(), options=self.look)
+                self.evidence[(str(case.source), str(case.image_id))] = ev
+                return replace(ev.scene(), source=str(case.image), image_id=case.image.stem)
             from perception.loaders import load_scene
 
             return load_scene(case.source, case.image_id)
@@ -123,7 +145,8 @@ class _Scenes:
 
 
 def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed: int = 0,
-             channel_factory: Callable[[ScriptedChannel], Channel] | None = None) -> CaseResult:
+             channel_factory: Callable[[ScriptedChannel], Channel] | None = None,
+             looker_factory: Callable | None = None) -> CaseResult:
     from dialogue.engine import DialogueEngine
     from dialogue.session import Session
 
@@ -132,9 +155,16 @@ def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed:
     target_box = case.target_box if case.image is not None else (
         scene.object(case.target).box_xywh if case.target is not None else None)
     user = SimulatedUser(scene, target_box, seed=seed)
+
+    def on_scene(new: SceneGraph) -> None:  # the user sees what the second look added
+        user.scene = new
+
+    looker = looker_factory(case, scene, on_scene) if looker_factory else None
     scripted = ScriptedChannel([case.command], replier=user)
     channel = channel_factory(scripted) if channel_factory else scripted
-    report = Session(scene, channel, engine=DialogueEngine(scene, options, sim=sim)).run(max_commands=1)
+    engine = DialogueEngine(scene, options, sim=sim, looker=looker)
+    report = Session(scene, channel, engine=engine).run(max_commands=1)
+    scene = engine.scene
     result = report.results[0] if report.results else None
     transcript = tuple(("user" if e.kind == "heard" else "assistant", str(e.data.get("text", "")))
                        for e in report.events if e.kind in ("heard", "said"))
@@ -178,15 +208,17 @@ def _skip(case: Case, policy: str, reason: str) -> CaseResult:
 
 def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | None = None, seed: int = 0,
              progress: Callable[[str], None] | None = None,
-             channel_factory: Callable[[ScriptedChannel], Channel] | None = None, detector=None) -> Evaluation:
-    """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one)."""
+             channel_factory: Callable[[ScriptedChannel], Channel] | None = None, detector=None,
+             look=None) -> Evaluation:
+    """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one);
+    ``look`` (:class:`~perception.second_look.LookOptions`) gives photo cases a second look."""
     from dataclasses import replace
 
     from dialogue.similarity import Similarity
 
     base = base or DialogueOptions()
     sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
-    scenes = _Scenes(detector)
+    scenes = _Scenes(detector, look)
     results: list[CaseResult] = []
     total = len(cases) * len(policies)
     done = 0
@@ -197,13 +229,15 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
             if isinstance(scene, str):
                 results.append(_skip(case, policy, scene))
             else:
-                results.append(run_case(case, scene, options, sim, seed=seed + i, channel_factory=channel_factory))
+                results.append(run_case(case, scene, options, sim, seed=seed + i, channel_factory=channel_factory,
+                                        looker_factory=scenes.looker if look is not None else None))
             done += 1
             if progress:
                 r = results[-1]
                 mark = "skip" if r.status == "skipped" else ("ok" if r.success else "FAIL")
                 progress(f"[{done}/{total}] {policy:8s} {case.id}: {mark}")
-    return Evaluation(results, policies, {**base.as_dict(), "seed": seed})
+    settings = {**base.as_dict(), "seed": seed, "second_look": look.as_dict() if look is not None else None}
+    return Evaluation(results, policies, settings)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -224,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--score-min", type=float, default=None, help="detector score threshold for photo cases")
     p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                    help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
+    add_look_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
 
@@ -258,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     try:
         detector = _detector(args.score_min, args.class_score_min)
+        look_options(args)
     except ValueError as exc:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2
@@ -267,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory,
-                      detector=detector)
+                      detector=detector, look=look_options(args))
     except SimilarityError as exc:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2
@@ -286,6 +322,30 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\n{len(cases)} case(s) x {len(policies)} polic{'y' if len(policies) == 1 else 'ies'} in "
           f"{time.monotonic() - t0:.1f} s; report: {args.report}; histogram: {args.plot}")
     return 0
+
+
+def add_look_arguments(p: argparse.ArgumentParser) -> None:
+    """The second look's options, shared by ``assistant`` and ``assistant eval``."""
+    g = p.add_argument_group("second look (photos and cameras)")
+    g.add_argument("--second-look", choices=("on", "off"), default="on",
+                   help="look again for what a command names: lower threshold for that class, tiles, classifier (default on)")
+    g.add_argument("--no-classifier", action="store_true",
+                   help="no ImageNet classifier for nouns the detector has no class for")
+    g.add_argument("--no-tiles", action="store_true", help="no tiles in the second look")
+    g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for the named class (0.15)")
+    g.add_argument("--max-crops", type=int, default=None, help="second look: proposals classified per frame (24)")
+
+
+def look_options(args):
+    """LookOptions from the arguments (None with --second-look off); ValueError for bad values."""
+    if getattr(args, "second_look", "on") == "off":
+        return None
+    from perception.second_look import LookOptions
+
+    base = LookOptions()
+    return LookOptions(classifier=not args.no_classifier, tiles=0 if args.no_tiles else base.tiles,
+                       score_min=base.score_min if args.look_score_min is None else args.look_score_min,
+                       max_crops=base.max_crops if args.max_crops is None else args.max_crops)
 
 
 def _detector(score_min: float | None, class_items: list[str]):

@@ -26,7 +26,8 @@ from .asking import describe
 from .candidates import Candidate, MatchResult, drop, narrow_to
 from .channel import Expectation, Prompt, PromptKind, Utterance
 from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
-                     NotUnderstood, Parsed, Replied, Widened)
+                     LookedAgain, NotUnderstood, Parsed, Replied, Widened)
+from .honest import unknown_noun_text
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .result import GroundingResult
@@ -126,10 +127,13 @@ _STILL_UNSURE = "I'm sorry, I still don't know which one you mean."
 
 class DialogueEngine:
     """Pure dialogue core over one scene. ``parse`` is the language parser; ``warm_now=False``
-    embeds the scene's labels on the first command instead of now (while the model loads)."""
+    embeds the scene's labels on the first command instead of now (while the model loads).
+    ``looker`` (a :class:`perception.second_look.SceneLooker`) is asked to look again for what each
+    command names before it is matched; what it adds is logged as a ``looked_again`` event."""
 
     def __init__(self, scene: SceneGraph, options: DialogueOptions | None = None, sim: Similarity | None = None,
-                 parse: Callable[[str], LanguageGraph] | None = None, warm_now: bool = True) -> None:
+                 parse: Callable[[str], LanguageGraph] | None = None, warm_now: bool = True,
+                 looker=None) -> None:
         if parse is None:
             from perception.parser import parse as default_parse
             parse = default_parse
@@ -144,6 +148,8 @@ class DialogueEngine:
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
         self._cold = True
         self._spoken = False
+        self.looker = looker
+        self._unknown: frozenset[str] = frozenset()
         if warm_now:
             self._warm()
 
@@ -252,11 +258,23 @@ class DialogueEngine:
             self._fire("give_up")
             return self._turn([*events, NotUnderstood("no object named")],
                               Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"))
+        if self.looker is not None:
+            events.append(self._look_again(graph))
         result = self.policy.match(graph, self.scene, self.sim)
         self._fire("command", _Command(reading.text, graph, result, list(result.candidates)))
         events.append(Matched(tuple(c.object_id for c in result.candidates), tuple(c.tier for c in result.candidates),
                               result.stage, result.missing_name, result.positional_resolved, result.trace))
         return self._advance(events)
+
+    def _look_again(self, graph: LanguageGraph) -> Event:
+        """The second look: the looker may return a richer scene (new objects, new relations)."""
+        look = self.looker.look_again(graph, self.scene)
+        if look.scene is not self.scene:
+            self.scene = look.scene
+            self._cold = True
+            self._warm()
+        self._unknown = frozenset(look.unknown)
+        return LookedAgain(dict(look.log))
 
     # --- readings of an answer -------------------------------------------------------------------
     def _blank_reply(self, events: list[Event], reading: Reading) -> Turn:
@@ -341,6 +359,8 @@ class DialogueEngine:
                             rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
                             rejected_some=cmd.rejections > 0, widened=cmd.widened)
         move = self.policy.next_move(progress, self.scene)
+        if cmd.match.missing_name and cmd.match.missing_name in self._unknown:
+            move = replace(move, text=unknown_noun_text(move.text, cmd.match.missing_name))
         if move.kind == "ground" and move.object_id is not None:
             return self._finish("grounded", events, move.object_id)
         if move.kind == "not_found":

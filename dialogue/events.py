@@ -6,13 +6,13 @@ log line is ``{"t_s": ..., "kind": ..., **data}``). Readers (the evaluation, the
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 from perception.scene import ObjectId
 
 __all__ = ["Event", "Heard", "Parsed", "Matched", "Asked", "Replied", "Widened", "Corrected", "Grounded", "NotFound",
-           "Cancelled", "NotUnderstood", "Ignored", "Ended", "Failed", "Said"]
+           "Cancelled", "NotUnderstood", "Ignored", "Ended", "Failed", "Said", "LookedAgain"]
 
 
 @dataclass(frozen=True)
@@ -198,3 +198,17 @@ class Said(Event):
     text: str
     prompt_kind: str
     options: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class LookedAgain(Event):
+    """The second look at a photo or camera frame for what the command names
+    (:mod:`perception.second_look`): its requests, what it added and how, the nouns it cannot
+    recognise, its options and time, as the looker reported them."""
+
+    kind: ClassVar[str] = "looked_again"
+    report: dict = field(default_factory=dict)
+
+    @property
+    def data(self) -> dict[str, Any]:
+        return dict(self.report)

@@ -223,13 +223,17 @@ class CenterNetDetector:
         self._net = _read_onnx(self.model_path, "detector")
 
     def detect(self, image_bgr: np.ndarray) -> list[Detection]:
+        return self.detect_with(image_bgr, self.options)
+
+    def detect_with(self, image_bgr: np.ndarray, options: DetectorOptions) -> list[Detection]:
+        """Detections under other thresholds than this detector's (the second look reads every peak)."""
         image = as_bgr(image_bgr)
         h, w = image.shape[:2]
         resized = cv2.resize(image, (_CENTERNET_INPUT_PX, _CENTERNET_INPUT_PX), interpolation=cv2.INTER_LINEAR)
         blob = cv2.cvtColor(resized, cv2.COLOR_BGR2RGB).astype(np.float32)[None]  # 1x512x512x3, RGB 0-255
         self._net.setInput(blob)
         output = self._net.forward([_CENTERNET_OUTPUT])[0]
-        return decode_centernet(output, (w, h), self.class_names, self.options)
+        return decode_centernet(output, (w, h), self.class_names, options)
 
 
 def decode_yolov8(output: np.ndarray, class_names: Sequence[str], image_size_wh: tuple[int, int],
