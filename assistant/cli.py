@@ -42,6 +42,11 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                      help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
+    src.add_argument("--frames", type=int, default=3,
+                     help="--camera: detections voted over this many consecutive frames per command (default 3)")
+    from .evaluate import add_look_arguments
+
+    add_look_arguments(p)
     g = p.add_argument_group("grounding")
     g.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")
     g.add_argument("--threshold", type=float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
@@ -132,7 +137,7 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
         scene, image = source.next()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
         sim.preload()  # the greeting need not wait for sentence-transformers; the first command does
-        engine = DialogueEngine(scene, options, sim=sim, warm_now=False)
+        engine = DialogueEngine(scene, options, sim=sim, warm_now=False, looker=source.looker)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
         raise CliError(str(exc)) from None
@@ -144,6 +149,7 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
             channel.close()
             raise CliError(str(exc)) from None
         annotate.show(scene, image)
+        source.on_scene = annotate.show
         channel = annotate
     log_path = None if args.no_log else Path(args.log) if args.log else default_log_path()
     try:
@@ -205,7 +211,7 @@ def _sessions(source, scene, image, engine, channel, annotate, log, options, sim
         except WiringError as exc:
             print(f"assistant: {exc}", file=sys.stderr)
             return 0
-        engine = DialogueEngine(scene, options, sim=sim)
+        engine = DialogueEngine(scene, options, sim=sim, looker=source.looker)
         if annotate is not None:
             annotate.show(scene, image)
 

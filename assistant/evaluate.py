@@ -329,8 +329,9 @@ def add_look_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("second look (photos and cameras)")
     g.add_argument("--second-look", choices=("on", "off"), default="on",
                    help="look again for what a command names: lower threshold for that class, tiles, classifier (default on)")
-    g.add_argument("--no-classifier", action="store_true",
-                   help="no ImageNet classifier for nouns the detector has no class for")
+    g.add_argument("--classifier", action="store_true",
+                   help="also classify proposals with the ImageNet classifier for nouns the detector has no class for "
+                        "(off by default: it did not raise success on the photo suite)")
     g.add_argument("--no-tiles", action="store_true", help="no tiles in the second look")
     g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for the named class (0.15)")
     g.add_argument("--max-crops", type=int, default=None, help="second look: proposals classified per frame (24)")
@@ -343,7 +344,7 @@ def look_options(args):
     from perception.second_look import LookOptions
 
     base = LookOptions()
-    return LookOptions(classifier=not args.no_classifier, tiles=0 if args.no_tiles else base.tiles,
+    return LookOptions(classifier=bool(args.classifier), tiles=0 if args.no_tiles else base.tiles,
                        score_min=base.score_min if args.look_score_min is None else args.look_score_min,
                        max_crops=base.max_crops if args.max_crops is None else args.max_crops)
 

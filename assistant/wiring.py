@@ -17,13 +17,34 @@ class WiringError(Exception):
 
 
 class SceneSource:
-    """A scene file or a photo gives one scene; a camera (or video file) a fresh one per command."""
+    """A scene file or a photo gives one scene; a camera (or video file) a fresh one per command,
+    voted over ``--frames`` consecutive frames. For photos and cameras :attr:`looker` is the
+    second look of the latest frame (None for scene files or ``--second-look off``);
+    :attr:`on_scene` (scene, image) hears of every scene it adds to."""
 
     def __init__(self, args: Any) -> None:
         self.args = args
         self.camera = None
         self.image = None
+        self.looker = None
+        self.on_scene = None
         self.live = args.camera is not None
+        frames = getattr(args, "frames", 1)
+        if not isinstance(frames, int) or frames < 1:
+            raise WiringError(f"--frames: expected at least 1, got {frames}")
+        try:
+            from .evaluate import look_options
+
+            self.look = look_options(args) if hasattr(args, "second_look") else None
+            if self.look is not None and self.look.classifier:  # a missing model is a start-up line, not a fault later
+                from perception.classifier import imagenet_wnids, locate_classifier_weights
+
+                locate_classifier_weights()
+                imagenet_wnids()
+        except ValueError as exc:
+            raise WiringError(str(exc)) from None
+        except RuntimeError as exc:  # ClassifierError
+            raise WiringError(str(exc)) from None
         if self.live:
             from perception.camera import CameraError, ImageError, open_camera
 
@@ -66,22 +87,38 @@ class SceneSource:
         from dataclasses import replace
 
         from perception.camera import CameraError, ImageError, read_image
+        from perception.classifier import ClassifierError
         from perception.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
-        from perception.image_graph import scene_from_image
+        from perception.second_look import FrameEvidence, LookOptions, SecondLook
 
         try:
-            detector = CenterNetDetector(options=DetectorOptions(
-                score_min=self.args.score_min,
-                class_score_min=parse_class_thresholds(getattr(self.args, "class_score_min", []))))
+            detector = self._detector
+        except AttributeError:
+            detector = None
+        try:
+            if detector is None:
+                detector = self._detector = CenterNetDetector(options=DetectorOptions(
+                    score_min=self.args.score_min,
+                    class_score_min=parse_class_thresholds(getattr(self.args, "class_score_min", []))))
             if self.camera is not None:
-                frame = self.camera.read()
-                scene = replace(scene_from_image(frame, detector), source=f"camera {self.args.camera}")
-                return scene, frame
-            image = read_image(self.args.image)
-            return replace(scene_from_image(image, detector), source=str(self.args.image),
-                           image_id=Path(self.args.image).stem), image
-        except (CameraError, ImageError, DetectorError, ValueError) as exc:
+                frames = self.camera.read_frames(getattr(self.args, "frames", 1))
+                source, image_id = f"camera {self.args.camera}", None
+            else:
+                frames = [read_image(self.args.image)]
+                source, image_id = str(self.args.image), Path(self.args.image).stem
+            evidence = FrameEvidence(frames, detector, options=self.look or LookOptions(enabled=False))
+            scene = replace(evidence.scene(), source=source, image_id=image_id)
+            image = evidence.image
+            self.looker = None
+            if self.look is not None:
+                self.looker = SecondLook(evidence, scene, on_scene=lambda s: self._changed(s, image))
+            return scene, image
+        except (CameraError, ImageError, DetectorError, ClassifierError, ValueError) as exc:
             raise WiringError(str(exc).splitlines()[0]) from None
+
+    def _changed(self, scene: SceneGraph, image) -> None:
+        if self.on_scene is not None:
+            self.on_scene(scene, image)
 
 
 class AnnotatingChannel:

@@ -148,6 +148,20 @@ class CaptureSource:
         self.frames_read += 1
         return frame
 
+    def read_frames(self, count: int) -> list[np.ndarray]:
+        """``count`` consecutive frames of now (the first one as :meth:`read`, the rest straight after),
+        for voting detections over frames; a stream that ends early gives the frames it had."""
+        if count < 1:
+            raise ValueError(f"count: expected at least 1 frame, got {count}")
+        frames = [self.read()]
+        while len(frames) < count and self._cap is not None:
+            ok, frame = self._cap.read()
+            if not ok or frame is None or frame.size == 0:
+                break
+            self.frames_read += 1
+            frames.append(frame)
+        return frames
+
     def close(self) -> None:
         if self._cap is not None:
             self._cap.release()

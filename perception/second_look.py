@@ -53,11 +53,14 @@ class LookOptions:
     verify_max: int = 3              # ... or down to score_min when the classifier confirms it (crops per class)
     verify_prob_min: float = 0.1     # share of the classifier's probability on the class's ImageNet kin
     max_added_per_class: int = 4
-    classifier: bool = True          # nouns beyond the detector's classes
+    classifier: bool = False         # ImageNet classifier for nouns beyond the detector's classes (measured:
+                                     # it did not raise success on suites/photos.jsonl, so it is opt-in)
     max_crops: int = 8               # proposals classified per frame for nouns beyond the classes
     kin_prob_min: float = 0.2        # share of the classifier's probability on the noun's kin
     vote_share: float = 0.5          # several frames: seen in at least this share
-    when: str = "fewer"              # "fewer": only when the graph holds fewer than the command implies; "always"
+    when: str = "always"             # "always": the target's detector class is always looked for again,
+                                     # landmarks ("on the table") when the graph holds fewer than the
+                                     # command implies; "fewer": that rule for every noun
 
     def __post_init__(self) -> None:
         for name in ("score_min", "tile_score_min", "absent_score_min", "agree_score_min", "kin_prob_min",
@@ -65,6 +68,8 @@ class LookOptions:
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{name}: expected a value in 0..1, got {v}")
+        if self.when not in ("always", "fewer"):
+            raise ValueError(f"when: expected 'always' or 'fewer', got {self.when!r}")
         if self.tiles < 0 or self.max_crops < 0 or self.max_added_per_class < 1:
             raise ValueError("tiles / max_crops: expected >= 0, max_added_per_class >= 1")
 
@@ -79,6 +84,7 @@ class Request:
     noun: str
     need: int = 1
     colours: tuple[str, ...] = ()
+    target: bool = False             # the thing the person wants (not a landmark such as "the table")
 
 
 @dataclass(frozen=True)
@@ -107,8 +113,8 @@ def requests_from(graph: LanguageGraph) -> list[Request]:
         need = 2 if i in positional else 1
         colours = tuple(c for c in (canonical_colour(a) for a in node.attributes) if c)
         prev = out.get(noun)
-        if prev is None or need > prev.need:
-            out[noun] = Request(noun, need, colours)
+        if prev is None or need > prev.need or i == graph.target:
+            out[noun] = Request(noun, max(need, prev.need if prev else 1), colours, i == graph.target)
     return list(out.values())
 
 
@@ -275,7 +281,7 @@ class SecondLook:
             classes = detector_classes_for(req.noun, self.evidence.class_names)
             have = self._count(req, classes)
             log["requests"].append({"noun": req.noun, "need": req.need, "have": have, "classes": list(classes)})
-            if have >= req.need and (o.when != "always" or not classes):
+            if have >= req.need and (o.when != "always" or not classes or not req.target):
                 continue
             if classes:
                 for c in classes:
