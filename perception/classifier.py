@@ -111,19 +111,28 @@ def imagenet_kin(noun: str) -> frozenset[int]:
 
 
 def _wordnet_kin(words: set[str]) -> frozenset[int] | None:
-    """Classes whose synset is a word's noun synset or below it, by perception.wordnet; None without it."""
-    try:
-        from . import wordnet  # written on another branch; optional until it lands
-    except ImportError:
+    """Classes whose synset is a kind of (or the same thing as) a word's, by :mod:`perception.wordnet`;
+    None when WordNet is not available."""
+    from . import wordnet
+
+    wn = wordnet.get()
+    if wn is None:
         return None
-    covers = getattr(wordnet, "hyponym_wnids", None)
-    if covers is None:
-        return None
-    index = {w: i for i, w in enumerate(imagenet_wnids())}
+    senses = {k for w in words for k in wn.senses(w)}
+    if not senses:
+        return frozenset()
     out: set[int] = set()
-    for word in words:
-        out.update(index[w] for w in covers(word) if w in index)
+    for i, row in enumerate(_imagenet_rows(wn)):
+        if row is not None and senses & wn.ancestors(row).keys():
+            out.add(i)
     return frozenset(out)
+
+
+def _imagenet_rows(wn) -> list[int | None]:
+    """Each ImageNet class's synset as a row of the WordNet tables (its exact sense, not its lemma's)."""
+    wn.lemmas_of(imagenet_wnids()[0])  # builds the offset index
+    by_offset = getattr(wn, "_by_offset", {}) or {}
+    return [by_offset.get(int(w[1:])) for w in imagenet_wnids()]
 
 
 def crop_for_classifier(image_bgr: np.ndarray, box_xywh: Sequence[float], margin: float = 0.1,

@@ -17,7 +17,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .detector import Detection, DetectorOptions, as_bgr, box_iou_xywh, merge_duplicates
+from .detector import Detection, DetectorOptions, as_bgr, merge_detections
+from .scene import iou, merge_overlapping
 
 __all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "ALL_PEAKS"]
 
@@ -37,7 +38,7 @@ def select(all_peaks: Sequence[Detection], options: DetectorOptions) -> list[Det
     """What the detector returns under ``options`` from its peaks (same as running it again)."""
     found = [d for d in all_peaks if d.score >= options.threshold(d.class_name)
              and d.box_xywh[2] >= options.min_box_px and d.box_xywh[3] >= options.min_box_px]
-    return merge_duplicates(sorted(found, key=lambda d: -d.score), options.merge_iou)[: options.max_detections]
+    return merge_detections(sorted(found, key=lambda d: -d.score), options.merge_iou)[: options.max_detections]
 
 
 def tile_boxes(size_wh: tuple[int, int], grid: int = 2, overlap: float = 0.25) -> list[tuple[int, int, int, int]]:
@@ -78,14 +79,8 @@ def class_agnostic(detections: Sequence[Detection], iou_max: float = 0.6, min_ar
     """Distinct boxes, best score first: a box overlapping a better one by more than ``iou_max`` goes,
     and so do boxes under ``min_area_frac`` of the frame (when ``size_wh`` is known)."""
     area_min = size_wh[0] * size_wh[1] * min_area_frac if size_wh else 0.0
-    kept: list[tuple[float, float, float, float]] = []
-    for d in sorted(detections, key=lambda d: -d.score):
-        b = d.box_xywh
-        if b[2] * b[3] < area_min:
-            continue
-        if all(box_iou_xywh(b, k) <= iou_max for k in kept):
-            kept.append(tuple(b))
-    return kept
+    ranked = [d for d in sorted(detections, key=lambda d: -d.score) if d.box_xywh[2] * d.box_xywh[3] >= area_min]
+    return [tuple(k.box_xywh) for k, _ in merge_overlapping(ranked, lambda d: d.box_xywh, lambda a, b: True, iou_max)]
 
 
 def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min: float = 0.5) -> list[Detection]:
@@ -107,7 +102,7 @@ def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min:
             best, best_iou = None, iou_min
             for c in clusters:
                 if c["name"] == d.class_name and f not in c["frames"]:
-                    v = box_iou_xywh(_mean_box(c), d.box_xywh)
+                    v = iou(_mean_box(c), d.box_xywh)
                     if v >= best_iou:
                         best, best_iou = c, v
             if best is None:
@@ -119,7 +114,7 @@ def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min:
     need = max(1, math.ceil(min_share * n - 1e-9))
     out = [Detection(c["name"], round(float(np.mean(c["scores"])), 4), tuple(round(v, 2) for v in _mean_box(c)))
            for c in clusters if len(c["frames"]) >= need]
-    return merge_duplicates(out, 0.6)
+    return merge_detections(out, 0.6)
 
 
 def _mean_box(cluster: dict) -> tuple[float, float, float, float]:

@@ -27,13 +27,13 @@ from typing import Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from .detector import Detection, DetectorOptions, as_bgr, box_iou_xywh, coco_class_names, merge_duplicates
+from .detector import Detection, DetectorOptions, as_bgr, coco_class_names, merge_detections
 from .image_graph import ImageGraphOptions, build_scene_graph
 from .language import LanguageGraph
 from .lexicon import (GENERIC_NOUNS, REGION_NOUNS, canonical_colour, everyday_names, hypernym_covers,
                       normalise_name, synonyms_of)
 from .proposals import class_agnostic, peaks, select, tile_peaks, vote
-from .scene import SceneGraph, SceneObject
+from .scene import SceneGraph, SceneObject, iou, merge_overlapping
 
 __all__ = ["LookOptions", "LookResult", "SceneLooker", "FrameEvidence", "SecondLook", "Request",
            "requests_from", "detector_classes_for"]
@@ -177,9 +177,9 @@ class FrameEvidence:
         low = vote([[d for d in p if d.class_name == class_name and d.score >= full_min] for p in self._peaks],
                    o.vote_share)
         tiled = [d for d in self.tiles() if d.class_name == class_name and d.score >= tile_min]
-        found = merge_duplicates(low + tiled, self.detector_options.merge_iou)
+        found = merge_detections(low + tiled, self.detector_options.merge_iou)
         if not present:
-            found = merge_duplicates(found + self._agreed(class_name), self.detector_options.merge_iou)
+            found = merge_detections(found + self._agreed(class_name), self.detector_options.merge_iou)
         if not present and o.classifier and o.verify_max > 0:
             found += self._verified(class_name, found)
         return found
@@ -191,8 +191,8 @@ class FrameEvidence:
         tiled = [d for d in self.tiles() if d.class_name == class_name and d.score >= m]
         out = []
         for d in full:
-            best = max(tiled, key=lambda t: box_iou_xywh(d.box_xywh, t.box_xywh), default=None)
-            if best is not None and box_iou_xywh(d.box_xywh, best.box_xywh) >= 0.5:
+            best = max(tiled, key=lambda t: iou(d.box_xywh, t.box_xywh), default=None)
+            if best is not None and iou(d.box_xywh, best.box_xywh) >= 0.5:
                 box = tuple(round((a + b) / 2, 2) for a, b in zip(d.box_xywh, best.box_xywh))
                 out.append(Detection(class_name, max(d.score, best.score), box))
         return out
@@ -209,8 +209,8 @@ class FrameEvidence:
             return []
         weak = [d for d in self._peaks[-1] + self.tiles()
                 if d.class_name == class_name and o.score_min <= d.score < o.absent_score_min]
-        weak = [d for d in merge_duplicates(weak, self.detector_options.merge_iou)
-                if all(box_iou_xywh(d.box_xywh, k.box_xywh) <= 0.5 for k in found)][: o.verify_max]
+        weak = [d for d in merge_detections(weak, self.detector_options.merge_iou)
+                if all(iou(d.box_xywh, k.box_xywh) <= 0.5 for k in found)][: o.verify_max]
         if not weak:
             return []
         probs = self.crop_probabilities([d.box_xywh for d in weak])
@@ -328,7 +328,7 @@ class SecondLook:
         target = normalise_name(name)
         out = []
         for d in candidates:
-            if any(box_iou_xywh(d.box_xywh, k.box_xywh) > 0.5 and normalise_name(k.class_name) == target
+            if any(iou(d.box_xywh, k.box_xywh) > 0.5 and normalise_name(k.class_name) == target
                    for k in self.detections + out):
                 continue
             out.append(d)
@@ -348,7 +348,8 @@ class SecondLook:
         share = probs[:, kin].sum(axis=1)
         found = [Detection(req.noun, round(float(share[i]), 4), tuple(round(float(v), 2) for v in box))
                  for i, box in enumerate(self.evidence.proposals()) if share[i] >= self.evidence.options.kin_prob_min]
-        found = _nms(found, 0.5)
+        found = [k for k, _ in merge_overlapping(sorted(found, key=lambda d: -d.score), lambda d: d.box_xywh,
+                                                 lambda a, b: True, 0.5)]
         return [(d, f"classifier {d.score:.2f} on {req.noun} kin") for d in self._new(found, req.noun)]
 
     def _knowable(self, noun: str) -> bool:
@@ -358,10 +359,3 @@ class SecondLook:
             return True
         return any(hypernym_covers(noun, n) for c in self.evidence.class_names for n in (c, *everyday_names(c)))
 
-
-def _nms(dets: list[Detection], iou_max: float) -> list[Detection]:
-    kept: list[Detection] = []
-    for d in sorted(dets, key=lambda d: -d.score):
-        if all(box_iou_xywh(d.box_xywh, k.box_xywh) <= iou_max for k in kept):
-            kept.append(d)
-    return kept

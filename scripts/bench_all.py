@@ -30,7 +30,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "scripts"
 # run first (cheap, always has its data), the rest in name order
-ORDER = ("bench_grounding", "bench_startup", "bench_serve", "bench_parser", "bench_detector", "bench_speech")
+ORDER = ("bench_grounding", "bench_startup", "bench_serve", "bench_parser", "bench_detector", "bench_second_look",
+         "bench_speech")
 
 
 def python_exe() -> str:

@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""The second look, measured: detector recall/precision plain vs second look vs tiles, the
+classifier on household things, and the latency a command on a photo pays for it.
+
+1. Detector (the 20 COCO photos in ../shared/data/coco, IoU 0.5): **plain** (threshold 0.3);
+   **tiles** (plain plus every class on the 2x2 tiles at 0.3, merged per class); **second look**
+   (plain plus, for each class a command could name, that class's second look: full-frame peaks
+   >= 0.1 and tiles >= 0.15 when the photo's graph holds the class, else >= 0.3 or seen by the full
+   frame and a tile alike at >= 0.15), as if every class in the photo were named once.
+   Recall over all ground-truth boxes, precision over all kept boxes, time per frame.
+2. Classifier (the household targets of ``suites/photos.jsonl`` whose noun the detector has no
+   class for): how many a second look with the ImageNet classifier puts a box on (IoU >= 0.5),
+   and its time per frame (proposals classified in one batch).
+3. Latency per command on a photo: ``DialogueEngine.handle`` for the first command on a fresh photo
+   (the engine and sentence model warm), median over the suite's commands, second look off / on /
+   with the classifier; "typical" = commands naming a detector class (``--commands`` of them, spread
+   over the suite).
+
+    .venv/bin/python scripts/bench_second_look.py [--data DIR] [--suite suites/photos.jsonl] [--quick] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def detector_part(data: Path, limit: int | None) -> dict:
+    import cv2
+
+    from perception.detector import DetectorOptions, match_detections, merge_detections
+    from perception.image_graph import default_detector
+    from perception.proposals import tile_peaks
+    from perception.second_look import FrameEvidence, LookOptions
+
+    entries = json.loads((data / "boxes_compact.json").read_text())[:limit]
+    det = default_detector()
+    plain_opts = DetectorOptions()
+    modes = ("plain", "tiles", "second look")
+    hits = {m: 0 for m in modes}
+    kept_n = {m: 0 for m in modes}
+    tp = {m: 0 for m in modes}
+    times = {m: [] for m in modes}
+    gt_total = 0
+    for e in entries:
+        image = cv2.imread(str(data / "images" / e["file_name"]))
+        truths = [(o["category"], o["bbox_xywh"]) for o in e["objects"] if not o.get("iscrowd")]
+        gt_total += len(truths)
+        t0 = time.perf_counter()
+        ev = FrameEvidence([image], det, options=LookOptions())
+        plain = ev.detections
+        times["plain"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        tiled = [d for d in tile_peaks(det, image) if d.score >= plain_opts.score_min]
+        tiles = merge_detections(plain + tiled, plain_opts.merge_iou)
+        times["tiles"].append(times["plain"][-1] + time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        present = {d.class_name for d in plain}
+        extra = []
+        for c in sorted({name for name, _ in truths}):
+            extra += ev.class_candidates(c, c in present)[: LookOptions().max_added_per_class]
+        second = merge_detections(plain + extra, plain_opts.merge_iou)
+        times["second look"].append(times["plain"][-1] + time.perf_counter() - t0)
+        for mode, dets in (("plain", plain), ("tiles", tiles), ("second look", second)):
+            pairs = match_detections(dets, truths)
+            hits[mode] += len(set(pairs.values()))
+            tp[mode] += len(pairs)
+            kept_n[mode] += len(dets)
+    return {m: {"recall": round(hits[m] / max(1, gt_total), 3), "precision": round(tp[m] / max(1, kept_n[m]), 3),
+                "boxes": kept_n[m], "ms_per_frame": round(1000 * statistics.median(times[m]), 1)} for m in modes} | {
+        "gt": gt_total, "images": len(entries)}
+
+
+def _suite_cases(suite: Path):
+    from assistant.suite import load_suite
+
+    return [c for c in load_suite(suite) if c.image is not None and c.image.exists()]
+
+
+def classifier_part(suite: Path, limit: int | None) -> dict:
+    from perception.camera import read_image
+    from perception.detector import coco_class_names
+    from perception.image_graph import default_detector
+    from perception.parser import parse
+    from perception.scene import iou
+    from perception.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
+
+    cases = [c for c in _suite_cases(suite) if c.target_box is not None]
+    cases = [c for c in cases if not detector_classes_for(parse(c.command).target_node().name, coco_class_names())]
+    cases = cases[:limit]
+    found = {"without classifier": 0, "with classifier": 0}
+    unknown = 0
+    clf_s = []
+    evidence = {}
+    for case in cases:
+        graph = parse(case.command)
+        for mode, on in (("without classifier", False), ("with classifier", True)):
+            key = (str(case.image), on)
+            if key not in evidence:
+                evidence[key] = FrameEvidence([read_image(case.image)], default_detector(), options=LookOptions(classifier=on))
+            ev = evidence[key]
+            look = SecondLook(ev).look_again(graph)
+            if on and "classifier" in ev.timings_s and key not in dict(clf_s):
+                clf_s.append((key, ev.timings_s["classifier"]))
+            if on and look.unknown:
+                unknown += 1
+            found[mode] += any(iou(o.box_xywh, case.target_box) >= 0.5 for o in look.added)
+    return {"targets": len(cases), **found, "unknown_with_classifier": unknown,
+            "classifier_ms_per_frame": round(1000 * statistics.median([s for _, s in clf_s]), 1) if clf_s else None,
+            "crops_per_frame": LookOptions().max_crops}
+
+
+def latency_part(suite: Path, limit: int | None) -> dict:
+    from dataclasses import replace
+
+    from dialogue.channel import Utterance
+    from dialogue.engine import DialogueEngine
+    from dialogue.similarity import Similarity
+    from perception.camera import read_image
+    from perception.detector import coco_class_names
+    from perception.image_graph import default_detector
+    from perception.parser import parse
+    from perception.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
+
+    cases = _suite_cases(suite)
+    step = max(1, len(cases) // limit) if limit else 1
+    cases = cases[::step][:limit]
+    sim = Similarity()
+    sim.warm({"cup", "warm"})
+    modes = {"second look off": None, "second look on": LookOptions(), "with classifier": LookOptions(classifier=True)}
+    out: dict = {}
+    for mode, look in modes.items():
+        typical, other = [], []
+        for case in cases:
+            image = read_image(case.image)
+            t0 = time.perf_counter()  # a fresh frame: detection, scene graph, second look, grounding
+            ev = FrameEvidence([image], default_detector(), options=look or LookOptions(enabled=False))
+            scene = replace(ev.scene(), source=str(case.image))
+            engine = DialogueEngine(scene, sim=sim, looker=SecondLook(ev, scene) if look else None)
+            engine.handle(Utterance(case.command))
+            dt = time.perf_counter() - t0
+            named = detector_classes_for(parse(case.command).target_node().name, coco_class_names())
+            (typical if named else other).append(dt)
+        out[mode] = {"typical_s_median": round(statistics.median(typical), 3) if typical else None,
+                     "typical_commands": len(typical),
+                     "other_s_median": round(statistics.median(other), 3) if other else None,
+                     "other_commands": len(other)}
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "coco")
+    ap.add_argument("--suite", type=Path, default=ROOT / "suites" / "photos.jsonl")
+    ap.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    ap.add_argument("--quick", action="store_true", help="a few photos and commands only")
+    ap.add_argument("--commands", type=int, default=30, help="commands timed per mode, spread over the suite (30)")
+    args = ap.parse_args(argv)
+    if not (args.data / "boxes_compact.json").is_file():
+        print(f"bench_second_look: shared COCO data not found at {args.data}", file=sys.stderr)
+        return 2
+    if not args.suite.is_file():
+        print(f"bench_second_look: suite not found: {args.suite}", file=sys.stderr)
+        return 2
+    n = 4 if args.quick else None
+    det = detector_part(args.data, n)
+    clf = classifier_part(args.suite, 6 if args.quick else None)
+    lat = latency_part(args.suite, 8 if args.quick else args.commands)
+    print(f"Detector on {det['images']} COCO photos ({det['gt']} boxes, IoU 0.5):\n")
+    print("| mode | recall | precision | boxes | time per frame (ms) |\n|---|---|---|---|---|")
+    for m in ("plain", "tiles", "second look"):
+        r = det[m]
+        print(f"| {m} | {r['recall']:.2f} | {r['precision']:.2f} | {r['boxes']} | {r['ms_per_frame']:.0f} |")
+    print(f"\nHousehold targets the detector has no class for ({clf['targets']} in {args.suite.name}): a box on the "
+          f"target without the classifier {clf['without classifier']}, with it {clf['with classifier']} "
+          f"(ImageNet classifier on {clf['crops_per_frame']} proposals per frame: "
+          f"{clf['classifier_ms_per_frame']} ms per frame; {clf['unknown_with_classifier']} nouns it has no class for).\n")
+    print("| latency per command on a fresh photo | typical (detector class), median s | other nouns, median s |\n|---|---|---|")
+    for m, r in lat.items():
+        print(f"| {m} | {r['typical_s_median']} ({r['typical_commands']}) | {r['other_s_median']} ({r['other_commands']}) |")
+    if args.json:
+        args.json.write_text(json.dumps({"detector": det, "classifier": clf, "latency": lat}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""The second look: peaks, tiles, votes over frames, the look for a named thing, honest words, the
+ImageNet classifier. The real CenterNet and EfficientNet-Lite2 run on drawn pictures and (when
+../shared is there) on the Visual Genome photos."""
+from __future__ import annotations
+
+import io
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import SHARED, need_shared
+from dialogue.channel import Utterance
+from dialogue.engine import DialogueEngine
+from dialogue.honest import unknown_noun_text
+from perception.detector import Detection, DetectorOptions
+from perception.image_graph import default_detector
+from perception.parser import parse
+from perception.proposals import class_agnostic, peaks, select, tile_boxes, tile_peaks, vote
+from perception.scene import iou
+from perception.second_look import (FrameEvidence, LookOptions, SecondLook, SceneLooker, detector_classes_for,
+                                    requests_from)
+
+VG = SHARED / "data" / "vg" / "images"
+
+
+def drawn(disc=True, shift=0):
+    """A red disc over a flat rectangle: the real detector sees a red kite in it."""
+    img = np.full((360, 480, 3), 235, np.uint8)
+    cv2.rectangle(img, (60, 200), (420, 330), (40, 90, 160), -1)
+    if disc:
+        cv2.circle(img, (200 + shift, 160), 30, (30, 30, 200), -1)
+    return img
+
+
+def test_tiles_cover_the_frame_and_overlap():
+    tiles = tile_boxes((640, 480), 2, 0.25)
+    assert len(tiles) == 4
+    assert min(x for x, _, _, _ in tiles) == 0 and max(x + w for x, _, w, _ in tiles) == 640
+    assert max(y + h for _, y, _, h in tiles) == 480
+    (x0, _, w0, _), (x1, _, _, _) = tiles[0], tiles[1]
+    assert x1 < x0 + w0  # neighbours overlap
+    with pytest.raises(ValueError, match="grid"):
+        tile_boxes((640, 480), 0)
+
+
+def test_vote_keeps_what_most_frames_see_and_averages_boxes():
+    a = Detection("cup", 0.6, (10, 10, 20, 20))
+    frames = [[a, Detection("bowl", 0.4, (100, 100, 30, 30))],
+              [Detection("cup", 0.4, (12, 10, 20, 20))],
+              [Detection("cup", 0.5, (14, 10, 20, 20)), Detection("cup", 0.9, (300, 300, 10, 10))]]
+    out = vote(frames, 0.5)
+    assert [d.class_name for d in out] == ["cup"]  # the bowl and the second cup are seen once in three
+    assert out[0].box_xywh[0] == pytest.approx(12.0) and out[0].score == pytest.approx(0.5)
+    assert vote([[a]]) == [a] and vote([]) == []
+    assert len(vote(frames, 0.3)) == 3
+    with pytest.raises(ValueError, match="min_share"):
+        vote(frames, 0.0)
+
+
+def test_peaks_reproduce_the_detector_and_hold_everything_below_it():
+    det = default_detector()
+    img = drawn()
+    all_peaks = peaks(det, img)
+    assert len(all_peaks) >= 50 and all_peaks == sorted(all_peaks, key=lambda d: -d.score)
+    assert select(all_peaks, det.options) == det.detect(img)
+    assert any(d.score < det.options.score_min for d in all_peaks)
+    boxes = class_agnostic(all_peaks, 0.6, 0.002, (480, 360))
+    assert boxes and all(iou(a, b) < 0.6 for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    tiled = tile_peaks(det, img)
+    assert tiled and all(0 <= d.box_xywh[0] and d.box_xywh[0] + d.box_xywh[2] <= 480.5 for d in tiled)
+
+
+def test_requests_and_detector_classes():
+    graph = parse("the leftmost mug next to the sofa")
+    reqs = {r.noun: r for r in requests_from(graph)}
+    assert reqs["mug"].need == 2 and reqs["mug"].target and not reqs["sofa"].target
+    assert detector_classes_for("mug", ("cup", "couch")) == ("cup",)
+    assert detector_classes_for("sofa", ("cup", "couch")) == ("couch",)
+    assert detector_classes_for("lamp", ("cup", "couch")) == ()
+    assert [r.noun for r in requests_from(parse("the red thing"))] == []
+
+
+def test_frames_are_voted_into_one_scene():
+    det = default_detector()
+    seen = FrameEvidence([drawn(), drawn(shift=2), drawn(disc=False)], det)
+    gone = FrameEvidence([drawn(), drawn(disc=False), drawn(disc=False)], det)
+    assert "kite" in [d.class_name for d in seen.detections]  # seen in two frames of three
+    assert "kite" not in [d.class_name for d in gone.detections]  # seen in one of three
+    with pytest.raises(ValueError, match="at least one frame"):
+        FrameEvidence([], det)
+
+
+def test_second_look_finds_what_the_first_missed_and_logs_it():
+    img = cv2.imread(str(need_shared(VG / "4.jpg")))
+    ev = FrameEvidence([img], default_detector())
+    look = SecondLook(ev)
+    assert isinstance(look, SceneLooker)
+    assert "teddy bear" not in look.scene.names()  # under the detector's threshold
+    res = look.look_again(parse("the teddy bear on the sofa"))
+    bears = [o for o in res.added if o.name == "teddy bear"]
+    assert bears and iou(bears[0].box_xywh, (211, 251, 52, 57)) >= 0.5
+    assert res.scene.object(bears[0].id) is bears[0] and any(r.subject_id == bears[0].id for r in res.scene.relations)
+    assert [o.id for o in res.scene.objects[: len(look.scene.objects) - len(res.added)]] == \
+        list(range(1, len(res.scene.objects) - len(res.added) + 1))  # old objects keep their ids
+    entry = res.log["added"][0]
+    assert entry["name"] == "teddy bear" and "second look" in entry["how"] and res.log["options"]["score_min"] == 0.1
+    # nothing of a class the photo lacks, when the frame's views do not agree on it
+    assert SecondLook(ev).look_again(parse("the banana")).added == ()
+
+
+def test_unknown_nouns_are_reported_and_spoken_honestly():
+    img = cv2.imread(str(need_shared(VG / "5.jpg")))
+    ev = FrameEvidence([img], default_detector())
+    look = SecondLook(ev)
+    assert look.look_again(parse("the cork board")).unknown == ("cork board",)
+    engine = DialogueEngine(look.scene, looker=SecondLook(ev))
+    turn = engine.handle(Utterance("the cork board"))
+    assert [e.kind for e in turn.events][:3] == ["heard", "parsed", "looked_again"]
+    assert turn.prompts[0].text.startswith("I don't know what a cork board looks like yet; I can see: ")
+    turn = engine.handle(Utterance("the chair"))  # a detector class: never "don't know"
+    assert "don't know" not in turn.prompts[0].text
+
+
+def test_honest_wording():
+    assert unknown_noun_text("I can't see a heater. I can see: a cup.", "heater") == \
+        "I don't know what a heater looks like yet; I can see: a cup."
+    assert unknown_noun_text("I can't see an oven. Do you mean the red box?", "oven") == \
+        "I don't know what an oven looks like yet. Do you mean the red box?"
+    assert unknown_noun_text("Do you mean the cup?", "heater") == "Do you mean the cup?"
+
+
+def test_look_options_are_checked():
+    with pytest.raises(ValueError, match="score_min"):
+        LookOptions(score_min=1.5)
+    with pytest.raises(ValueError, match="when"):
+        LookOptions(when="sometimes")
+    assert LookOptions().as_dict()["classifier"] is False
+
+
+def test_cli_second_look_on_a_photo(monkeypatch, capsys):
+    from assistant.cli import main
+
+    photo = need_shared(VG / "4.jpg")
+    for flag, found in (("on", True), ("off", False)):
+        monkeypatch.setattr("sys.stdin", io.StringIO("the teddy bear on the sofa\n"))
+        assert main(["--image", str(photo), "--no-log", "--second-look", flag]) == 0
+        result = json.loads([ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("{")][-1])
+        assert (result["status"] == "grounded" and result["name"] == "teddy bear") is found
+
+
+def test_camera_frames_option(tmp_path, monkeypatch, capsys):
+    from assistant.cli import main
+    from perception.camera import open_camera
+
+    video = tmp_path / "cam.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (480, 360))
+    for _ in range(20):
+        writer.write(drawn())
+    writer.release()
+    cam = open_camera(str(video))
+    frames = cam.read_frames(3)
+    assert len(frames) == 3 and cam.frames_read == 5 + 3
+    cam.close()
+    monkeypatch.setattr("sys.stdin", io.StringIO("the kite\n"))
+    assert main(["--camera", str(video), "--frames", "4", "--no-log"]) == 0
+    assert '"name": "kite"' in capsys.readouterr().out
+    monkeypatch.setattr("sys.stdin", io.StringIO(""))
+    assert main(["--camera", str(video), "--frames", "0", "--no-log"]) == 2
+    assert "--frames: expected at least 1" in capsys.readouterr().err
