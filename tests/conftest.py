@@ -14,6 +14,19 @@ SHARED = ROOT.parent / "shared"
 VG_SCENES = SHARED / "data" / "vg" / "scene_graphs.json"
 
 
+def write_video(path: Path, frames, fps: float = 10.0) -> Path:
+    """An MJPG video of the given BGR frames (what --camera reads in tests: no camera here)."""
+    import cv2
+
+    frames = list(frames)
+    h, w = frames[0].shape[:2]
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (w, h))
+    for f in frames:
+        writer.write(f)
+    writer.release()
+    return path
+
+
 def need_shared(path: Path) -> Path:
     if not path.exists():
         pytest.skip(f"needs {path} (../shared is absent on this machine)")

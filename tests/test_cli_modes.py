@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from assistant.cli import main
-from conftest import SHARED, need_shared
+from conftest import SHARED, need_shared, write_video
 
 
 def drawn_picture():
@@ -57,11 +57,7 @@ def test_coco_photo_question_has_distinguishable_options(tmp_path, monkeypatch, 
 
 
 def test_camera_mode_reads_a_fresh_frame_per_command(tmp_path, monkeypatch, capsys):
-    video = tmp_path / "cam.avi"
-    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (480, 360))
-    for _ in range(30):
-        writer.write(drawn_picture())
-    writer.release()
+    video = write_video(tmp_path / "cam.avi", [drawn_picture()] * 30)
     code, out, _ = run(monkeypatch, capsys, ["--camera", str(video)], "the kite\nthe red kite\n")
     assert code == 0
     results = [json.loads(line) for line in out.splitlines() if line.startswith("{")]

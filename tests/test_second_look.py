@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from conftest import SHARED, need_shared
+from conftest import SHARED, need_shared, write_video
 from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.honest import unknown_noun_text
@@ -154,11 +154,7 @@ def test_camera_frames_option(tmp_path, monkeypatch, capsys):
     from assistant.cli import main
     from perception.camera import open_camera
 
-    video = tmp_path / "cam.avi"
-    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (480, 360))
-    for _ in range(20):
-        writer.write(drawn())
-    writer.release()
+    video = write_video(tmp_path / "cam.avi", [drawn()] * 20)
     cam = open_camera(str(video))
     frames = cam.read_frames(3)
     assert len(frames) == 3 and cam.frames_read == 5 + 3
