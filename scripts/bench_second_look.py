@@ -136,21 +136,22 @@ def latency_part(suite: Path, limit: int | None) -> dict:
     modes = {"second look off": None, "second look on": LookOptions(), "with classifier": LookOptions(classifier=True)}
     out: dict = {}
     for mode, look in modes.items():
-        typical, other = [], []
+        typical, other, cpu = [], [], []
         for case in cases:
             image = read_image(case.image)
-            t0 = time.perf_counter()  # a fresh frame: detection, scene graph, second look, grounding
+            t0, c0 = time.perf_counter(), time.process_time()  # a fresh frame: detect, build, look, ground
             ev = FrameEvidence([image], default_detector(), options=look or LookOptions(enabled=False))
             scene = replace(ev.scene(), source=str(case.image))
             engine = DialogueEngine(scene, sim=sim, looker=SecondLook(ev, scene) if look else None)
             engine.handle(Utterance(case.command))
             dt = time.perf_counter() - t0
+            cpu.append(time.process_time() - c0)
             named = detector_classes_for(parse(case.command).target_node().name, coco_class_names())
             (typical if named else other).append(dt)
         out[mode] = {"typical_s_median": round(statistics.median(typical), 3) if typical else None,
                      "typical_commands": len(typical),
                      "other_s_median": round(statistics.median(other), 3) if other else None,
-                     "other_commands": len(other)}
+                     "other_commands": len(other), "cpu_s_median": round(statistics.median(cpu), 3)}
     return out
 
 
@@ -161,6 +162,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, help="also write the figures as JSON here")
     ap.add_argument("--quick", action="store_true", help="a few photos and commands only")
     ap.add_argument("--commands", type=int, default=30, help="commands timed per mode, spread over the suite (30)")
+    ap.add_argument("--parts", default="detector,classifier,latency", help="which parts to run (comma-separated)")
     args = ap.parse_args(argv)
     if not (args.data / "boxes_compact.json").is_file():
         print(f"bench_second_look: shared COCO data not found at {args.data}", file=sys.stderr)
@@ -169,24 +171,44 @@ def main(argv=None) -> int:
         print(f"bench_second_look: suite not found: {args.suite}", file=sys.stderr)
         return 2
     n = 4 if args.quick else None
-    det = detector_part(args.data, n)
-    clf = classifier_part(args.suite, 6 if args.quick else None)
-    lat = latency_part(args.suite, 8 if args.quick else args.commands)
+    parts = {p.strip() for p in args.parts.split(",")}
+    out = {}
+    if "detector" in parts:
+        out["detector"] = det = detector_part(args.data, n)
+        print_detector(det)
+    if "classifier" in parts:
+        out["classifier"] = clf = classifier_part(args.suite, 6 if args.quick else None)
+        print_classifier(clf, args.suite)
+    if "latency" in parts:
+        out["latency"] = lat = latency_part(args.suite, 8 if args.quick else args.commands)
+        print_latency(lat)
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+def print_detector(det: dict) -> None:
     print(f"Detector on {det['images']} COCO photos ({det['gt']} boxes, IoU 0.5):\n")
     print("| mode | recall | precision | boxes | time per frame (ms) |\n|---|---|---|---|---|")
     for m in ("plain", "tiles", "second look"):
         r = det[m]
         print(f"| {m} | {r['recall']:.2f} | {r['precision']:.2f} | {r['boxes']} | {r['ms_per_frame']:.0f} |")
-    print(f"\nHousehold targets the detector has no class for ({clf['targets']} in {args.suite.name}): a box on the "
+    print()
+
+
+def print_classifier(clf: dict, suite: Path) -> None:
+    print(f"Household targets the detector has no class for ({clf['targets']} in {suite.name}): a box on the "
           f"target without the classifier {clf['without classifier']}, with it {clf['with classifier']} "
           f"(ImageNet classifier on {clf['crops_per_frame']} proposals per frame: "
           f"{clf['classifier_ms_per_frame']} ms per frame; {clf['unknown_with_classifier']} nouns it has no class for).\n")
-    print("| latency per command on a fresh photo | typical (detector class), median s | other nouns, median s |\n|---|---|---|")
+
+
+def print_latency(lat: dict) -> None:
+    print("| latency per command on a fresh photo | typical (detector class), median s | other nouns, median s "
+          "| CPU s per command (all), median |\n|---|---|---|---|")
     for m, r in lat.items():
-        print(f"| {m} | {r['typical_s_median']} ({r['typical_commands']}) | {r['other_s_median']} ({r['other_commands']}) |")
-    if args.json:
-        args.json.write_text(json.dumps({"detector": det, "classifier": clf, "latency": lat}, indent=1) + "\n")
-    return 0
+        print(f"| {m} | {r['typical_s_median']} ({r['typical_commands']}) | {r['other_s_median']} "
+              f"({r['other_commands']}) | {r['cpu_s_median']} |")
 
 
 if __name__ == "__main__":
