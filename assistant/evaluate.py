@@ -328,13 +328,13 @@ def add_look_arguments(p: argparse.ArgumentParser) -> None:
     """The second look's options, shared by ``assistant`` and ``assistant eval``."""
     g = p.add_argument_group("second look (photos and cameras)")
     g.add_argument("--second-look", choices=("on", "off"), default="on",
-                   help="look again for what a command names: lower threshold for that class, tiles, classifier (default on)")
+                   help="look again for what a command names: a lower threshold for that class only, tiles (default on)")
     g.add_argument("--classifier", action="store_true",
                    help="also classify proposals with the ImageNet classifier for nouns the detector has no class for "
                         "(off by default: it did not raise success on the photo suite)")
     g.add_argument("--no-tiles", action="store_true", help="no tiles in the second look")
-    g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for the named class (0.15)")
-    g.add_argument("--max-crops", type=int, default=None, help="second look: proposals classified per frame (24)")
+    g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for a named class the frame holds (0.1)")
+    g.add_argument("--max-crops", type=int, default=None, help="second look with --classifier: proposals classified per frame (8)")
 
 
 def look_options(args):

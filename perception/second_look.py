@@ -67,7 +67,7 @@ class LookOptions:
                      "verify_prob_min"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
-                raise ValueError(f"{name}: expected a value in 0..1, got {v}")
+                raise ValueError(f"second look {name}: expected a value in 0..1, got {v}")
         if self.when not in ("always", "fewer"):
             raise ValueError(f"when: expected 'always' or 'fewer', got {self.when!r}")
         if self.tiles < 0 or self.max_crops < 0 or self.max_added_per_class < 1:
