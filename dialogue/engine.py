@@ -12,7 +12,7 @@ command; ``grounding`` is the engine deciding (matching or taking an answer) wit
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Callable
 
