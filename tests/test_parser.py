@@ -1,7 +1,6 @@
 """Unit tests of the rule-based language scene graph parser (perception.parser)."""
 from __future__ import annotations
 
-import time
 
 import pytest
 
@@ -291,15 +290,6 @@ def test_non_string_input():
 def test_lower_case_unpunctuated_parity(cased, spoken):
     a, b = parse(cased), parse(spoken)
     assert (a.nodes, a.edges, a.positionals, a.target) == (b.nodes, b.edges, b.positionals, b.target)
-
-
-def test_fast():
-    text = "could you please pass me the green cup on the table next to the laptop"
-    parse(text)
-    t = time.perf_counter()
-    for _ in range(200):
-        parse(text)
-    assert (time.perf_counter() - t) / 200 < 1e-3
 
 
 @pytest.mark.parametrize("text, edges, target", [

@@ -114,11 +114,11 @@ def test_unknown_nouns_are_reported_and_spoken_honestly():
     img = cv2.imread(str(need_shared(VG / "5.jpg")))
     ev = FrameEvidence([img], default_detector())
     look = SecondLook(ev)
-    assert look.look_again(parse("the cork board")).unknown == ("cork board",)
+    assert look.look_again(parse("the radiator")).unknown == ("radiator",)
     engine = DialogueEngine(look.scene, looker=SecondLook(ev))
-    turn = engine.handle(Utterance("the cork board"))
+    turn = engine.handle(Utterance("the radiator"))
     assert [e.kind for e in turn.events][:3] == ["heard", "parsed", "looked_again"]
-    assert turn.prompts[0].text.startswith("I don't know what a cork board looks like yet; I can see: ")
+    assert turn.prompts[0].text.startswith("I don't know what a radiator looks like yet; I can see: ")
     turn = engine.handle(Utterance("the chair"))  # a detector class: never "don't know"
     assert "don't know" not in turn.prompts[0].text
 
