@@ -8,13 +8,16 @@ it (:func:`describe_among`). Algorithm 1 of the paper lives with its policy in
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import REGION_NOUNS, kinds_alike, predicate_group
+from perception.lexicon import REGION_NOUNS, canonical_colour, inverse_groups, kinds_alike, predicate_group, size_group
+from perception.parser_words import MATERIALS
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
+from .closest import modifier_fit, name_closeness
 from .similarity import Similarity, WordMatch
 
 __all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among"]
@@ -47,17 +50,20 @@ def _edge_quality(edge: Edge, graph: LanguageGraph, obj: SceneObject, scene: Sce
     best, best_rel = "missing", None
     rank = {"missing": 0, "contradiction": 1, "partial": 2, "exact": 3}
     symmetric = bool(predicate_group(edge.predicate) & _SYMMETRIC)
+    inverse = inverse_groups(edge.predicate)
     for r in scene.relations_of(obj.id):
         forward = (r.subject_id == obj.id) == target_is_subject
-        if not forward and not (symmetric and predicate_group(r.predicate) & _SYMMETRIC):
+        inverted = not forward and bool(inverse & predicate_group(r.predicate))
+        if not forward and not inverted and not (symmetric and predicate_group(r.predicate) & _SYMMETRIC):
             continue
         other_obj = scene.object(r.object_id if r.subject_id == obj.id else r.subject_id)
         if other_obj.id == obj.id or not sim.name(other.name, other_obj.names).ok:
             continue
         if any(sim.attribute(a, other_obj.attributes).how == "contradiction" for a in other.attributes):
             continue
-        p = sim.predicate(edge.predicate, r.predicate)
-        q = "exact" if p.ok else ("contradiction" if p.how == "contradiction" else "partial")
+        # "the rug under the table" is the scene's "table on rug", read from the other side
+        p = WordMatch(1.0, "inverse") if inverted else sim.predicate(edge.predicate, r.predicate)
+        q = "exact" if p.ok or inverted else ("contradiction" if p.how == "contradiction" else "partial")
         if rank[q] > rank[best]:
             best, best_rel = q, r
     return best, best_rel
@@ -70,26 +76,102 @@ def _evaluate(obj: SceneObject, name: WordMatch, graph: LanguageGraph, scene: Sc
     node = graph.target_node()
     contra = partial = unknown = 0
     notes: list[str] = []
+    unjudged = 0
     for a in node.attributes:
         how = sim.attribute(a, obj.attributes).how
         if how == "contradiction":
             contra += 1
             notes.append(f"not {a}")
         elif how not in ("exact", "embedding"):
-            unknown += 1
+            if _judged(a, scene):
+                unknown += 1
+            else:
+                unjudged += 1       # "many buttoned", "comfy": words this scene graph never uses rank only
     first_rel = None
     for e in graph.edges:
         if graph.target not in (e.subject, e.object):
             continue
         q, rel = _edge_quality(e, graph, obj, scene, sim)
         first_rel = first_rel or rel
+        if q == "missing" and _feature(e, graph, obj, scene, sim):
+            continue                # "pillow with grey stripes": no stripes object, a striped pillow
         if q == "missing":
             contra += 1
         elif q != "exact":
             partial += 1
             notes.append(f"{rel.predicate if rel else '?'} instead of {e.predicate}")
-    return Candidate(obj.id, name.how, tier=(contra, partial, unknown), score=name.score,
-                     relation=first_rel, notes=tuple(notes))
+    matched, unmatched = modifier_fit(node, obj, sim)   # words before the head rank, never veto
+    return Candidate(obj.id, name.how, tier=(contra, partial, unknown),
+                     score=name.score + _MODIFIER_WEIGHT * (matched - unmatched - unjudged), relation=first_rel,
+                     notes=tuple(notes))
+
+
+def _judged(attribute: str, scene: SceneGraph) -> bool:
+    """Whether the scene graph can say yes or no to an attribute: colours, sizes, materials, and
+    any word it uses as an attribute somewhere."""
+    return bool(canonical_colour(attribute) or size_group(attribute) or attribute in MATERIALS
+                or attribute in _scene_attributes(scene))
+
+
+@functools.lru_cache(maxsize=16)
+def _scene_attributes(scene: SceneGraph) -> frozenset[str]:
+    return frozenset(w for o in scene.objects for a in o.attributes for w in (a, *a.split()))
+
+
+def _feature(edge: Edge, graph: LanguageGraph, obj: SceneObject, scene: SceneGraph, sim: Similarity) -> bool:
+    """An edge to something no object is named after that the target has as an attribute:
+    "with grey stripes" of a striped pillow, "with flowers" of a floral cushion."""
+    if edge.subject != graph.target:
+        return False
+    other = graph.nodes[edge.object]
+    if any(sim.name(other.name, o.names).ok for o in scene.objects):
+        return False
+    stem = other.name.rstrip("es") if len(other.name) > 4 else other.name
+    return sim.attribute(other.name, obj.attributes).ok or any(a.startswith(stem) for a in obj.attributes)
+
+
+_MODIFIER_WEIGHT = 0.02
+_STRONG_NAMES = frozenset({"exact", "alias", "synonym", "hypernym", "generic"})
+
+
+def _prefer_named(kept: list[Candidate], graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> list[Candidate]:
+    """Among equally good candidates, the ones named outright beat ones that are only a close kind
+    ("the alarm clock": an alarm clock before a clock), and the ones a modifier names beat the rest
+    ("the tv stand" before another stand)."""
+    if len(kept) < 2:
+        return kept
+    strong = [c for c in kept if c.name_how in _STRONG_NAMES]
+    if strong and len(strong) < len(kept):
+        kept = strong
+    node = graph.target_node()
+    if node.modifiers:
+        fit = {c.object_id: modifier_fit(node, scene.object(c.object_id), sim)[0] for c in kept}
+        most = max(fit.values())
+        if most > 0:
+            kept = [c for c in kept if fit[c.object_id] == most]
+    return kept
+
+
+def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: list[Candidate]) -> list[Candidate]:
+    """When no object has the name: objects whose name is close to it (WordNet, embeddings, a
+    modifier naming them, the whole a part belongs to: "the arm of the man" offers the man), with
+    what of the rest of the command they fit. Scored by closeness."""
+    node = graph.target_node()
+    fit_ids = {c.object_id for c in fits}
+    wholes = tuple(graph.nodes[e.subject].name for e in graph.edges if e.object == graph.target and e.predicate == "has")
+    near = {o.id: name_closeness(node, o, sim, wholes)[0] for o in scene.objects}
+    top = max(near.values(), default=0.0)
+    out = []
+    for o in scene.objects:
+        # the closest few: a name within a small margin of the best one, or the rest of the command
+        if o.id not in fit_ids and (near[o.id] <= 0.0 or near[o.id] < top - _CLOSE_MARGIN):
+            continue
+        c = _evaluate(o, WordMatch(0.0, "none"), graph, scene, sim)
+        out.append(replace(c, score=near[o.id] + c.score))
+    return out
+
+
+_CLOSE_MARGIN = 0.05
 
 
 def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:
@@ -131,8 +213,10 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         # evidence: every edge reaches the right object (maybe under another predicate) and at
         # least one edge or attribute was actually found
         said = len(node.attributes) + sum(1 for e in graph.edges if graph.target in (e.subject, e.object))
-        cands = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
-        trace.append(f"no '{node.name}': {len(cands)} objects fit the rest of the command")
+        fits = [c for c in cands if c.tier[0] == 0 and said - c.tier[2] > 0]
+        trace.append(f"no '{node.name}': {len(fits)} objects fit the rest of the command")
+        cands = _closest(graph, scene, sim, fits)
+        trace.append(f"closest to '{node.name}' or fitting the rest: {len(cands)}")
         if not cands:  # nothing fits the rest either: offer things of the same kind ("a cat" for "the dog")
             alike = [(o, sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0) for o, _ in pool
                      if any(kinds_alike(node.name, n) for n in o.names)]
@@ -150,6 +234,7 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         kept = sorted((c for c in cands if c.tier[0] == least), key=lambda c: (c.tier, -c.score))
     else:
         kept = sorted((c for c in cands if c.tier == best), key=lambda c: -c.score)
+        kept = _prefer_named(kept, graph, scene, sim)
     trace.append(f"best tier {best}: {len(kept)} of {len(cands)}")
     kept = merge_duplicates(kept, scene, duplicate_iou)
     resolved = False
