@@ -260,7 +260,7 @@ class DialogueEngine:
         readings = readings_of(self._utterance)
         if readings:  # several readings of speech: go on with the one the scene fits best
             top = text
-            belief, text, graph, result = choose_reading(readings, text, self.parse,
+            belief, text, graph, result = choose_reading(readings, text, self._command_graph,
                                                          lambda g: self.policy.match(g, self.scene, self.sim))
             if text != top:  # logged when the belief goes on with another reading than the top one
                 events.append(Believed("reading", text, belief.to_json()))
@@ -363,6 +363,11 @@ class DialogueEngine:
                 cmd.candidates = corrected
                 events.append(Corrected(tuple(c.object_id for c in corrected)))
         return self._advance(events)
+
+    def _command_graph(self, text: str) -> LanguageGraph:
+        """A reading of a spoken command parsed as a typed command would be (command verbs read)."""
+        r = understand(text, None, self.scene, parse=self.parse, sim=self.sim, policy=self.policy, spoken=True)
+        return r.graph if r.graph is not None else self.parse(text)
 
     def _read(self, text: str, move: Move):
         """What one reading of a spoken answer picks (for weighing the readings of an answer)."""

@@ -38,6 +38,9 @@ class Believed(Event):
         return {"step": self.step, "text": self.text, **self.belief}
 
 
+SWITCH_FIT = 0.3   # another reading replaces the top one only when the scene fits it at least this well
+
+
 def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:
     """The readings of an utterance with several (speech); () for one certain reading (text)."""
     if utterance is None or len(utterance.alternatives) < 2:
@@ -50,7 +53,7 @@ def choose_reading(readings, text: str, parse: Callable[[str], LanguageGraph],
     """(belief, text to go on with, its graph, its match result or None) for a spoken command."""
     belief, best, parsed = command_belief(readings, parse, match)
     chosen = readings[best][0]
-    if belief.readings[best].fit <= 0 or chosen == text:
+    if belief.readings[best].fit < SWITCH_FIT or chosen == text:   # a reading whose noun is absent is no better
         graph, result = next(((g, r) for (t, _), (g, r) in zip(readings, parsed) if t == text), (None, None))
         return belief, text, graph, result
     graph, result = parsed[best]
