@@ -68,6 +68,15 @@ def _describe_bytes(data: bytes) -> str:
     return f"{len(data)} bytes starting {head[:4].hex()}"
 
 
+def _check_unicode(text: str) -> None:
+    """JSON lets a client send a lone surrogate (``"\\ud800"``), which no UTF-8 log or reply can hold."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise ProtocolError(f"text: expected valid Unicode, got a lone surrogate {text[exc.start]!r} "
+                            f"at character {exc.start + 1}") from None
+
+
 def parse_binary_message(data: bytes, limits: "Limits") -> ClientMessage:
     """A binary WebSocket message: WAV bytes (an utterance) or JPEG/PNG bytes (a frame)."""
     kind = sniff_bytes(data)
@@ -85,13 +94,15 @@ def parse_text_message(raw: str, limits: "Limits") -> ClientMessage:
         data = json.loads(raw)
     except ValueError as exc:
         raise ProtocolError(f"expected a JSON object, got unparsable text ({exc.msg} at column {exc.colno})") from None
+    except RecursionError:
+        raise ProtocolError("expected a JSON object, got JSON nested too deeply to read") from None
     if not isinstance(data, dict):
         raise ProtocolError(f"expected a JSON object, got {type(data).__name__}")
     kind = data.get("type")
     if kind not in CLIENT_TYPES:
         raise ProtocolError(f"expected type one of {', '.join(CLIENT_TYPES)}, got {kind!r}")
     v = data.get("v", VERSION)
-    if v != VERSION:
+    if isinstance(v, bool) or not isinstance(v, int) or v != VERSION:   # true == 1 and 1.0 == 1 are not versions
         raise ProtocolError(f"expected protocol version {VERSION}, got {v!r}")
     if kind == "text":
         text = data.get("text")
@@ -99,6 +110,7 @@ def parse_text_message(raw: str, limits: "Limits") -> ClientMessage:
             raise ProtocolError(f"text: expected a string, got {type(text).__name__}")
         if len(text) > limits.max_text_chars:
             raise ProtocolError(f"text too long: expected at most {limits.max_text_chars} characters, got {len(text)}")
+        _check_unicode(text)
         return ClientMessage("text", text=text)
     if kind in ("audio", "frame"):
         field_name = "wav_b64" if kind == "audio" else "image_b64"

@@ -167,7 +167,10 @@ def test_bad_messages_get_one_error_line_and_the_connection_stays(server):
                       ('{"type": "text", "text": 5}', "text: expected a string"),
                       (json.dumps({"type": "text", "text": "x" * 5000}), "text too long"),
                       ('{"type": "audio", "wav_b64": "aGVsbG8="}', "audio: expected WAV bytes"),
-                      ('{"type": "text", "text": "hi", "v": 7}', "expected protocol version 1")):
+                      ('{"type": "text", "text": "hi", "v": 7}', "expected protocol version 1"),
+                      ('{"type": "ping", "v": true}', "expected protocol version 1"),
+                      ("[" * 100_000 + "]" * 100_000, "expected a JSON object, got JSON nested too deeply"),
+                      ('{"type": "text", "text": "\\ud800 cup"}', "text: expected valid Unicode")):
         c.ws.send(bad)
         msg = c.until("error")[-1]
         assert msg["error"].startswith(want) and "\n" not in msg["error"], msg
