@@ -59,7 +59,10 @@ def build_serve_parser() -> argparse.ArgumentParser:
 def _limits(args: argparse.Namespace) -> Limits:
     try:
         frame, audio = args.max_frame_bytes, args.max_audio_bytes
-        return Limits(max_message_bytes=max(frame, audio) * 4 // 3 + 4096, max_frame_bytes=frame,
+        # A WebSocket message may be twice the largest bound in base64, so a frame or a WAV over its
+        # bound (JSON or binary) gets the one-line error and the connection stays; only a message
+        # beyond that is cut off by the server (close code 1009).
+        return Limits(max_message_bytes=2 * (max(frame, audio) * 4 // 3) + 4096, max_frame_bytes=frame,
                       max_audio_bytes=audio, max_text_chars=args.max_text_chars)
     except ValueError as exc:
         raise ServeError(str(exc)) from None

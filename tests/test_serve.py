@@ -176,6 +176,8 @@ def test_bad_messages_get_one_error_line_and_the_connection_stays(server):
         assert msg["error"].startswith(want) and "\n" not in msg["error"], msg
     c.send_bytes(b"hello there")
     assert "expected WAV, JPEG or PNG" in c.until("error")[-1]["error"]
+    c.send(type="frame", image_b64=b64(b"\xff\xd8\xff" + bytes(2_100_000)))   # the same, as base64 in JSON
+    assert c.until("error")[-1]["error"].startswith("frame too large: expected at most 2000000 bytes")
     c.send_bytes(b"RIFF\x00\x00\x00\x00WAVEjunk")
     assert "WAV" in c.until("error")[-1]["error"]
     assert c.say("the cup")[-1]["kind"] == "question"          # still talking
