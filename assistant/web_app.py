@@ -148,7 +148,16 @@ def create_app(service: Service, access: AccessPolicy, limits: Limits) -> Starle
     routes = [Route("/", index), Route("/healthz", healthz), Route("/v1/scene", scene),
               Route("/v1/frame.png", frame_png), Route("/v1/frame", post_frame, methods=["POST"]),
               WebSocketRoute("/v1/session", session)]
-    return Starlette(routes=routes)
+    async def http_error(request: Request, exc: Exception) -> Response:
+        # unknown paths and wrong methods answer like every other error: {"error": "one line"}
+        status = getattr(exc, "status_code", 500)
+        allowed = getattr(exc, "headers", None) or {}
+        what = "no such path" if status == 404 else "method not allowed" if status == 405 else "request refused"
+        return JSONResponse({"error": f"{what}: {request.method} {request.url.path}"
+                                      + (f" (allowed: {allowed['Allow']})" if "Allow" in allowed else "")},
+                            status_code=status, headers={"Cache-Control": "no-store", **allowed})
+
+    return Starlette(routes=routes, exception_handlers={404: http_error, 405: http_error})
 
 
 class _Connection:

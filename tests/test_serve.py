@@ -223,6 +223,9 @@ def test_http_scene_health_and_annotated_frame(server):
         edge = img[y + h_ // 2, x]
         assert np.abs(edge.astype(int) - OPTION_COLOURS_BGR[o["number"] - 1]).max() < 40, o
     assert httpx.get(srv.url + "/v1/frame.png", params={"session": "nope"}, headers=AUTH).status_code == 404
+    for method, path, status in (("GET", "/no/such/path", 404), ("GET", "/v1/frame", 405), ("POST", "/healthz", 405)):
+        r = httpx.request(method, srv.url + path, headers=AUTH)    # every error is {"error": "one line"}
+        assert r.status_code == status and path in r.json()["error"], r.text
     c.close()
 
 

@@ -90,6 +90,8 @@ def test_web_view_question_numbered_boxes_answer_result(server, tmp_path):
         time.sleep(0.3)
         driver.save_screenshot(str(tmp_path / "result.png"))
         assert (tmp_path / "question.png").stat().st_size > 10_000 and (tmp_path / "result.png").stat().st_size > 10_000
+        # the page loads nothing that fails (a favicon request once answered 404 in the console)
+        assert not [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
     finally:
         driver.quit()
 
