@@ -7,8 +7,9 @@ box it would hand to the arm. Protocol: docs/protocol.md.
     python scripts/robot_client.py --wav command.wav --frame photo.jpg --url ws://robot:8765/v1/session
     python scripts/robot_client.py "the cup" --answer "the second one"  # scripted answers, then stdin
 
-The token comes from --token or $ASSISTANT_TOKEN. Exit status 0 when grounded, 1 otherwise,
-2 when the service cannot be reached.
+The token comes from --token or $ASSISTANT_TOKEN. Exit status 0 when grounded, 1 otherwise
+(also when the service answers the command or the frame with an error: a robot must not act on a
+box from a view it did not mean), 2 when the service cannot be reached or a file cannot be read.
 """
 from __future__ import annotations
 
@@ -22,6 +23,10 @@ from pathlib import Path
 
 from websockets.exceptions import InvalidStatus, WebSocketException
 from websockets.sync.client import connect
+
+
+class ServiceSaidNo(Exception):
+    """The service answered with an ``error`` message (its one line)."""
 
 
 def _ask() -> str:
@@ -52,8 +57,8 @@ def ground(url: str, token: str | None, command: str | None, wav: Path | None, f
             msg = json.loads(raw)
             if msg["type"] == "heard" and msg["source"] == "speech":
                 print(f"heard: {msg['text']!r}", file=sys.stderr)
-            elif msg["type"] == "error":
-                print(f"error: {msg['error']}", file=sys.stderr)
+            elif msg["type"] == "error":     # a bad frame or utterance: stop rather than ground in a stale view
+                raise ServiceSaidNo(msg["error"])
             elif msg["type"] == "prompt":
                 print(f"assistant: {msg['text']}", file=sys.stderr)
                 for o in msg["options"]:
@@ -80,9 +85,23 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not args.command and not args.wav:
         ap.error("expected a command or --wav FILE")
+    for flag, path in (("--wav", args.wav), ("--frame", args.frame)):
+        if path is not None and not path.is_file():
+            print(f"robot_client: {flag}: expected a readable file, got {str(path)!r} (no such file)", file=sys.stderr)
+            return 2
     try:
         result = ground(args.url, args.token, args.command, args.wav, args.frame, list(args.answer))
-    except (OSError, InvalidStatus, WebSocketException) as exc:
+    except ServiceSaidNo as exc:
+        print(f"robot_client: the service refused: {exc}", file=sys.stderr)
+        return 1
+    except InvalidStatus as exc:     # the handshake refused: say why (the service's one-line reason)
+        try:
+            why = json.loads(exc.response.body)["error"]
+        except (ValueError, TypeError, KeyError):
+            why = exc.response.reason_phrase
+        print(f"robot_client: cannot talk to {args.url}: HTTP {exc.response.status_code}: {why}", file=sys.stderr)
+        return 2
+    except (OSError, WebSocketException) as exc:
         print(f"robot_client: cannot talk to {args.url}: {exc}", file=sys.stderr)
         return 2
     except (EOFError, KeyboardInterrupt):

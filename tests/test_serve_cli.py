@@ -77,6 +77,27 @@ def test_robot_client_without_a_token_is_one_line(service_process):
     assert r.returncode == 2 and "HTTP 401" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
+def test_robot_client_wrong_token_says_why(service_process):
+    url, _ = service_process
+    r = _client(url, "the cup", token="not-the-token")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "HTTP 401" in r.stderr and "got a wrong one" in r.stderr
+
+
+def test_robot_client_stops_on_the_services_error_instead_of_waiting(service_process, tmp_path):
+    url, _ = service_process
+    not_wav = tmp_path / "command.wav"
+    not_wav.write_text("not a recording")
+    r = _client(url, "--wav", str(not_wav))            # once waited for a result forever
+    assert r.returncode == 1 and "the service refused: audio: expected WAV bytes" in r.stderr
+    r = _client(url, "the cup", "--frame", str(not_wav))   # no box from a view the robot did not send
+    assert r.returncode == 1 and "the service refused: frame: expected JPEG or PNG" in r.stderr
+    assert r.stdout == ""
+    r = _client(url, "the cup", "--frame", str(tmp_path / "missing.jpg"))
+    assert r.returncode == 2 and r.stderr.strip() == (f"robot_client: --frame: expected a readable file, "
+                                                      f"got {str(tmp_path / 'missing.jpg')!r} (no such file)")
+
+
 @pytest.mark.skipif(__import__("shutil").which("openssl") is None, reason="needs openssl to make a test certificate")
 def test_https_with_a_certificate(tmp_path):
     """Browsers give the microphone to a page on another machine only over HTTPS."""
