@@ -90,6 +90,10 @@ def test_web_view_question_numbered_boxes_answer_result(server, tmp_path):
         time.sleep(0.3)
         driver.save_screenshot(str(tmp_path / "result.png"))
         assert (tmp_path / "question.png").stat().st_size > 10_000 and (tmp_path / "result.png").stat().st_size > 10_000
+        box.send_keys("the plate\n")          # the next command's question: the last result is no longer shown
+        _wait(driver, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#options li")) == 2, what="no plate question")
+        assert driver.find_element(By.ID, "result").text == ""
+        assert driver.find_element(By.ID, "result").get_attribute("data-status") is None
         # the page loads nothing that fails (a favicon request once answered 404 in the console)
         assert not [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
     finally:
