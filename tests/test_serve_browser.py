@@ -113,21 +113,28 @@ def test_web_view_push_to_talk_sends_wav_from_the_microphone(server, synth, tmp_
     speech = tmp_path / "microphone.wav"
     sf.write(str(speech), np.concatenate([np.zeros(rate), clip, np.zeros(8 * rate)]).astype(np.float32), rate)
     hold_s = 1.0 + len(clip) / rate + 0.8
-    driver = _driver(tmp_path / "profile", fake_audio=speech)
-    try:
-        driver.get(f"{srv.url}/?token={TOKEN}")
-        _wait(driver, lambda d: d.find_element(By.ID, "status").get_attribute("data-state") == "connected",
-              what="page never connected")
-        talk = driver.find_element(By.ID, "talk")
-        ActionChains(driver).click_and_hold(talk).perform()
-        _wait(driver, lambda d: "recording" in talk.get_attribute("class"), timeout=10, what="never recorded")
-        time.sleep(hold_s)
-        ActionChains(driver).release(talk).perform()
-        result = _wait(driver, lambda d: d.find_element(By.ID, "result").get_attribute("data-status")
-                       and d.find_element(By.ID, "result"), timeout=120, what="no result after speaking")
-        heard = [e.text for e in driver.find_elements(By.CSS_SELECTOR, "#conversation .msg.you")]
-        assert heard and "laptop" in heard[0], heard
-        assert result.get_attribute("data-status") == "grounded" and "laptop" in result.text
-        driver.save_screenshot(str(tmp_path / "spoken.png"))
-    finally:
-        driver.quit()
+    # Capture is real time: on a loaded machine Chromium's audio callback can drop a buffer and the
+    # words arrive damaged ("the lamp top"). A person would press again; so does the test, once.
+    for attempt in range(2):
+        driver = _driver(tmp_path / f"profile{attempt}", fake_audio=speech)
+        try:
+            driver.get(f"{srv.url}/?token={TOKEN}")
+            _wait(driver, lambda d: d.find_element(By.ID, "status").get_attribute("data-state") == "connected",
+                  what="page never connected")
+            talk = driver.find_element(By.ID, "talk")
+            ActionChains(driver).click_and_hold(talk).perform()
+            _wait(driver, lambda d: "recording" in talk.get_attribute("class"), timeout=10, what="never recorded")
+            time.sleep(hold_s)
+            ActionChains(driver).release(talk).perform()
+            _wait(driver, lambda d: d.find_element(By.ID, "result").get_attribute("data-status")
+                  or d.find_elements(By.CSS_SELECTOR, "#options li"), timeout=120, what="no answer after speaking")
+            heard = [e.text for e in driver.find_elements(By.CSS_SELECTOR, "#conversation .msg.you")]
+            result = driver.find_element(By.ID, "result")
+            status, text = result.get_attribute("data-status"), result.text
+            driver.save_screenshot(str(tmp_path / "spoken.png"))
+        finally:
+            driver.quit()
+        if heard and "laptop" in heard[0]:
+            break
+    assert heard and "laptop" in heard[0], heard
+    assert status == "grounded" and "laptop" in text
