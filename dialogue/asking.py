@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from perception.lexicon import canonical_colour
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, describe_scene, plural
+from perception.vocabulary import with_article
 
 __all__ = ["Option", "find_relation", "describe", "phrase_options", "choice_question", "validation_question",
            "not_found_message", "join_or", "group_options", "group_question"]
@@ -167,9 +168,7 @@ def not_found_message(name: str | None, scene: SceneGraph, rejected: bool = Fals
 
 
 def _a(name: str | None) -> str:
-    if not name:
-        return "that"
-    return ("an " if name[0] in "aeiou" else "a ") + name
+    return with_article(name) if name else "that"
 
 
 def group_options(candidates: list[ObjectId], scene: SceneGraph,

@@ -17,7 +17,7 @@ import unicodedata
 __all__ = [
     "fold_text", "normalise_utterance", "COMMAND_VERBS", "NOUN_LIKE_VERBS", "REQUEST_LEADS", "ORDINAL_WORDS", "ORDINALS",
     "NUMBER_WORDS", "YES_PHRASES", "NO_PHRASES", "NONE_PHRASES", "REPEAT_PHRASES", "CANCEL_PHRASES",
-    "QUIT_PHRASES", "YES_LEADS", "NO_LEADS", "SHORT_ANSWERS", "choice_words",
+    "QUIT_PHRASES", "YES_LEADS", "NO_LEADS", "SHORT_ANSWERS", "choice_words", "with_article",
 ]
 
 # --- commands ----------------------------------------------------------------------------------
@@ -98,3 +98,21 @@ def normalise_utterance(text: str) -> str:
     """Folded, no punctuation, digits as words ("2." -> "two"), single spaces."""
     t = _NORM.sub(" ", fold_text(text).replace("-", " "))
     return " ".join(_DIGITS.get(w, w) for w in t.split())
+
+
+# --- articles ----------------------------------------------------------------------------------
+# Spelling decides "a"/"an" except where the first sound is not the first letter's: a unicorn,
+# a one-way sign, a European car; an hour, an honest answer.
+_A_DESPITE_VOWEL = ("uni", "use", "usu", "uten", "eu", "one", "once", "ewe", "ukulele", "uranium")
+_AN_DESPITE_CONSONANT = ("hour", "honest", "honour", "honor", "heir")
+
+
+def with_article(noun: str) -> str:
+    """'unicorn' -> 'a unicorn', 'apple' -> 'an apple', 'hour glass' -> 'an hour glass'."""
+    low = noun.lower()
+    vowel = low[:1] in ("a", "e", "i", "o", "u")
+    if vowel and low.startswith(_A_DESPITE_VOWEL):
+        vowel = False
+    elif not vowel and low.startswith(_AN_DESPITE_CONSONANT):
+        vowel = True
+    return ("an " if vowel else "a ") + noun

@@ -183,3 +183,20 @@ def test_understand_with_no_question_open_parses_a_command_once(demo, sim):
     assert _understand("the one on the left", None, demo, sim).kind == "stray_answer"
     r = _understand("grab the laptop", _choice(), demo, sim, counting)
     assert r.kind == "command" and calls.count("grab the laptop") == 2  # once more: one per utterance
+
+
+@pytest.mark.parametrize("noun, said", [
+    ("unicorn", "a unicorn"), ("apple", "an apple"), ("umbrella", "an umbrella"), ("hour glass", "an hour glass"),
+    ("European plug", "a European plug"), ("cup", "a cup"), ("one-way sign", "a one-way sign"),
+])
+def test_the_article_follows_the_sound(noun, said):
+    from perception.vocabulary import with_article
+    assert with_article(noun) == said
+
+
+def test_a_missing_unicorn_is_a_unicorn():
+    from assistant.paths import demo_scene_path
+    from dialogue.asking import not_found_message
+    from perception.loaders import load_scene
+    scene = load_scene(demo_scene_path())
+    assert not_found_message("unicorn", scene).startswith("I can't see a unicorn.")
