@@ -409,7 +409,7 @@ class DialogueEngine:
         cmd = self._model.command
         common = {"command": cmd.text if cmd else "", "questions": cmd.questions if cmd else 0,
                   "policy": self.options.policy, "options_asked": tuple(cmd.asked) if cmd else (),
-                  "settings": self.options.as_dict()}
+                  "settings": {**self.options.as_dict(), "sentence_model": self.sim.model_path or "none (lexical)"}}
         if object_id is not None:
             return GroundingResult.for_object(self.scene, object_id, **common)
         return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id,

@@ -423,3 +423,9 @@ def test_every_reading_has_a_handler_and_every_event_one_shape(engine_for, demo)
                                          "reading": "choice"}
     engine.handle(Utterance("the banana"))
     assert engine.state is State.NOT_FOUND
+
+
+def test_the_result_names_the_sentence_model_it_used(run_session, demo):
+    from dialogue.similarity import locate_sentence_model
+    report = run_session(demo, ["the laptop"])
+    assert report.results[0].to_json()["settings"]["sentence_model"] == str(locate_sentence_model())
