@@ -167,12 +167,17 @@ def test_bad_messages_get_one_error_line_and_the_connection_stays(server):
                       ('{"type": "text", "text": 5}', "text: expected a string"),
                       (json.dumps({"type": "text", "text": "x" * 5000}), "text too long"),
                       ('{"type": "audio", "wav_b64": "aGVsbG8="}', "audio: expected WAV bytes"),
-                      ('{"type": "text", "text": "hi", "v": 7}', "expected protocol version 1")):
+                      ('{"type": "text", "text": "hi", "v": 7}', "expected protocol version 1"),
+                      ('{"type": "ping", "v": true}', "expected protocol version 1"),
+                      ("[" * 100_000 + "]" * 100_000, "expected a JSON object, got JSON nested too deeply"),
+                      ('{"type": "text", "text": "\\ud800 cup"}', "text: expected valid Unicode")):
         c.ws.send(bad)
         msg = c.until("error")[-1]
         assert msg["error"].startswith(want) and "\n" not in msg["error"], msg
     c.send_bytes(b"hello there")
     assert "expected WAV, JPEG or PNG" in c.until("error")[-1]["error"]
+    c.send(type="frame", image_b64=b64(b"\xff\xd8\xff" + bytes(2_100_000)))   # the same, as base64 in JSON
+    assert c.until("error")[-1]["error"].startswith("frame too large: expected at most 2000000 bytes")
     c.send_bytes(b"RIFF\x00\x00\x00\x00WAVEjunk")
     assert "WAV" in c.until("error")[-1]["error"]
     assert c.say("the cup")[-1]["kind"] == "question"          # still talking
@@ -218,6 +223,9 @@ def test_http_scene_health_and_annotated_frame(server):
         edge = img[y + h_ // 2, x]
         assert np.abs(edge.astype(int) - OPTION_COLOURS_BGR[o["number"] - 1]).max() < 40, o
     assert httpx.get(srv.url + "/v1/frame.png", params={"session": "nope"}, headers=AUTH).status_code == 404
+    for method, path, status in (("GET", "/no/such/path", 404), ("GET", "/v1/frame", 405), ("POST", "/healthz", 405)):
+        r = httpx.request(method, srv.url + path, headers=AUTH)    # every error is {"error": "one line"}
+        assert r.status_code == status and path in r.json()["error"], r.text
     c.close()
 
 
