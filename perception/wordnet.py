@@ -197,9 +197,12 @@ class WordNet:
         return d
 
     def synonyms(self, noun: str) -> frozenset[str]:
-        """Other lemmas of the noun's thing senses ("sofa" -> couch, lounge)."""
+        """Other lemmas of the noun's thing senses ("sofa" -> couch) whose own usual sense is that
+        thing: "machine" is a lemma of car's first sense, but a machine is not usually a car, so
+        "car" does not offer a fax machine."""
         lemma = self.noun_lemma(noun)
-        out = {lem for i in self.senses(noun, limit=2) for lem in self._rows[i][2]}
+        out = {lem for i in self.senses(noun, limit=2, dominant=True) for lem in self._rows[i][2]
+               if i in self.senses(lem, dominant=True)}
         return frozenset(out - {lemma, noun})
 
     def is_kind_of(self, noun: str, other: str, max_steps: int | None = None) -> bool:

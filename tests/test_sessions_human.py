@@ -198,3 +198,20 @@ def test_misspelt_colours_are_read_as_colours(run_session, rooms, need_wordnet):
 def test_scenes_of_the_suite_are_shipped():
     assert sorted(p.name for p in Path(SCENES).glob("human_*.json")) == [
         "human_bedroom.json", "human_kitchen.json", "human_living.json", "human_porch.json"]
+
+
+def test_a_rare_synonym_does_not_hand_over_another_thing(run_session, need_wordnet):
+    """WordNet lists "machine" among car's lemmas; a machine is not usually a car, so "the car" in
+    an office with a fax machine must not ground the fax machine without asking (found on VG 5)."""
+    from perception import wordnet
+    from perception.loaders import scene_from_dict
+
+    assert "machine" not in wordnet.synonyms("car") and "couch" in wordnet.synonyms("sofa")
+    office = scene_from_dict({"format": "igsg-scene/1", "image_id": "office", "image_size_wh": [800, 600], "objects": [
+        {"id": 1, "name": "fax machine", "box_xywh": [300, 380, 90, 35]},
+        {"id": 2, "name": "chair", "attributes": ["black"], "box_xywh": [500, 300, 120, 200]},
+        {"id": 3, "name": "desk", "box_xywh": [250, 400, 400, 150]}],
+        "relations": [{"subject": 1, "predicate": "on", "object": 3}]})
+    report = run_session(office, ["the car"])
+    assert "grounded" not in flow(report)
+    assert any(p.startswith("I can't see a car") for p in said(report)), said(report)
