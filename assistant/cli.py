@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
-from typing import TextIO
 
-from dialogue.options import POLICIES, DialogueOptions
+from .argtypes import OneLineParser, finite_float, nonneg_int, positive_float, positive_int, unit_float
 
 __all__ = ["main", "build_parser"]
 
@@ -23,7 +23,9 @@ class CliError(Exception):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="assistant", description="Offline assistant that finds the object you mean "
+    from dialogue.options import POLICIES
+
+    p = OneLineParser(prog="assistant", description="Offline assistant that finds the object you mean "
                                 "(IGSG scene-graph grounding with clarifying questions). Subcommands: "
                                 "'assistant eval SUITE...', 'assistant scene --image FILE', "
                                 "'assistant serve [--host H --port P --token T]'.")
@@ -35,10 +37,10 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--sgb", nargs=2, metavar=("PREDICTION", "INFO"),
                      help="Scene-Graph-Benchmark output: custom_prediction.json custom_data_info.json "
                           "(image index from --image-id, default 0)")
-    src.add_argument("--sgb-box-min", type=float, default=0.2, help="SGB: keep boxes scoring at least this")
-    src.add_argument("--sgb-rel-min", type=float, default=0.05, help="SGB: keep relations scoring at least this")
-    src.add_argument("--sgb-top-k", type=int, default=30, help="SGB: at most this many relations")
-    src.add_argument("--score-min", type=float, default=0.3, help="detector score threshold (default 0.3)")
+    src.add_argument("--sgb-box-min", type=unit_float, default=0.2, help="SGB: keep boxes scoring at least this")
+    src.add_argument("--sgb-rel-min", type=unit_float, default=0.05, help="SGB: keep relations scoring at least this")
+    src.add_argument("--sgb-top-k", type=nonneg_int, default=30, help="SGB: at most this many relations")
+    src.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold (default 0.3)")
     src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                      help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
@@ -49,8 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_look_arguments(p)
     g = p.add_argument_group("grounding")
     g.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")
-    g.add_argument("--threshold", type=float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
-    g.add_argument("--max-questions", type=int, default=5, help="questions per command before giving up")
+    g.add_argument("--threshold", type=finite_float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
+    g.add_argument("--max-questions", type=positive_int, default=5, help="questions per command before giving up")
     g.add_argument("--sentence-model", default="", help="sentence-transformers model directory (default: packaged MiniLM)")
     g.add_argument("--lexical", action="store_true", help="match by the lexicon only, without sentence embeddings")
     io = p.add_argument_group("hearing and speaking (default: text over stdin/stdout)")
@@ -62,10 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
     io.add_argument("--reply-asr", help="recogniser for answers (default: the same)")
     io.add_argument("--asr-model", help="model directory for the recogniser")
     io.add_argument("--vosk-model", help="Vosk model directory (or $ASSISTANT_VOSK_MODEL)")
-    io.add_argument("--silence-s", type=float, default=0.6, help="live: silence that ends an utterance")
-    io.add_argument("--no-speech-timeout-s", type=float, default=8.0, help="live: re-ask after this long with no speech")
+    io.add_argument("--silence-s", type=positive_float, default=0.6, help="live: silence that ends an utterance")
+    io.add_argument("--no-speech-timeout-s", type=positive_float, default=8.0, help="live: re-ask after this long with no speech")
     io.add_argument("--tts-voice", help="espeak-ng voice for prompts (e.g. en-us, en-gb)")
-    io.add_argument("--tts-rate", type=int, help="speaking rate, words per minute")
+    io.add_argument("--tts-rate", type=positive_int, help="speaking rate, words per minute")
     io.add_argument("--no-repair", action="store_true", help="do not map misheard words to scene words")
     out = p.add_argument_group("output")
     out.add_argument("--output", help="append result JSON lines to this file instead of standard output")
@@ -76,6 +78,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; every way it ends is a line and an exit status, never a traceback:
+    2 for a start-up problem, 128 + the signal for SIGINT/SIGTERM/SIGHUP before a session runs
+    (during one they end it like Ctrl-C: the open command gets its result line)."""
+    from .signals import Stop, stop_on_signals
+
+    if sys.stderr is None:  # 2>&- : say nothing rather than fail on every message
+        sys.stderr = open(os.devnull, "w")
+    try:
+        with stop_on_signals() as stopped:
+            code = _main(argv)
+            if stopped.signum is not None:
+                print(f"assistant: stopped by {Stop(stopped.signum).name}", file=sys.stderr)
+            return stopped.exit_status(code)
+    except (KeyboardInterrupt, Stop) as exc:
+        print(f"assistant: {_signal_name(exc)}", file=sys.stderr)
+        return 128 + getattr(exc, "signum", 2)
+
+
+def _signal_name(exc: BaseException) -> str:
+    return f"stopped by {exc.name}" if hasattr(exc, "name") else "interrupted"
+
+
+def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "eval":
         from .evaluate import main as eval_main
@@ -88,15 +113,40 @@ def main(argv: list[str] | None = None) -> int:
         return scene_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
+        _check_std_streams(args)
         return _run(args)
     except CliError as exc:
         print(f"assistant: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:
+        _silence_stdout()
         return 0
 
 
-def _options(args: argparse.Namespace) -> DialogueOptions:
+def _check_std_streams(args: argparse.Namespace) -> None:
+    """A closed standard input or output (``<&-``, ``>&-``) is a start-up problem where it is needed."""
+    if sys.stdout is None:
+        if not args.output:
+            raise CliError("standard output is closed: give --output FILE for the results (or open it)")
+        sys.stdout = open(os.devnull, "w")  # prompts go nowhere; results go to --output
+    if sys.stdin is None and not (args.recorded or args.live):
+        raise CliError("standard input is closed: there is nothing to read commands from "
+                       "(give input, or use --recorded SCRIPT)")
+
+
+def _silence_stdout() -> None:
+    """After the reader of stdout went away, the exit flush must not print a second error."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, AttributeError, ValueError):
+        pass
+
+
+def _options(args: argparse.Namespace):
+    from dialogue.options import DialogueOptions
+
     try:
         return DialogueOptions(policy=args.policy, similarity_threshold=args.threshold, max_questions=args.max_questions,
                                sentence_model=args.sentence_model, use_embeddings=not args.lexical)
@@ -107,7 +157,7 @@ def _options(args: argparse.Namespace) -> DialogueOptions:
 def _run(args: argparse.Namespace) -> int:
     from .wiring import SceneSource, WiringError
 
-    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x)]
+    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x) is not None]
     if len(chosen) > 1:
         raise CliError(f"expected one of --scene, --image, --camera, --sgb, got {', '.join('--' + c for c in chosen)}")
     if args.live and args.recorded:
@@ -125,7 +175,7 @@ def _run(args: argparse.Namespace) -> int:
         source.close()  # the camera is released however the session ends
 
 
-def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int:
+def _run_with(args: argparse.Namespace, source, options) -> int:
     from dialogue.engine import DialogueEngine
     from dialogue.session import SessionLog
     from dialogue.similarity import Similarity, SimilarityError
@@ -159,14 +209,17 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
     except OSError as exc:
         channel.close()
         raise CliError(f"cannot write the session log {log_path}: {exc.strerror or exc}") from None
-    result_file: TextIO | None = None
+    from dialogue.lines import LineWriter, stream_writer
+
+    result_file: LineWriter | None = None
     if args.output:
         try:
-            result_file = open(args.output, "a", encoding="utf-8")
+            result_file = LineWriter(args.output, name=f"results to {args.output}")
         except OSError as exc:
             channel.close()
             log.close()
             raise CliError(f"cannot write results to {args.output}: {exc.strerror or exc}") from None
+    out = stream_writer(sys.stdout)
     if not args.quiet:
         print(f"scene: {scene.source} ({len(scene.objects)} objects, {len(scene.relations)} relations); "
               f"policy {options.policy}; log: {log_path or 'none'}", file=sys.stderr)
@@ -175,10 +228,8 @@ def _run_with(args: argparse.Namespace, source, options: DialogueOptions) -> int
         if annotate is not None and result.grounded:
             annotate.result(result.object_id)
         if result.grounded:
-            print(result.readable(), flush=True)
-        target = result_file or sys.stdout
-        target.write(json.dumps(result.to_json()) + "\n")
-        target.flush()
+            out.write_line(result.readable())
+        (result_file or out).write_line(json.dumps(result.to_json()))
 
     greeting = None if args.quiet else "What should I get? (say or type a command; 'quit' to stop)"
     try:

@@ -1,26 +1,27 @@
 """``assistant scene``: write the scene graph the assistant sees, as JSON and as a picture."""
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
+
+from .argtypes import OneLineParser, unit_float
 
 __all__ = ["main"]
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="assistant scene", description="Build the scene graph of a photo (or load a "
+    p = OneLineParser(prog="assistant scene", description="Build the scene graph of a photo (or load a "
                                 "scene file) and write it as JSON and as an annotated picture.")
     p.add_argument("--image", help="photo to detect objects in")
     p.add_argument("--scene", help="or a scene file (project JSON or Visual Genome)")
     p.add_argument("--image-id", help="image id in a scene file holding several images")
-    p.add_argument("--score-min", type=float, default=0.3, help="detector score threshold")
+    p.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold")
     p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                    help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
     p.add_argument("--json", help="write the scene graph here (project format; loads back with --scene)")
     p.add_argument("--png", help="write boxes, names and the relation list here (needs --image)")
     args = p.parse_args(argv)
-    if bool(args.image) == bool(args.scene):
+    if (args.image is None) == (args.scene is None):
         print("assistant scene: expected --image FILE or --scene FILE", file=sys.stderr)
         return 2
     from .wiring import SceneSource, WiringError

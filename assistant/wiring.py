@@ -60,26 +60,30 @@ class SceneSource:
 
     def next(self) -> tuple[SceneGraph, Any]:
         args = self.args
-        if args.image or self.camera is not None:
+        if args.image is not None or self.camera is not None:
             return self._from_pixels()
         if getattr(args, "sgb", None):
             from perception.importers import SGBImportError, load_sgb
 
+            from perception.loaders import SceneError, parse_image_id
+
             try:
-                return load_sgb(args.sgb[0], args.sgb[1], args.image_id if args.image_id is not None else 0,
+                image_id = parse_image_id(args.image_id)
+            except SceneError as exc:
+                raise WiringError(str(exc)) from None
+            try:
+                return load_sgb(args.sgb[0], args.sgb[1], image_id if image_id is not None else 0,
                                 box_score_min=args.sgb_box_min, rel_score_min=args.sgb_rel_min,
                                 top_k_rels=args.sgb_top_k), None
             except SGBImportError as exc:
                 raise WiringError(str(exc)) from None
-        from perception.loaders import SceneError, load_scene
+        from perception.loaders import SceneError, load_scene, parse_image_id
 
         from .paths import demo_scene_path
 
-        image_id = args.image_id
-        if image_id is not None and str(image_id).isdigit():
-            image_id = int(image_id)
         try:
-            return load_scene(Path(args.scene) if args.scene else demo_scene_path(), image_id), None
+            image_id = parse_image_id(args.image_id)
+            return load_scene(args.scene if args.scene is not None else demo_scene_path(), image_id), None
         except SceneError as exc:
             raise WiringError(str(exc)) from None
 

@@ -10,9 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["AudioError", "TARGET_RATE_HZ", "load_wav", "to_mono_16k", "write_wav", "pad_silence"]
+__all__ = ["AudioError", "TARGET_RATE_HZ", "MIN_RATE_HZ", "MAX_RATE_HZ", "MAX_DURATION_S", "load_wav", "to_mono_16k", "write_wav", "pad_silence"]
 
 TARGET_RATE_HZ = 16000
+MIN_RATE_HZ = 1000            # below this nothing is speech (and resampling up would explode)
+MAX_RATE_HZ = 768000
+MAX_DURATION_S = 600.0        # a command or a reply; longer recordings are refused before decoding
 
 
 class AudioError(ValueError):
@@ -54,8 +57,14 @@ def load_wav(path: str | Path) -> np.ndarray:
     head = _first_bytes(p)
     if size < 44 or head[:4] != b"RIFF" or head[8:12] != b"WAVE":
         raise AudioError(f"expected a WAV file, got {_describe(head, size)}: {p}")
+    if not p.is_file() or not _regular(p):
+        raise AudioError(f"expected a WAV file, got a FIFO or device: {p}")
     try:
+        info = sf.info(str(p))
+        _check_bounds(int(info.samplerate), int(info.frames), int(info.channels), str(p))
         data, rate = sf.read(str(p), dtype="float32", always_2d=True)
+    except AudioError:
+        raise
     except Exception as exc:  # soundfile raises LibsndfileError / RuntimeError / TypeError
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise AudioError(f"expected a WAV file, got {_describe(head, size)} ({reason}): {p}") from None
@@ -64,12 +73,39 @@ def load_wav(path: str | Path) -> np.ndarray:
     return to_mono_16k(data, int(rate))
 
 
+def _regular(p: Path) -> bool:
+    import stat
+
+    try:
+        return stat.S_ISREG(p.stat().st_mode)
+    except OSError:
+        return False
+
+
+def _check_bounds(rate_hz: int, frames: int, channels: int, where: str) -> None:
+    """Sample rate, length and channels within what a spoken command can be, before any decoding
+    or resampling allocates for them."""
+    if not MIN_RATE_HZ <= rate_hz <= MAX_RATE_HZ:
+        raise AudioError(f"expected a sample rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz, got {rate_hz} Hz: {where}")
+    if not 1 <= channels <= 64:
+        raise AudioError(f"expected 1 to 64 channels, got {channels}: {where}")
+    if frames > MAX_DURATION_S * rate_hz:
+        raise AudioError(f"expected at most {MAX_DURATION_S:.0f} s of audio, got {frames / rate_hz:.0f} s: {where}")
+
+
 def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
     """Mix down to mono (mean of channels; a 2-D array is frames x channels) and resample to
-    16 kHz with a polyphase filter. Integer input is scaled to [-1, 1]."""
-    if not isinstance(rate_hz, (int, np.integer)) or rate_hz <= 0:
+    16 kHz with a polyphase filter. Integer input is scaled to [-1, 1]; NaN and infinities
+    become silence and full scale. Rates and lengths out of bounds raise :class:`AudioError`."""
+    if isinstance(rate_hz, (bool, np.bool_)) or not isinstance(rate_hz, (int, np.integer)) or rate_hz <= 0:
         raise AudioError(f"expected a positive integer sample rate, got {rate_hz!r}")
     a = np.asarray(samples)
+    if a.dtype.kind not in "iufb":
+        raise AudioError(f"expected numeric samples, got dtype {a.dtype}")
+    if a.ndim in (1, 2):
+        _check_bounds(int(rate_hz), int(a.shape[0]), int(a.shape[1]) if a.ndim == 2 else 1, "samples")
+    if a.dtype.kind == "b":
+        a = a.astype(np.float32)
     if a.dtype.kind in "iu":
         info = np.iinfo(a.dtype)
         mid = (int(info.max) + int(info.min) + 1) / 2.0
@@ -84,6 +120,7 @@ def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
 
         g = gcd(int(rate_hz), TARGET_RATE_HZ)
         a = resample_poly(a, TARGET_RATE_HZ // g, int(rate_hz) // g).astype(np.float32)
+    a = np.nan_to_num(a, nan=0.0, posinf=1.0, neginf=-1.0)
     return np.ascontiguousarray(np.clip(a, -1.0, 1.0), dtype=np.float32)
 
 

@@ -5,13 +5,14 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import Callable
 
 from perception.scene import SceneGraph
 
 from .channel import Channel, Prompt
 from .engine import DialogueEngine
 from .events import Event, Said
+from .lines import LineWriter
 from .options import DialogueOptions
 from .result import GroundingResult
 
@@ -23,24 +24,26 @@ class SessionLog:
 
     def __init__(self, path: str | Path | None = None) -> None:
         self.path = Path(path) if path else None
-        self._fh: TextIO | None = None
-        if self.path is not None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fh = self.path.open("a", encoding="utf-8")
+        self._out: LineWriter | None = None
+        if self.path is not None:  # whole lines; a full disk is said once and the session goes on
+            self._out = LineWriter(self.path, name=f"the session log {self.path}")
         self._t0 = time.monotonic()
 
     def write(self, kind: str, data: dict) -> dict:
         record = {"t_s": round(time.monotonic() - self._t0, 4), "kind": kind}
         record.update((k, v) for k, v in data.items() if k not in record)
-        if self._fh is not None:
-            self._fh.write(json.dumps(record, default=str) + "\n")
-            self._fh.flush()
+        if self._out is not None:
+            self._out.write_line(json.dumps(record, default=str))
         return record
 
+    @property
+    def bytes_written(self) -> int:
+        return self._out.bytes_written if self._out is not None else 0
+
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+        if self._out is not None:
+            self._out.close()
+            self._out = None
 
 
 @dataclass(frozen=True)

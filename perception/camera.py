@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import cv2
 import numpy as np
 
-__all__ = ["ImageError", "CameraError", "CaptureOptions", "FrameSource", "ImageFileSource", "CaptureSource",
+__all__ = ["ImageError", "CameraError", "MAX_IMAGE_PIXELS", "image_size_from_header", "CaptureOptions", "FrameSource", "ImageFileSource", "CaptureSource",
            "read_image", "open_camera", "open_source", "IMAGE_SUFFIXES", "VIDEO_SUFFIXES"]
 
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".jpe", ".png", ".bmp", ".dib", ".tif", ".tiff", ".webp", ".ppm",
@@ -62,21 +62,95 @@ class FrameSource(Protocol):
         ...
 
 
+MAX_IMAGE_PIXELS = 50_000_000   # decoded BGR: 150 MB; a photo or camera frame is far smaller
+MAX_IMAGE_BYTES = 512 << 20
+
+
+def _quiet_opencv() -> None:
+    """OpenCV prints its own WARN lines for files it cannot decode; the one-line error says it."""
+    try:
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+    except AttributeError:  # pragma: no cover - builds without cv2.utils.logging
+        pass
+
+
+def image_size_from_header(data: bytes) -> tuple[int, int] | None:
+    """Width and height as the file's header claims them (PNG, JPEG, BMP, WebP, PNM), read
+    before decoding so a small file claiming a huge picture is refused; None if not found."""
+    b = bytes(data[:64])
+    if b[:8] == b"\x89PNG\r\n\x1a\n" and len(b) >= 24:
+        return int.from_bytes(b[16:20], "big"), int.from_bytes(b[20:24], "big")
+    if b[:2] == b"BM" and len(b) >= 26:
+        return abs(int.from_bytes(b[18:22], "little", signed=True)), abs(int.from_bytes(b[22:26], "little", signed=True))
+    if b[:4] == b"RIFF" and b[8:12] == b"WEBP" and len(b) >= 30:
+        kind = b[12:16]
+        if kind == b"VP8X":
+            return 1 + int.from_bytes(b[24:27], "little"), 1 + int.from_bytes(b[27:30], "little")
+        if kind == b"VP8L":
+            bits = int.from_bytes(b[21:25], "little")
+            return 1 + (bits & 0x3FFF), 1 + ((bits >> 14) & 0x3FFF)
+        if kind == b"VP8 ":
+            return int.from_bytes(b[26:28], "little") & 0x3FFF, int.from_bytes(b[28:30], "little") & 0x3FFF
+    if b[:2] == b"\xff\xd8":
+        return _jpeg_size(data)
+    if len(b) > 2 and b[:1] == b"P" and b[1:2] in b"123456":
+        parts = b[2:200].split()
+        if len(parts) >= 2 and parts[0].isdigit() and parts[1].isdigit():
+            return int(parts[0]), int(parts[1])
+    return None
+
+
+def _jpeg_size(data: bytes) -> tuple[int, int] | None:
+    i, n = 2, len(data)
+    while i + 9 < n:
+        if data[i] != 0xFF:
+            i += 1
+            continue
+        marker = data[i + 1]
+        if marker in (0xD8, 0x01) or 0xD0 <= marker <= 0xD7 or marker == 0xFF:
+            i += 1 if marker == 0xFF else 2
+            continue
+        length = int.from_bytes(data[i + 2:i + 4], "big")
+        if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+            return int.from_bytes(data[i + 7:i + 9], "big"), int.from_bytes(data[i + 5:i + 7], "big")
+        if length < 2:
+            return None
+        i += 2 + length
+    return None
+
+
 def read_image(path: str | Path) -> np.ndarray:
-    """A BGR uint8 image from a file; :class:`ImageError` ("cannot read image X: ...") otherwise."""
+    """A BGR uint8 image from a file; :class:`ImageError` ("cannot read image X: ...") otherwise.
+
+    The size the header claims is checked before decoding (at most ``MAX_IMAGE_PIXELS``)."""
+    if str(path) == "":
+        raise ImageError("cannot read image: expected a file name, got an empty path")
     p = Path(path).expanduser()
     if not p.exists():
         raise ImageError(f"cannot read image {p}: no such file")
     if p.is_dir():
         raise ImageError(f"cannot read image {p}: it is a directory")
+    if not p.is_file():
+        raise ImageError(f"cannot read image {p}: expected a regular file (not a FIFO or device)")
+    if p.stat().st_size > MAX_IMAGE_BYTES:
+        raise ImageError(f"cannot read image {p}: the file is over {MAX_IMAGE_BYTES >> 20} MiB")
     try:
         data = np.fromfile(str(p), dtype=np.uint8)  # works for any path, unlike cv2.imread
     except OSError as exc:
         raise ImageError(f"cannot read image {p}: {exc.strerror or exc}") from None
     if data.size == 0:
         raise ImageError(f"cannot read image {p}: the file is empty")
-    image = cv2.imdecode(data, cv2.IMREAD_COLOR)
-    if image is None:
+    claimed = image_size_from_header(data[:1 << 20].tobytes())
+    if claimed is not None and claimed[0] * claimed[1] > MAX_IMAGE_PIXELS:
+        raise ImageError(f"cannot read image {p}: its header says {claimed[0]}x{claimed[1]} pixels; "
+                         f"at most {MAX_IMAGE_PIXELS // 1_000_000} megapixels are decoded")
+    _quiet_opencv()
+    try:
+        image = cv2.imdecode(data, cv2.IMREAD_COLOR)
+    except cv2.error as exc:
+        reason = next((ln.strip() for ln in str(exc).splitlines() if "error:" in ln), "decoding failed")
+        raise ImageError(f"cannot read image {p}: OpenCV cannot decode it ({reason[:120]})") from None
+    if image is None or image.size == 0:
         kind = f"'{p.suffix}' files" if p.suffix else "this file"
         raise ImageError(f"cannot read image {p}: OpenCV cannot decode {kind} (unsupported format or corrupt data)")
     return image

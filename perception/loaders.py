@@ -16,13 +16,22 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import stat
 from pathlib import Path
 from typing import Any
 
 from .lexicon import normalise_name, normalise_predicate
 from .scene import ObjectId, Relation, SceneGraph, SceneObject
 
-__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict"]
+__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict", "parse_image_id",
+           "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX"]
+
+MAX_SCENE_BYTES = 1 << 30        # a scene file larger than 1 GiB is refused before reading
+MAX_OBJECTS = 10_000             # matching is interactive up to here (scripts/bench_grounding.py); beyond, refused
+MAX_ID_DIGITS = 18               # integer ids fit in 64 bits
+MAX_IMAGE_SIDE_PX = 1_000_000
+_JSON_DEPTH = 64                 # scene files are a few levels deep; deeper is not a scene
 
 
 class SceneError(ValueError):
@@ -31,20 +40,103 @@ class SceneError(ValueError):
 
 def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph:
     """Read a scene file (project JSON or Visual Genome) and return one image's scene graph."""
+    if str(path) == "":
+        raise SceneError("expected a scene file, got an empty path")
     p = Path(path)
-    if not p.exists():
-        raise SceneError(f"scene file not found: {p}")
-    if p.is_dir():
+    try:
+        st = p.stat()  # stat, not open: opening a FIFO would block until someone writes to it
+    except FileNotFoundError:
+        raise SceneError(f"scene file not found: {p}") from None
+    except OSError as exc:
+        raise SceneError(f"cannot read scene file {p}: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
         raise SceneError(f"expected a scene file, got a directory: {p}")
+    if not stat.S_ISREG(st.st_mode):
+        raise SceneError(f"expected a regular scene file, got {_file_kind(st.st_mode)}: {p}")
+    if st.st_size > MAX_SCENE_BYTES:
+        raise SceneError(f"expected a scene file of at most {MAX_SCENE_BYTES >> 20} MiB, got {st.st_size >> 20} MiB: {p}")
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(f"cannot read scene file {p}: {exc}") from None
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_SCENE_BYTES + 1)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"cannot read scene file {p}: not UTF-8 text (byte {exc.start})") from None
+    except MemoryError:
+        raise SceneError(f"cannot read scene file {p}: not enough memory for {st.st_size >> 20} MiB") from None
+    except OSError as exc:
+        raise SceneError(f"cannot read scene file {p}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_SCENE_BYTES:
+        raise SceneError(f"expected a scene file of at most {MAX_SCENE_BYTES >> 20} MiB: {p}")
+    return scene_from_dict(parse_json(text, str(p)), image_id=image_id, source=str(p))
+
+
+def parse_json(text: str, source: str) -> Any:
+    """JSON text to data, every failure one line: syntax (line, column), nesting deeper than a
+    scene ever is, integers beyond Python's digit limit, and text that is not valid Unicode."""
+    depth = _max_depth(text)
+    if depth > _JSON_DEPTH:
+        raise SceneError(f"{source}: expected JSON nested at most {_JSON_DEPTH} deep, got {depth}")
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise SceneError(f"invalid JSON in {p} at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
-    return scene_from_dict(data, image_id=image_id, source=str(p))
+        raise SceneError(f"invalid JSON in {source} at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except (ValueError, RecursionError, MemoryError) as exc:  # "Exceeds the limit (4300 digits) ..."
+        raise SceneError(f"invalid JSON in {source}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+
+
+def _max_depth(text: str) -> int:
+    """The deepest bracket nesting outside strings (a cheap scan; json.loads would recurse)."""
+    if text.count("[") + text.count("{") <= _JSON_DEPTH:
+        return 0
+    depth = deepest = 0
+    for m in _BRACKETS.finditer(text):
+        tok = m.group()
+        if tok in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif tok in "]}":
+            depth -= 1
+    return deepest
+
+
+_BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "a special file"
+
+
+def parse_image_id(text: str | None) -> ObjectId | None:
+    """``--image-id`` as given: ASCII digits (at most 18) become an int, other text stays a
+    string; anything else is one line."""
+    if text is None:
+        return None
+    if not isinstance(text, str) or not text.strip() or len(text) > 200 or not _valid_text(text):
+        raise SceneError(f"expected an image id (a number or a name of at most 200 characters), got {_short(text)}")
+    t = text.strip()
+    if re.fullmatch(r"[0-9]{1,%d}" % MAX_ID_DIGITS, t):
+        return int(t)
+    return t
+
+
+def _valid_text(s: str) -> bool:
+    try:
+        s.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def _short(v: Any, n: int = 60) -> str:
+    try:
+        r = repr(v)
+    except ValueError:  # an int too long for repr
+        return f"an integer of over {MAX_ID_DIGITS} digits"
+    return r if len(r) <= n else r[:n] + f"... ({len(r)} characters)"
 
 
 def scene_from_dict(data: Any, image_id: ObjectId | None = None, source: str = "<data>") -> SceneGraph:
@@ -82,12 +174,12 @@ def _entries(data: Any, source: str) -> list[dict]:
 
 def _entry_image_id(entry: dict, index: int) -> ObjectId:
     if "image_id" in entry:
-        return entry["image_id"]
+        return _id(entry["image_id"], f"image #{index}: image_id")
     img = entry.get("image")
     if isinstance(img, dict) and "image_id" in img:
-        return img["image_id"]
-    if isinstance(img, (int, str)):
-        return img
+        return _id(img["image_id"], f"image #{index}: image.image_id")
+    if isinstance(img, (int, str)) and not isinstance(img, bool):
+        return _id(img, f"image #{index}: image")
     return index
 
 
@@ -102,28 +194,51 @@ def _image_size(entry: dict, where: str) -> tuple[int, int] | None:
         if "width" in holder and "height" in holder:
             pairs.append((holder["width"], holder["height"]))
     for w, h in pairs[:1]:
-        if any(isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0 for v in (w, h)):
-            raise SceneError(f"{where}: expected a positive image width and height, got {[w, h]!r}")
+        if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v) or not 0 < v <= MAX_IMAGE_SIDE_PX
+               for v in (w, h)):
+            raise SceneError(f"{where}: expected a positive image width and height of at most {MAX_IMAGE_SIDE_PX} pixels, "
+                             f"got {_short([w, h])}")
         return (int(w), int(h))
     return None
 
 
+def _finite(v: Any) -> bool:
+    """A number that is finite as a float (a 401-digit integer is not)."""
+    try:
+        return math.isfinite(float(v))
+    except (OverflowError, ValueError, TypeError):
+        return False
+
+
 def _box(raw: Any, where: str) -> tuple[float, float, float, float]:
     if not isinstance(raw, (list, tuple)) or len(raw) != 4:
-        raise SceneError(f"{where}: expected box_xywh as [x, y, w, h], got {raw!r}")
+        raise SceneError(f"{where}: expected box_xywh as [x, y, w, h], got {_short(raw)}")
     if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
-        raise SceneError(f"{where}: expected four numbers in the box, got {raw!r}")
+        raise SceneError(f"{where}: expected four numbers in the box, got {_short(raw)}")
+    if not all(_finite(v) and abs(float(v)) <= 1e9 for v in raw):
+        raise SceneError(f"{where}: expected finite numbers of at most 1e9 in the box, got {_short(raw)}")
     x, y, w, h = (float(v) for v in raw)
-    if not all(math.isfinite(v) for v in (x, y, w, h)):
-        raise SceneError(f"{where}: expected finite numbers in the box, got {raw!r}")
     if w <= 0 or h <= 0:
-        raise SceneError(f"{where}: expected a positive box width and height, got {raw!r}")
+        raise SceneError(f"{where}: expected a positive box width and height, got {_short(raw)}")
     return (x, y, w, h)
 
 
 def _id(raw: Any, where: str) -> ObjectId:
     if isinstance(raw, bool) or not isinstance(raw, (int, str)):
-        raise SceneError(f"{where}: expected an id that is a number or a string, got {raw!r}")
+        raise SceneError(f"{where}: expected an id that is a number or a string, got {_short(raw)}")
+    if isinstance(raw, int) and not -(1 << 63) <= raw < (1 << 63):
+        raise SceneError(f"{where}: expected an integer id that fits in 64 bits, got {_short(raw)}")
+    if isinstance(raw, str) and (len(raw) > 200 or not _valid_text(raw)):
+        raise SceneError(f"{where}: expected an id of at most 200 characters of valid Unicode, got {_short(raw)}")
+    return raw
+
+
+def _text(raw: str, where: str) -> str:
+    """Text from a scene file must be valid Unicode (no lone surrogates) and of a sane length."""
+    if not _valid_text(raw):
+        raise SceneError(f"{where}: expected valid Unicode text, got {_short(raw)} (a lone surrogate)")
+    if len(raw) > 1000:
+        raise SceneError(f"{where}: expected a word or phrase of at most 1000 characters, got {len(raw)}")
     return raw
 
 
@@ -132,11 +247,13 @@ def _words(raw: Any, where: str = "") -> tuple[str, ...]:
         return ()
     if isinstance(raw, str):
         raw = [raw]
-    if not isinstance(raw, (list, tuple)) or not all(isinstance(a, (str, int, float)) for a in raw):
-        raise SceneError(f"{where}: expected a word or a list of words, got {raw!r}")
+    if not isinstance(raw, (list, tuple)) or not all(isinstance(a, str) or (isinstance(a, (int, float))
+                                                                         and not isinstance(a, bool) and _finite(a))
+                                                     for a in raw):
+        raise SceneError(f"{where}: expected a word or a list of words, got {_short(raw)}")
     out: list[str] = []
     for a in raw:
-        a = " ".join(str(a).lower().split())
+        a = " ".join(_text(str(a), where).lower().split())
         if a and a not in out:
             out.append(a)
     return tuple(out)
@@ -155,8 +272,8 @@ def _from_project(entry: dict, where: str, source: str, image_id: ObjectId) -> S
         oid = _id(o.get("id", i), f"{where}: object #{i}")
         label = f"{where}: object #{i} (id {oid})"
         if not isinstance(o.get("name", ""), str):
-            raise SceneError(f"{label}: expected a name that is a string, got {o.get('name')!r}")
-        name = normalise_name(o.get("name", ""))
+            raise SceneError(f"{label}: expected a name that is a string, got {_short(o.get('name'))}")
+        name = normalise_name(_text(o.get("name", ""), label))
         if not name:
             raise SceneError(f"{label} has no name")
         if "box_xywh" not in o:
@@ -206,7 +323,7 @@ def _from_vg(entry: dict, where: str, source: str, image_id: ObjectId) -> SceneG
             raise SceneError(f"{label}: expected an object, got {r!r}")
         subj = add(r["subject"], label + " subject") if isinstance(r.get("subject"), dict) else r.get("subject_id")
         obj = add(r["object"], label + " object") if isinstance(r.get("object"), dict) else r.get("object_id")
-        pred = normalise_predicate(r.get("predicate", "")) if isinstance(r.get("predicate", ""), str) else ""
+        pred = normalise_predicate(_text(r.get("predicate", ""), label)) if isinstance(r.get("predicate", ""), str) else ""
         if not isinstance(subj, (int, str)) or not isinstance(obj, (int, str)) or subj not in objects or obj not in objects or not pred:
             continue  # VG has relationships to objects it does not list; they cannot be grounded
         relations.append(Relation(subj, pred, obj))
@@ -222,7 +339,7 @@ def _relations(raw: Any, keys: tuple[str, str], where: str) -> list[Relation]:
         if not isinstance(r, dict) or keys[0] not in r or keys[1] not in r or not isinstance(r.get("predicate"), str) \
                 or not r["predicate"].strip():
             raise SceneError(f"{label}: expected subject, predicate and object, got {r!r}")
-        out.append(Relation(_id(r[keys[0]], label), normalise_predicate(r["predicate"]), _id(r[keys[1]], label),
+        out.append(Relation(_id(r[keys[0]], label), normalise_predicate(_text(r["predicate"], label)), _id(r[keys[1]], label),
                             _score(r.get("score"), label)))
     return out
 
@@ -230,14 +347,16 @@ def _relations(raw: Any, keys: tuple[str, str], where: str) -> list[Relation]:
 def _score(raw: Any, where: str) -> float | None:
     if raw is None:
         return None
-    try:
-        return float(raw)
-    except (TypeError, ValueError):
-        raise SceneError(f"{where}: expected a number as score, got {raw!r}") from None
+    if isinstance(raw, bool) or not isinstance(raw, (int, float, str)) or not _finite(raw):
+        raise SceneError(f"{where}: expected a finite number as score, got {_short(raw)}")
+    return float(raw)
 
 
 def _finish(objects: list[SceneObject], relations: list[Relation], entry: dict, source: str,
             image_id: ObjectId, where: str) -> SceneGraph:
+    if len(objects) > MAX_OBJECTS:
+        raise SceneError(f"{where}: holds {len(objects)} objects; at most {MAX_OBJECTS} are supported "
+                         f"(each command would take seconds to minutes)")
     ids = {o.id for o in objects}
     if len(ids) != len(objects):
         raise SceneError(f"{where}: object ids are not unique")
