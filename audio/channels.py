@@ -106,24 +106,23 @@ def transcript_utterance(tr: Transcript, expect: Expectation, repair: bool = Tru
 
 
 class _Log:
-    """JSON-lines transcript, one object per line, flushed per line."""
+    """JSON-lines transcript, one object per line, written whole (a full disk is said once)."""
 
     def __init__(self, path: Path | None) -> None:
+        from dialogue.lines import LineWriter
+
         self.path = path
-        self._fh = None
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            self._fh = path.open("a", encoding="utf-8")
+        self._out = LineWriter(path, name=f"the transcript {path}") if path is not None else None
 
     def write(self, **record) -> None:
-        if self._fh is not None and not self._fh.closed:
+        if self._out is not None:
             record = {"t": round(time.time(), 3), **record}
-            self._fh.write(json.dumps(record, ensure_ascii=False) + "\n")
-            self._fh.flush()
+            self._out.write_line(json.dumps(record, ensure_ascii=False))
 
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
+        if self._out is not None:
+            self._out.close()
+            self._out = None
 
 
 class RecordedChannel:
