@@ -7,6 +7,7 @@ embedded in one call. The sentence model is located by :func:`locate_sentence_mo
 """
 from __future__ import annotations
 
+import atexit
 import os
 import threading
 from dataclasses import dataclass
@@ -84,6 +85,7 @@ class Similarity:
         """Start loading the sentence model in the background (importing sentence-transformers
         takes seconds); the first embedding waits for it, and a failure is raised there."""
         if self.use_embeddings and self.model_path not in _MODELS:
+            preload_disk_cache(self.model_path)
             threading.Thread(target=self._preload, name="sentence-model", daemon=True).start()
 
     def _preload(self) -> None:
@@ -120,16 +122,19 @@ class Similarity:
             return model
 
     def warm(self, labels: Iterable[str]) -> int:
-        """Embed every label not yet cached, in one batch; returns how many were new."""
+        """Embed every label not yet cached, in one batch; returns how many were new. Labels in
+        the disk cache need no model (see :func:`_from_disk`)."""
         if not self.use_embeddings:
             return 0
         new = sorted({t for t in labels if t and (self.model_path, t) not in _EMBED_CACHE_KEYS})
         if new:
+            new = _from_disk(self.model_path, new)
+        if new:
             vectors = self._model().encode(new, batch_size=64, normalize_embeddings=True,
                                            show_progress_bar=False, convert_to_numpy=True)
             for text, vec in zip(new, vectors):
-                _EMBED_CACHE[self.model_path + "\0" + text] = np.asarray(vec, dtype=np.float32)
-                _EMBED_CACHE_KEYS.add((self.model_path, text))
+                _remember(self.model_path, text, vec)
+            _to_disk(self.model_path, new, vectors)
         return len(new)
 
     def cosine(self, a: str, b: str) -> float:
@@ -141,9 +146,15 @@ class Similarity:
             if not self.use_embeddings:
                 return 0.0
             self.warm((a, b))
-            va = _EMBED_CACHE[self.model_path + "\0" + a]
-            vb = _EMBED_CACHE[self.model_path + "\0" + b]
+            va = _EMBED_CACHE.get(self.model_path + "\0" + a)
+            vb = _EMBED_CACHE.get(self.model_path + "\0" + b)
+            if va is None or vb is None:  # dropped from the bounded cache meanwhile: embed again
+                self.warm((a, b))
+                va = _EMBED_CACHE[self.model_path + "\0" + a]
+                vb = _EMBED_CACHE[self.model_path + "\0" + b]
             hit = float(np.dot(va, vb))
+            if len(self._pair_cache) >= MAX_PAIRS:  # bounded: new words for ever must not grow memory for ever
+                self._pair_cache.clear()
             self._pair_cache[key] = hit
         return hit
 
@@ -232,6 +243,61 @@ class Similarity:
 
 
 _EMBED_CACHE_KEYS: set[tuple[str, str]] = set()
+MAX_EMBEDDINGS = 20_000      # labels kept in memory per process (oldest dropped first; about 35 MB)
+MAX_PAIRS = 200_000          # cosines kept per Similarity (cleared when full)
+_DISK: dict[str, object] = {}  # model path -> DiskEmbeddingCache (or None when off)
+
+
+def _remember(model_path: str, text: str, vec) -> None:
+    """Keep one embedding in the process cache, dropping the oldest tenth when it is full."""
+    if len(_EMBED_CACHE) >= MAX_EMBEDDINGS:
+        for k in list(_EMBED_CACHE)[: MAX_EMBEDDINGS // 10]:
+            del _EMBED_CACHE[k]
+            mp, _, t = k.partition("\0")
+            _EMBED_CACHE_KEYS.discard((mp, t))
+    _EMBED_CACHE[model_path + "\0" + text] = np.asarray(vec, dtype=np.float32)
+    _EMBED_CACHE_KEYS.add((model_path, text))
+
+
+def _disk(model_path: str):
+    """The persistent cache of this model (opened once per process), or None when it is off."""
+    if model_path not in _DISK:
+        from .embedding_cache import DiskEmbeddingCache, cache_folder
+
+        _DISK[model_path] = DiskEmbeddingCache(model_path) if cache_folder() is not None else None
+    return _DISK[model_path]
+
+
+def _from_disk(model_path: str, texts: list[str]) -> list[str]:
+    """Fill the process cache from the disk cache; the texts still to embed."""
+    disk = _disk(model_path)
+    if disk is None:
+        return texts
+    found = disk.get(texts)  # type: ignore[attr-defined]
+    for text, vec in found.items():
+        _remember(model_path, text, vec)
+    return [t for t in texts if t not in found]
+
+
+def _to_disk(model_path: str, texts: list[str], vectors) -> None:
+    disk = _disk(model_path)
+    if disk is not None:
+        disk.put(texts, vectors)  # type: ignore[attr-defined]
+
+
+def flush_disk_cache() -> None:
+    """Write what the disk caches have not saved yet (also at exit)."""
+    for disk in _DISK.values():
+        if disk is not None:
+            disk.flush()  # type: ignore[attr-defined]
+
+
+def preload_disk_cache(model_path: str) -> None:
+    """Open the disk cache now (a few milliseconds), before the first command needs it."""
+    _disk(model_path)
+
+
+atexit.register(flush_disk_cache)
 
 
 # "armchair" names a chair (1 hypernym link), "tree" a plant (3), not "laptop" a computer (4); a

@@ -3,7 +3,9 @@
 
 * **Time to ready**: ``.venv/bin/assistant --no-log`` is started with pipes; the clock runs from
   the spawn until its first prompt (the greeting, "What should I get?") is read from its stdout,
-  and until the answer to a first command typed at once ("the cup" -> "Do you mean ...?").
+  and until the answer to a first command typed at once ("the cup" -> "Do you mean ...?"): with
+  no disk embedding cache, with one primed by an earlier run (a known command), and for a new
+  word (which waits for the model).
   Then "quit" is written and the process exits; its peak RSS comes from ``os.wait4`` (the rusage of
   that one child). Median (and min/max) over ``--runs`` runs.
 * **Breakdown**: a fresh ``python`` subprocess does the start-up steps one after the other and
@@ -19,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import selectors
 import statistics
 import subprocess
 import sys
@@ -30,7 +31,6 @@ ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 READY_TEXT = "What should I get"
 FIRST_COMMAND = "the cup"          # on the demo scene: asks "Do you mean the green cup ...?"
-ANSWER_TEXT = "Do you mean"
 PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.parser"
 
 STEPS_CODE = r"""
@@ -60,33 +60,39 @@ def python_exe() -> str:
     return str(exe) if exe.exists() else sys.executable
 
 
-def time_to_ready(timeout_s: float) -> dict:
-    """Spawn the assistant, wait for its first prompt, quit; seconds to ready and peak RSS (MB)."""
+def time_to_ready(timeout_s: float, command: str = FIRST_COMMAND, env_extra: dict | None = None) -> dict:
+    """Spawn the assistant, wait for its first prompt, type ``command`` at once, wait for the
+    answer (the first "assistant:" line after it), quit; seconds to each and peak RSS (MB)."""
+    import queue
+    import threading
+
     exe = VENV_BIN / "assistant"
     if not exe.exists():
         raise RuntimeError(f"{exe} not found (run scripts/setup.sh or pip install -e .)")
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env_extra or {})}
     t0 = time.perf_counter()
     proc = subprocess.Popen([str(exe), "--no-log"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env, cwd=str(ROOT))
-    ready_s, answer_s, seen = None, None, []
-    sel = selectors.DefaultSelector()
-    sel.register(proc.stdout, selectors.EVENT_READ)
+    lines: queue.Queue = queue.Queue()  # a reader thread: select() cannot see lines already buffered
+    threading.Thread(target=lambda: [lines.put(x) for x in iter(proc.stdout.readline, "")] + [lines.put(None)],
+                     daemon=True).start()
+    ready_s, answer_s, sent = None, None, False
     try:
         while answer_s is None and time.perf_counter() - t0 < timeout_s:
-            if not sel.select(timeout=0.5):
+            try:
+                line = lines.get(timeout=0.5)
+            except queue.Empty:
                 if proc.poll() is not None:
                     break
                 continue
-            line = proc.stdout.readline()
-            if not line:
+            if line is None:
                 break
-            seen.append(line)
             if ready_s is None and READY_TEXT in line:
                 ready_s = time.perf_counter() - t0
-                proc.stdin.write(FIRST_COMMAND + "\n")   # typed at once: waits for the model if it still loads
+                proc.stdin.write(command + "\n")   # typed at once: waits for the model only if it must
                 proc.stdin.flush()
-            elif ready_s is not None and ANSWER_TEXT in line:
+                sent = True
+            elif sent and line.startswith("assistant:"):
                 answer_s = time.perf_counter() - t0
         if ready_s is not None:
             proc.stdin.write("quit\nquit\n")
@@ -94,8 +100,6 @@ def time_to_ready(timeout_s: float) -> dict:
         proc.stdin.close()
     except BrokenPipeError:
         pass
-    finally:
-        sel.close()
     usage, deadline = None, time.perf_counter() + 30
     while proc.returncode is None and time.perf_counter() < deadline:
         try:
@@ -115,8 +119,31 @@ def time_to_ready(timeout_s: float) -> dict:
         tail = (err.strip().splitlines() or ["no output"])[-1]
         raise RuntimeError(f"no first prompt within {timeout_s:.0f} s (exit {proc.returncode}): {tail}")
     total_s = time.perf_counter() - t0
-    return {"ready_s": ready_s, "first_answer_s": answer_s, "total_s": total_s, "exit": proc.returncode,
-            "peak_rss_mb": usage.ru_maxrss / 1024 if usage is not None else None}
+    return {"command": command, "ready_s": ready_s, "first_answer_s": answer_s, "total_s": total_s,
+            "exit": proc.returncode, "peak_rss_mb": usage.ru_maxrss / 1024 if usage is not None else None}
+
+
+def new_word(i: int) -> str:
+    """A word no cache has seen: a fresh nonsense noun per run."""
+    import random
+
+    rng = random.Random(time.time_ns() + i)
+    return "the " + "".join(rng.choice("bdfgklmnprstvz") + rng.choice("aeiou") for _ in range(4))
+
+
+def first_answers(runs: int, timeout_s: float) -> dict:
+    """The first answer with no disk cache (every word waits for the model), with a primed disk
+    cache (a known command), and for a new word with the primed cache. The cache is a fresh
+    folder, primed by one run of the known command."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="bench-startup-cache-") as folder:
+        off = [time_to_ready(timeout_s, env_extra={"ASSISTANT_EMBEDDING_CACHE": "off"}) for _ in range(runs)]
+        time_to_ready(timeout_s, env_extra={"ASSISTANT_EMBEDDING_CACHE": folder})  # primes the cache
+        known = [time_to_ready(timeout_s, env_extra={"ASSISTANT_EMBEDDING_CACHE": folder}) for _ in range(runs)]
+        new = [time_to_ready(timeout_s, new_word(i), env_extra={"ASSISTANT_EMBEDDING_CACHE": folder})
+               for i in range(runs)]
+    return {"no_cache": off, "known_command": known, "new_word": new}
 
 
 def breakdown_once() -> list[list]:
@@ -156,34 +183,47 @@ def main(argv: list[str] | None = None) -> int:
     runs = args.runs or (3 if args.quick else 5)
     b_runs = args.breakdown_runs or (1 if args.quick else 3)
     try:
-        ready = [time_to_ready(args.timeout) for _ in range(runs)]
+        modes = first_answers(runs, args.timeout)
         steps_runs = [breakdown_once() for _ in range(b_runs)]
         alone = statistics.median(project_alone_ms() for _ in range(b_runs))
         heavy = heavy_in_project_alone()
     except (RuntimeError, OSError, subprocess.TimeoutExpired) as exc:
         print(f"bench_startup: {exc}", file=sys.stderr)
         return 2
+    ready = modes["known_command"]
     rs = [r["ready_s"] for r in ready]
-    ans = [r["first_answer_s"] for r in ready if r["first_answer_s"] is not None]
     rss = [r["peak_rss_mb"] for r in ready if r["peak_rss_mb"] is not None]
+
+    def answer(mode: str) -> float | None:
+        got = [r["first_answer_s"] for r in modes[mode] if r["first_answer_s"] is not None]
+        return statistics.median(got) if got else None
+
     names = [s[0] for s in steps_runs[0]]
     steps = [{"step": n, "ms": statistics.median(run[i][1] for run in steps_runs),
               "peak_rss_mb": statistics.median(run[i][2] for run in steps_runs)} for i, n in enumerate(names)]
     total_ms = sum(s["ms"] for s in steps)
     summary = {"runs": runs, "ready_s_median": statistics.median(rs), "ready_s_min": min(rs), "ready_s_max": max(rs),
-               "first_answer_s_median": statistics.median(ans) if ans else None,
-               "peak_rss_mb_median": statistics.median(rss) if rss else None, "per_run": ready,
+               "first_answer_s_median": answer("known_command"),
+               "first_answer_known_command_s_median": answer("known_command"),
+               "first_answer_new_word_s_median": answer("new_word"),
+               "first_answer_no_disk_cache_s_median": answer("no_cache"),
+               "peak_rss_mb_median": statistics.median(rss) if rss else None, "per_run": modes,
                "breakdown_runs": b_runs, "breakdown": steps, "breakdown_total_ms": total_ms,
                "project_alone_import_ms": alone, "heavy_modules_in_project_import": heavy}
 
-    print(f"\nStart-up of `.venv/bin/assistant --no-log` (text mode, piped), {runs} runs\n")
-    print("| time to first prompt p50 (s) | min | max | first command answered p50 (s) | peak RSS p50 (MB) |")
-    print("|---:|---:|---:|---:|---:|")
-    first = f"{summary['first_answer_s_median']:.2f}" if ans else "-"
-    print(f"| {summary['ready_s_median']:.2f} | {min(rs):.2f} | {max(rs):.2f} | {first} | "
-          f"{summary['peak_rss_mb_median']:.0f} |" if rss else "| - |")
-    print(f"\n(\"{FIRST_COMMAND}\" is typed as soon as the greeting appears; the sentence model loads in the "
-          "background meanwhile, so the first answer includes what is left of that load.)")
+    def fmt(v: float | None) -> str:
+        return f"{v:.2f}" if v is not None else "-"
+
+    print(f"\nStart-up of `.venv/bin/assistant --no-log` (text mode, piped), {runs} runs each\n")
+    print("| time to first prompt p50 (s) | min | max | first answer, known command (s) | new word (s) | "
+          "no disk cache (s) | peak RSS p50 (MB) |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"| {fmt(summary['ready_s_median'])} | {min(rs):.2f} | {max(rs):.2f} | {fmt(answer('known_command'))} | "
+          f"{fmt(answer('new_word'))} | {fmt(answer('no_cache'))} | {fmt(summary['peak_rss_mb_median'])} |")
+    print(f"\n(The command is typed as soon as the greeting appears while the sentence model loads in the "
+          f"background. Known command: \"{FIRST_COMMAND}\" with the disk embedding cache primed by one earlier "
+          "run; new word: a fresh nonsense noun, which must wait for the model; no disk cache: "
+          "ASSISTANT_EMBEDDING_CACHE=off, every label waits for the model.)")
     print(f"\nBreakdown (fresh interpreter, steps in order, median of {b_runs})\n")
     print("| step | ms | share | peak RSS after (MB) |")
     print("|---|---:|---:|---:|")

@@ -3,11 +3,14 @@ and the path to ../shared (tests that need it skip with a reason when it is abse
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
+# the persistent embedding cache of the tests (and of the commands they start) lives apart from the user's
+os.environ.setdefault("ASSISTANT_EMBEDDING_CACHE", tempfile.mkdtemp(prefix="igsg-test-cache-"))
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
