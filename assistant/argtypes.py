@@ -14,7 +14,9 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line (no usage block): ``prog: error: ... (see --help)``."""
 
     def error(self, message: str) -> NoReturn:
-        line = " ".join(message.split())
+        from dialogue.lines import one_line
+
+        line = one_line(" ".join(message.split()))
         if sys.stderr is not None:
             print(f"{self.prog}: error: {line} (see --help)", file=sys.stderr)
         raise SystemExit(2)

@@ -6,7 +6,7 @@ import sys
 from typing import Callable, Iterable, TextIO
 
 from dialogue.channel import Expectation, Prompt, Utterance
-from dialogue.lines import stream_writer
+from dialogue.lines import one_line, stream_writer
 
 __all__ = ["TextChannel", "ScriptedChannel", "ReplyFunction", "clean_text", "MAX_LINE_CHARS"]
 
@@ -55,7 +55,7 @@ class TextChannel:
         text = clean_text(line.rstrip("\r\n"))
         if self.echo:
             shown = text if len(text) <= 200 else f"{text[:200]}... ({info.get('length', len(text))} characters)"
-            self._out.write_line(f"you: {shown}")
+            self._out.write_line(f"you: {one_line(shown)}")
         return Utterance(text, source="text", info=info)
 
     def _skip_rest(self) -> int | None:

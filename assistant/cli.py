@@ -116,7 +116,9 @@ def _main(argv: list[str] | None) -> int:
         _check_std_streams(args)
         return _run(args)
     except CliError as exc:
-        print(f"assistant: {exc}", file=sys.stderr)
+        from dialogue.lines import one_line
+
+        print(f"assistant: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         _silence_stdout()

@@ -32,19 +32,31 @@ class ScriptError(ValueError):
     """A session script that cannot be read; one line naming the file."""
 
 
+MAX_SCRIPT_BYTES = 16 << 20
+
+
 def read_script(script: str | Path) -> list[Path]:
     """The WAV paths of a session script: a folder (``*.wav`` sorted by name), a JSON or YAML
     list (or ``{"audio": [...]}``), or a text file with one path per line. Relative paths are
     relative to the script. The first WAV is the command, then each reply in order. Paths are
     not checked here: a missing file ends the session when it is reached."""
     p = Path(script)
-    if p.is_dir():
+    try:
+        is_dir, is_file = p.is_dir(), p.is_file()
+        size = p.stat().st_size if is_file else 0
+    except (OSError, ValueError) as exc:
+        raise ScriptError(f"expected a session script, got an unusable path ({getattr(exc, 'strerror', None) or exc}): "
+                          f"{str(p)[:200]!r}") from None
+    if is_dir:
         wavs = sorted(p.glob("*.wav"), key=lambda x: x.name)
         if not wavs:
             raise ScriptError(f"expected WAV files in the session folder, found none: {p}")
         return wavs
-    if not p.is_file():
-        raise ScriptError(f"expected a session script (folder, .json, .yaml or .txt), got no such path: {p}")
+    if not is_file:
+        what = "no such path" if not p.exists() else "a FIFO or device"
+        raise ScriptError(f"expected a session script (folder, .json, .yaml or .txt), got {what}: {p}")
+    if size > MAX_SCRIPT_BYTES:
+        raise ScriptError(f"expected a session script of at most {MAX_SCRIPT_BYTES >> 20} MiB, got {size >> 20} MiB: {p}")
     text = p.read_text(encoding="utf-8", errors="replace")
     try:
         if p.suffix.lower() in (".yaml", ".yml"):
@@ -63,6 +75,9 @@ def read_script(script: str | Path) -> list[Path]:
         raise ScriptError(f"expected a list of WAV paths, got {type(data).__name__}: {p}")
     if not data:
         raise ScriptError(f"expected at least one WAV (the command) in the session script, got none: {p}")
+    bad = next((x for x in data if not x.strip() or "\x00" in x or len(x) > 4096), None)
+    if bad is not None:
+        raise ScriptError(f"expected WAV paths in the session script, got {bad[:60]!r}: {p}")
     return [(p.parent / x) if not Path(x).is_absolute() else Path(x) for x in data]
 
 
@@ -160,7 +175,9 @@ class RecordedChannel:
         self.ended = why
         self.log.write(event="error" if error else "end", reason=why)
         if error:
-            print(why, file=self.err if self.err is not None else sys.stderr)
+            from dialogue.lines import one_line
+
+            print(one_line(why), file=self.err if self.err is not None else sys.stderr)
 
     def hear(self, expect: Expectation) -> Utterance | None:
         if self.ended is not None:

@@ -51,9 +51,16 @@ def load_wav(path: str | Path) -> np.ndarray:
     import soundfile as sf
 
     p = Path(path)
-    if not p.is_file():
+    try:
+        if "\x00" in str(p):
+            raise ValueError("a NUL character in the name")
+        is_file = p.is_file()
+        size = p.stat().st_size if is_file else 0
+    except (OSError, ValueError) as exc:
+        raise AudioError(f"expected a WAV file, got an unusable path ({getattr(exc, 'strerror', None) or exc}): "
+                         f"{str(p)[:200]!r}") from None
+    if not is_file:
         raise AudioError(f"expected a WAV file, got no file at {p}")
-    size = p.stat().st_size
     head = _first_bytes(p)
     if size < 44 or head[:4] != b"RIFF" or head[8:12] != b"WAVE":
         raise AudioError(f"expected a WAV file, got {_describe(head, size)}: {p}")

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-__all__ = ["LineWriter", "stream_writer"]
+__all__ = ["LineWriter", "stream_writer", "one_line"]
 
 
 class LineWriter:
@@ -151,3 +151,11 @@ def stream_writer(stream: TextIO, name: str = "standard output") -> LineWriter:
         w = LineWriter(stream=stream, name=name)
         _STREAM_WRITERS[id(stream)] = w
     return w
+
+
+def one_line(text: str) -> str:
+    """Control characters and line separators shown as escapes: a message or an echo is one line
+    whatever a file name or an input holds, and no escape sequence reaches the terminal."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
