@@ -30,8 +30,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "scripts"
 # run first (cheap, always has its data), the rest in name order
-ORDER = ("bench_grounding", "bench_startup", "bench_serve", "bench_parser", "bench_detector", "bench_second_look",
-         "bench_speech")
+ORDER = ("bench_grounding", "bench_startup", "bench_serve", "bench_soak", "bench_parser", "bench_detector",
+         "bench_second_look", "bench_speech")
+LONG = {"bench_soak": 3.0}  # timeout factor of benchmarks that run long by design (10,000 commands)
 
 
 def python_exe() -> str:
@@ -93,6 +94,7 @@ def run_one(script: Path, tmp: Path, quick: bool, timeout: float, speech_limit: 
     shown = " ".join(["python", f"scripts/{script.name}", *[a if a != str(json_path) else "PATH" for a in cmd[2:]]])
     t0 = time.perf_counter()
     try:
+        timeout = timeout * (1.0 if quick else LONG.get(name, 1.0))
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=timeout,
                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
     except subprocess.TimeoutExpired:

@@ -43,6 +43,8 @@ def test_bench_serve_tiny_run_writes_json(tmp_path):
     assert data["one_session"]["n"] == 2 and data["concurrent"]["n"] == 6 and data["sessions"] == 3
     assert data["rss_sessions_open_mb"] > 0 and data["concurrent"]["command_p99_ms"] >= data["concurrent"]["command_p50_ms"]
     assert "| 3 at once | 6 |" in r.stdout and "added per session" in r.stdout
+
+
 def test_bench_refexp_reports_head_nouns_and_their_failures(tmp_path):
     data = tmp_path / "refexp"
     data.mkdir()
@@ -66,3 +68,13 @@ def test_bench_refexp_without_its_data_says_skipped(tmp_path):
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_refexp.py"), "--data", str(tmp_path)],
                        capture_output=True, text=True, cwd=str(ROOT), timeout=120)
     assert r.returncode != 0 and "skipped:" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bench_soak_small_run_writes_json(tmp_path):
+    out = tmp_path / "soak.json"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_soak.py"), "--lexical", "--commands", "40",
+                        "--sessions", "5", "--json", str(out)], capture_output=True, text=True, cwd=str(ROOT), timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["one_session"]["commands"] == 40 and data["many_sessions"]["sessions"] == 5
+    assert data["one_session"]["log_bytes_per_command"] > 0 and "| one session |" in r.stdout
