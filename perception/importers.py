@@ -15,6 +15,7 @@ file when it exists, else taken from ``image_size_wh``. Errors are one line nami
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -123,9 +124,9 @@ def _original_size(info: dict, info_file: Path, image_index, fallback: tuple[int
             if not path.is_absolute() and not path.exists():
                 path = info_file.parent / path
     if path is not None and path.is_file():
-        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if image is not None:
-            return (int(image.shape[1]), int(image.shape[0]))
+        size = _size_of_image(path)
+        if size is not None:
+            return size
     if fallback is not None:
         if not (len(fallback) == 2 and all(_is_num(v) and v > 0 for v in fallback)):
             raise SGBImportError(f"image_size_wh: expected (width, height) in pixels, got {fallback!r}")
@@ -135,14 +136,17 @@ def _original_size(info: dict, info_file: Path, image_index, fallback: tuple[int
 
 
 def _read_json(path: Path) -> Any:
-    if not path.is_file():
+    from .loaders import SceneError, load_json_file
+
+    if not path.exists():
         raise SGBImportError(f"expected a JSON file, got nothing at {path}")
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise SGBImportError(f"{path}: expected JSON, got a syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SGBImportError(f"cannot read {path}: {exc}") from None
+        return load_json_file(path)  # a regular file, bounded, nesting and numbers checked
+    except SceneError as exc:
+        msg = str(exc)
+        if msg.startswith(f"invalid JSON in {path} at line "):
+            msg = f"{path}: expected JSON, got a syntax error at line {msg.split(' at line ', 1)[1]}"
+        raise SGBImportError(msg) from None
 
 
 def _parallel(entry: dict, keys: tuple[str, str, str], where: str) -> tuple[list, list, list]:
@@ -178,8 +182,35 @@ def _label(names: list[str], label: Any, where: str, table: str) -> str:
     return names[label]
 
 
+def _size_of_image(path: Path) -> tuple[int, int] | None:
+    """Width and height from the image's header (no decoding), else by decoding a sane one."""
+    from .camera import MAX_IMAGE_PIXELS, image_size_from_header
+
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(1 << 20)
+    except OSError:
+        return None
+    size = image_size_from_header(head)
+    if size is not None:
+        return size if size[0] > 0 and size[1] > 0 else None
+    try:
+        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    except cv2.error:
+        return None
+    if image is None or image.shape[0] * image.shape[1] > MAX_IMAGE_PIXELS:
+        return None
+    return (int(image.shape[1]), int(image.shape[0]))
+
+
 def _is_num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A finite number (not a bool, not NaN, not a 400-digit integer)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(v)) and abs(float(v)) <= 1e9
+    except OverflowError:
+        return False
 
 
 def _kind(v: Any) -> str:

@@ -24,7 +24,7 @@ from typing import Any
 from .lexicon import normalise_name, normalise_predicate
 from .scene import ObjectId, Relation, SceneGraph, SceneObject
 
-__all__ = ["SceneError", "load_scene", "scene_from_dict", "scene_to_dict", "parse_image_id",
+__all__ = ["SceneError", "load_scene", "load_json_file", "scene_from_dict", "scene_to_dict", "parse_image_id",
            "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX"]
 
 MAX_SCENE_BYTES = 1 << 30        # a scene file larger than 1 GiB is refused before reading
@@ -40,6 +40,12 @@ class SceneError(ValueError):
 
 def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph:
     """Read a scene file (project JSON or Visual Genome) and return one image's scene graph."""
+    return scene_from_dict(load_json_file(path), image_id=image_id, source=str(path))
+
+
+def load_json_file(path: str | Path) -> Any:
+    """A JSON file's data: a regular file of at most ``MAX_SCENE_BYTES``, UTF-8, parsed by
+    :func:`parse_json`; every failure a :class:`SceneError` of one line."""
     if str(path) == "":
         raise SceneError("expected a scene file, got an empty path")
     p = Path(path)
@@ -67,7 +73,7 @@ def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph
         raise SceneError(f"cannot read scene file {p}: {exc.strerror or exc}") from None
     if len(raw) > MAX_SCENE_BYTES:
         raise SceneError(f"expected a scene file of at most {MAX_SCENE_BYTES >> 20} MiB: {p}")
-    return scene_from_dict(parse_json(text, str(p)), image_id=image_id, source=str(p))
+    return parse_json(text, str(p))
 
 
 def parse_json(text: str, source: str) -> Any:

@@ -428,3 +428,29 @@ def test_line_writer_truncates_a_half_written_line(tmp_path):
     assert p.stdout.strip() == "[True, True, True, False, False, False] 3", p.stdout + p.stderr
     assert f.read_bytes() == (b"x" * 30 + b"\n") * 3 and p.stderr.count("cannot write w") == 1
     assert resource and LineWriter
+
+
+def test_sgb_import_refuses_fifo_nesting_and_a_huge_image_header(tmp_path):
+    from perception.importers import SGBImportError, load_sgb
+
+    fifo = tmp_path / "pred.fifo"
+    os.mkfifo(fifo)
+    info = tmp_path / "info.json"
+    info.write_text(json.dumps({"idx_to_files": ["huge.png"], "ind_to_classes": ["__background__", "cup"],
+                                "ind_to_predicates": ["__background__", "on"]}))
+    with pytest.raises(SGBImportError, match="got a FIFO"):
+        load_sgb(fifo, info, 0)
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 5000 + "]" * 5000)
+    with pytest.raises(SGBImportError, match="nested at most"):
+        load_sgb(deep, info, 0)
+    (tmp_path / "huge.png").write_bytes(png_header(40000, 30000))
+    pred = tmp_path / "pred.json"
+    pred.write_text(json.dumps({"0": {"bbox": [[0, 0, 10, 10]], "bbox_labels": [1], "bbox_scores": [0.9],
+                                      "rel_pairs": [], "rel_labels": [], "rel_scores": []}}))
+    scene = load_sgb(pred, info, 0)  # the size comes from the header; nothing is decoded
+    assert scene.image_size_wh == (40000, 30000)
+    pred.write_text(json.dumps({"0": {"bbox": [[0, 0, float("nan"), 10]], "bbox_labels": [1], "bbox_scores": [0.9],
+                                      "rel_pairs": [], "rel_labels": [], "rel_scores": []}}))
+    with pytest.raises(SGBImportError, match="expected \\[x1, y1, x2, y2\\]"):
+        load_sgb(pred, info, 0)
