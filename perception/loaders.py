@@ -35,7 +35,17 @@ _JSON_DEPTH = 64                 # scene files are a few levels deep; deeper is 
 
 
 class SceneError(ValueError):
-    """A scene file that cannot be used; the message is one line naming file and place."""
+    """A scene file that cannot be used; the message is one line naming file and place (control
+    characters escaped, at most ``MAX_MESSAGE_CHARS``, whatever the file held)."""
+
+    def __init__(self, message: str) -> None:
+        text = message if message.isprintable() else "".join(c if c.isprintable() else ascii(c)[1:-1] for c in message)
+        if len(text) > MAX_MESSAGE_CHARS:
+            text = text[:MAX_MESSAGE_CHARS - 20] + f"... ({len(text)} characters)"
+        super().__init__(text)
+
+
+MAX_MESSAGE_CHARS = 400
 
 
 def load_scene(path: str | Path, image_id: ObjectId | None = None) -> SceneGraph:
