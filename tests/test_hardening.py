@@ -264,11 +264,18 @@ def rest_of(proc, timeout_s=60.0):
 
 
 def test_sigint_early_is_one_line():
-    for delay in (0.1, 0.2, 0.3, 0.5):
+    # Before the interpreter has run its site module no program can catch Ctrl-C; aim after that,
+    # at the window where the assistant's own imports run (the first 0.3 s on an idle machine).
+    t0 = time.monotonic()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    base = time.monotonic() - t0
+    for delay in (base + 0.02, base + 0.1, base + 0.2, base + 0.4):
         proc = spawn(["--no-log", "--lexical"], stdin=subprocess.PIPE)
         time.sleep(delay)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
+        if "init_import_site" in err:
+            continue  # a very loaded machine: still inside the interpreter's own start-up
         assert "Traceback" not in err, err
         assert proc.returncode in (130, -signal.SIGINT) or proc.returncode == 0, (proc.returncode, err)
 
