@@ -83,7 +83,7 @@ def build_app(args: argparse.Namespace):
             hint = "; use --log-dir" if name == "log" else ""
             raise ServeError(f"--{name.replace('_', '-')} is not used by serve (clients send audio and get results "
                              f"over the session protocol){hint}")
-    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x)]
+    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x) is not None]
     if len(chosen) > 1:
         raise ServeError(f"expected one of --scene, --image, --camera, --sgb, got {', '.join('--' + c for c in chosen)}")
     token = args.token if args.token is not None else os.environ.get(TOKEN_ENV) or None

@@ -7,6 +7,7 @@ What a form means against the open question and the scene is :mod:`dialogue.unde
 """
 from __future__ import annotations
 
+import unicodedata
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -14,9 +15,9 @@ from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.vocabulary import (CANCEL_PHRASES, COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS,
                                    ORDINALS, QUIT_PHRASES, REPEAT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES,
-                                   normalise_utterance)
+                                   fold_text, normalise_utterance)
 
-__all__ = ["ReplyForm", "FormKind", "reply_form", "COMMAND_LEADS"]
+__all__ = ["ReplyForm", "FormKind", "reply_form", "COMMAND_LEADS", "is_quit"]
 
 FormKind = Literal["yes", "no", "choice", "none", "exclude", "repeat", "cancel", "quit", "describe", "new_command",
                     "unknown", "empty"]
@@ -44,6 +45,21 @@ _FILLER = {"the", "number", "option", "choice", "one", "please", "uh", "um", "er
 COMMAND_LEADS = (*COMMAND_VERBS, *REQUEST_LEADS, *(f"please {v}" for v in COMMAND_VERBS))
 
 
+def is_quit(text: str) -> bool:
+    """The whole reply is a quit phrase ("quit", "Quit!", "ｑｕｉｔ", "that's all."), not a quit
+    word inside other text ("😀quit😀", "quit the cup", "please don't quit")."""
+    if normalise_utterance(text) not in QUIT_PHRASES:
+        return False
+    return all(c.isalnum() or c.isspace() or c in "'-" or unicodedata.category(c).startswith("P")
+               for c in fold_text(text))
+
+
+def _picks_more_than_once(words: list[str]) -> bool:
+    """Two or more ordinal picks in one answer ("the second one the second one", "the first one the
+    third one"): it does not say one option, so it is asked again rather than guessed."""
+    return sum(1 for w in words if w in _ORD or w in ("last", "latter", "middle")) >= 2
+
+
 def _strip_fillers(words: list[str]) -> list[str]:
     return [w for w in words if w not in _FILLER]
 
@@ -58,7 +74,7 @@ def reply_form(text: str, question: Literal["choice", "validation"], n_options: 
     if not t:
         return ReplyForm("empty", text)
     words = t.split()
-    if t in QUIT_PHRASES:
+    if is_quit(text):
         return ReplyForm("quit", text)
     if t in CANCEL_PHRASES or (len(words) <= 3 and words[0] in ("cancel", "stop", "abort")):
         return ReplyForm("cancel", text)
@@ -86,6 +102,8 @@ def reply_form(text: str, question: Literal["choice", "validation"], n_options: 
         return ReplyForm("no" if question == "validation" else "none", text)
     if "or" in words and sum(1 for w in words if w in _ORD or w in _NUM) >= 2:
         return ReplyForm("unknown", text)  # "the first or the second": not a choice yet
+    if _picks_more_than_once(words):
+        return ReplyForm("unknown", text)  # "the first one the third one": which? ask again
     index = _choice_index(words, question, n_options, option_nouns, spoken)
     if index is not None:
         return ReplyForm("choice", text, index=index)

@@ -17,11 +17,11 @@ from typing import Callable, Literal
 from perception.language import LanguageGraph
 from perception.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
-from perception.vocabulary import QUIT_PHRASES, normalise_utterance
+from perception.vocabulary import normalise_utterance
 
 from .asking import Option
 from .policy import Move, Policy
-from .reply_forms import ReplyForm, reply_form
+from .reply_forms import ReplyForm, is_quit, reply_form
 from .similarity import Similarity
 
 __all__ = ["Reading", "ReadingKind", "Pick", "understand", "pick", "is_new_command", "quoted_option"]
@@ -89,7 +89,7 @@ def understand(text: str, question: Move | None, scene: SceneGraph, *, parse: Pa
 
 def _without_question(text: str, parse: Parse, spoken: bool) -> Reading:
     """No question is open: a command, unless it is quit, nothing, or an answer's words alone."""
-    if normalise_utterance(text) in QUIT_PHRASES:
+    if is_quit(text):
         return Reading("quit", text)
     if not text:
         return Reading("empty", text)

@@ -461,3 +461,28 @@ def test_sgb_import_refuses_fifo_nesting_and_a_huge_image_header(tmp_path):
                                       "rel_pairs": [], "rel_labels": [], "rel_scores": []}}))
     with pytest.raises(SGBImportError, match="expected \\[x1, y1, x2, y2\\]"):
         load_sgb(pred, info, 0)
+
+
+# --- replies ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("reply", ["the second one the second one", "the first one the third one", "first, no, third"])
+def test_a_reply_naming_two_picks_is_asked_again_not_guessed(demo, engine_for, reply):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    assert "Do you mean" in engine.handle(Utterance("the cup")).prompts[0].text
+    turn = engine.handle(Utterance(reply))
+    assert turn.result is None and "Please say first, second or third" in turn.prompts[0].text
+    assert engine.handle(Utterance("the second one")).result.object_id == 5
+
+
+@pytest.mark.parametrize("text, quits", [("quit", True), ("Quit!", True), ("ｑｕｉｔ", True), ("that's all.", True),
+                                         ("😀quit😀", False), ("😀ｑｕｉｔ😀", False), ("quit the cup", False)])
+def test_quit_only_when_the_whole_reply_is_a_quit_phrase(demo, engine_for, text, quits):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    engine.handle(Utterance("the cup"))
+    assert engine.handle(Utterance(text)).ended is quits
+    engine = engine_for(demo)
+    assert engine.handle(Utterance(text)).ended is quits  # as a command too
