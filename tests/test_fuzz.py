@@ -42,6 +42,12 @@ utterance_text = st.one_of(words, noise, st.tuples(words, noise, words).map("".j
 utterance = st.builds(lambda t, s: Utterance(t, source=s), utterance_text, st.sampled_from(["text", "speech", "script"]))
 
 
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory):
+    """One folder for every example's files (a folder per example would dominate the run time)."""
+    return tmp_path_factory.mktemp("fuzz")
+
+
 def _engine(demo, sim, policy):
     return DialogueEngine(demo, DialogueOptions(policy=policy), sim=sim)
 
@@ -165,10 +171,10 @@ def test_a_loaded_scene_answers_a_command_without_a_fault(sim, data, command):
 @FUZZ
 @given(text=st.one_of(st.text(alphabet=any_char, max_size=200), json_any.map(lambda d: json.dumps(d, allow_nan=True)),
                       st.integers(0, 2000).map(lambda n: '{"objects": ' + "[" * n + "]" * n + "}")))
-def test_any_scene_file_text_loads_or_is_one_line(tmp_path_factory, text):
+def test_any_scene_file_text_loads_or_is_one_line(scratch, text):
     from perception.loaders import SceneError, load_scene
 
-    f = tmp_path_factory.mktemp("scene") / "s.json"
+    f = scratch / "s.json"
     f.write_bytes(text.encode("utf-8", "surrogatepass"))
     try:
         load_scene(f)
@@ -193,10 +199,10 @@ wav_header = st.builds(_wav_bytes, st.sampled_from([1, 3, 6, 7, 0xFFFE, 0, 2]) |
 
 @FUZZ
 @given(raw=st.one_of(wav_header, st.binary(max_size=200)))
-def test_any_wav_file_loads_or_is_one_line(tmp_path_factory, raw):
+def test_any_wav_file_loads_or_is_one_line(scratch, raw):
     from audio.wav import AudioError, load_wav
 
-    f = tmp_path_factory.mktemp("wav") / "x.wav"
+    f = scratch / "x.wav"
     f.write_bytes(raw)
     try:
         samples = load_wav(f)
@@ -236,15 +242,15 @@ script_entry = st.one_of(st.sampled_from(["a.wav", "missing.wav", "", ".", "/dev
 @given(entries=st.one_of(st.lists(script_entry, max_size=5), json_any, st.dictionaries(st.sampled_from(["audio", "wavs", "x"]),
                                                                                         st.lists(script_entry, max_size=3))),
        suffix=st.sampled_from([".json", ".yaml", ".txt"]), wav=st.one_of(wav_header, st.binary(max_size=64)))
-def test_any_recorded_script_runs_or_is_one_line(tmp_path_factory, entries, suffix, wav):
+def test_any_recorded_script_runs_or_is_one_line(scratch, entries, suffix, wav):
     import yaml
 
     from audio import RecordedChannel, ScriptError
     from dialogue.channel import Expectation
 
-    d = tmp_path_factory.mktemp("script")
+    d = scratch / "script"
+    (d / "sub").mkdir(parents=True, exist_ok=True)
     (d / "a.wav").write_bytes(wav)
-    (d / "sub").mkdir()
     (d / "sub" / "b.wav").write_bytes(wav[:40])
     text = json.dumps(entries, allow_nan=True) if suffix == ".json" else yaml.safe_dump(entries) if suffix == ".yaml" \
         else "\n".join(map(str, entries)) if isinstance(entries, list) else str(entries)
