@@ -248,6 +248,8 @@ class _Connection:
         for p in turn.prompts:
             if p.option_ids:
                 self._show_options(p)
+        for earlier in turn.earlier:  # a command replaced by a new one still gets its line
+            sess.log.write("result", earlier.to_json())
         if turn.result is not None:
             sess.option_ids, sess.option_numbers = (), ()
             sess.grounded_id = turn.result.object_id if turn.result.grounded else None
@@ -256,8 +258,8 @@ class _Connection:
             sess.option_ids, sess.option_numbers = (), ()
         if self.connected:
             await self.say(list(turn.prompts), turn.expect.kind)
-            if turn.result is not None:
-                await self.send(result_message(turn.result))
+            for r in turn.results:
+                await self.send(result_message(r))
             if turn.ended:
                 await self.send(message("end", reason=next((e.data.get("reason") for e in turn.events
                                                             if e.kind == "ended"), "ended")))

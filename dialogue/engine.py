@@ -30,6 +30,7 @@ from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
 from .hearing import Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of
 from .honest import unknown_noun_text
+from .lines import log_text, valid_text
 from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .result import GroundingResult
@@ -82,6 +83,12 @@ class Turn:
     expect: Expectation
     result: GroundingResult | None = None
     ended: bool = False
+    earlier: tuple[GroundingResult, ...] = ()  # commands this turn closed before ``result`` (one replaced)
+
+    @property
+    def results(self) -> tuple[GroundingResult, ...]:
+        """Every result line this turn owes, in order: one per command the person gave."""
+        return (*self.earlier, *((self.result,) if self.result is not None else ()))
 
 
 @dataclass
@@ -224,13 +231,14 @@ class DialogueEngine:
             return self._turn([Ignored("session ended")])
         if utterance is None:
             return self._end("end of input", [])
-        text = " ".join(utterance.text.split())
+        text = " ".join(valid_text(utterance.text).split())
         self._spoken = utterance.source == "speech"
         self._utterance = utterance
-        heard = Heard(text, utterance.source, self.state.value, utterance.heard_text, tuple(utterance.repairs))
-        if len(text) > 1000:
+        heard = Heard(log_text(text), utterance.source, self.state.value, utterance.heard_text, tuple(utterance.repairs))
+        if len(text) > 1000:  # a command gets its result line; an answer leaves the question open
             return self._turn([heard, NotUnderstood("too long", length=len(text))],
-                              Prompt("That was too long for me. Please say it in a few words.", "hint"))
+                              Prompt("That was too long for me. Please say it in a few words.", "hint"),
+                              result=None if self._open_question else self._unheard_result("not_understood", text))
         question = self._open_question
         reading = understand(text, question, self.scene, parse=self.parse, sim=self.sim, policy=self.policy,
                              spoken=self._spoken)
@@ -253,8 +261,16 @@ class DialogueEngine:
                           Prompt("There is no open question. What should I get?", "hint"))
 
     def _new_command(self, events: list[Event], reading: Reading) -> Turn:
-        if self._open_question is not None:
-            events.append(Ignored("new command instead of an answer"))
+        """A command; one given instead of an answer ends the open one first, with status
+        ``replaced``, so every command has exactly one result line."""
+        if self._open_question is None:
+            return self._start_command(events, reading)
+        replaced = self._result("replaced")
+        events += [Ignored("new command instead of an answer"), NotFound("replaced", replaced.questions)]
+        turn = self._start_command(events, reading)
+        return replace(turn, earlier=(replaced, *turn.earlier))
+
+    def _start_command(self, events: list[Event], reading: Reading) -> Turn:
         self._warm()
         text, graph, result, belief = reading.text, reading.graph, None, None
         readings = readings_of(self._utterance)
@@ -271,7 +287,8 @@ class DialogueEngine:
             self._fire("command", None)
             self._fire("give_up")
             return self._turn([*events, NotUnderstood("no object named")],
-                              Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"))
+                              Prompt("Sorry, I didn't understand which object you mean. What should I get?", "hint"),
+                              result=self._unheard_result("not_understood", reading.text))
         if self.looker is not None:
             seen = self.scene
             events.append(self._look_again(graph))
@@ -449,6 +466,12 @@ class DialogueEngine:
         self._fire("end")
         events.append(Ended(reason))
         return Turn((), tuple(events), self.expect_command(), result=result, ended=True)
+
+    def _unheard_result(self, status: str, text: str) -> GroundingResult:
+        """The result line of a command with nothing to ground in it (none named, too long)."""
+        return GroundingResult(status=status, command=log_text(text), questions=0, policy=self.options.policy,
+                               settings=self.options.as_dict(), image_size_wh=self.scene.image_size_wh,
+                               image_id=self.scene.image_id)
 
     def _result(self, status: str, object_id: ObjectId | None = None) -> GroundingResult:
         cmd = self._model.command

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-__all__ = ["LineWriter", "stream_writer", "one_line"]
+__all__ = ["LineWriter", "stream_writer", "one_line", "valid_text", "log_text"]
 
 
 class LineWriter:
@@ -159,3 +159,20 @@ def one_line(text: str) -> str:
     if text.isprintable():
         return text
     return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
+
+
+def valid_text(text: str) -> str:
+    """Valid Unicode: a lone surrogate (from undecodable input) becomes U+FFFD."""
+    try:
+        text.encode("utf-8")
+        return text
+    except UnicodeEncodeError:
+        return "".join("\ufffd" if 0xD800 <= ord(c) <= 0xDFFF else c for c in text)
+
+
+MAX_LOGGED_CHARS = 1000
+
+
+def log_text(text: str, limit: int = MAX_LOGGED_CHARS) -> str:
+    """What a log keeps of a text: all of it when short, else a bounded prefix with the length."""
+    return text if len(text) <= limit else f"{text[:200]}... ({len(text)} characters)"

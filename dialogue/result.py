@@ -12,7 +12,8 @@ __all__ = ["GroundingResult"]
 @dataclass(frozen=True)
 class GroundingResult:
     """How one command ended. ``status``: grounded, not_found, cancelled, not_understood,
-    too_many_questions, no_reply. ``object_id`` is set only when grounded."""
+    too_many_questions, no_reply, replaced (a new command came instead of an answer). Every
+    command the person gives gets exactly one. ``object_id`` is set only when grounded."""
 
     status: str
     command: str

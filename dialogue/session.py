@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -54,6 +55,14 @@ class SessionReport:
     events: tuple[Event, ...]
     prompts: tuple[Prompt, ...]
     results: tuple[GroundingResult, ...]
+    event_count: int = -1     # how many in all (the tuples hold the last ``Session.keep_last``); -1: len()
+    prompt_count: int = -1
+    result_count: int = -1
+
+    def __post_init__(self) -> None:
+        for name, held in (("event_count", self.events), ("prompt_count", self.prompts), ("result_count", self.results)):
+            if getattr(self, name) < 0:
+                object.__setattr__(self, name, len(held))
 
     @property
     def input_ended(self) -> bool:
@@ -70,7 +79,7 @@ class Session:
     def __init__(self, scene: SceneGraph, channel: Channel, options: DialogueOptions | None = None,
                  log: SessionLog | None = None, engine: DialogueEngine | None = None,
                  on_result: Callable[[GroundingResult], None] | None = None, greeting: str | None = None,
-                 max_idle_turns: int = 5, close: bool = True) -> None:
+                 max_idle_turns: int = 5, close: bool = True, keep_last: int = 1000) -> None:
         self.engine = engine or DialogueEngine(scene, options)
         self.channel = channel
         self.log = log or SessionLog(None)
@@ -78,16 +87,32 @@ class Session:
         self.greeting = greeting
         self.max_idle_turns = max_idle_turns
         self.close = close  # False: the channel and log stay open for another session (camera mode)
+        self.keep_last = keep_last  # events, prompts, results the report keeps (memory stays bounded)
 
     def run(self, max_commands: int | None = None) -> SessionReport:
-        events: list[Event] = []
-        prompts: list[Prompt] = []
-        results: list[GroundingResult] = []
+        events: deque[Event] = deque(maxlen=self.keep_last)
+        prompts: deque[Prompt] = deque(maxlen=self.keep_last)
+        results: deque[GroundingResult] = deque(maxlen=self.keep_last)
+        counts = {"events": 0, "prompts": 0, "results": 0}
+
+        def event(ev: Event, data: dict | None = None) -> None:
+            events.append(ev)
+            counts["events"] += 1
+            self.log.write(ev.kind, ev.data if data is None else data)
+
+        def result(r: GroundingResult) -> None:
+            results.append(r)
+            counts["results"] += 1
+            self.log.write("result", r.to_json())
+            if self.on_result is not None:
+                self.on_result(r)
 
         def say(p: Prompt) -> None:
             prompts.append(p)
+            counts["prompts"] += 1
             ev = Said(p.text, p.kind, tuple(p.options))
             events.append(ev)
+            counts["events"] += 1
             self.log.write(ev.kind, ev.data)
             self.channel.say(p)
 
@@ -109,30 +134,23 @@ class Session:
                     utterance = None
                 turn = self.engine.handle(utterance)
                 for ev in turn.events:
-                    events.append(ev)
-                    self.log.write(ev.kind, ev.data)
+                    event(ev)
                 for p in turn.prompts:
                     say(p)
-                if turn.result is not None:
-                    results.append(turn.result)
-                    self.log.write("result", turn.result.to_json())
-                    if self.on_result is not None:
-                        self.on_result(turn.result)
+                for r in turn.results:
+                    result(r)
                 expect = turn.expect
-                if turn.ended or (max_commands is not None and len(results) >= max_commands):
+                if turn.ended or (max_commands is not None and counts["results"] >= max_commands):
                     break
         except KeyboardInterrupt:
             turn = self.engine.handle(None)
             for ev in turn.events:
-                events.append(ev)
-                self.log.write(ev.kind, {**ev.data, "interrupted": True})
-            if turn.result is not None:  # Ctrl-C in the middle of a question still reports the command
-                results.append(turn.result)
-                self.log.write("result", turn.result.to_json())
-                if self.on_result is not None:
-                    self.on_result(turn.result)
+                event(ev, {**ev.data, "interrupted": True})
+            for r in turn.results:  # Ctrl-C in the middle of a question still reports the command
+                result(r)
         finally:
             if self.close:
                 self.channel.close()
                 self.log.close()
-        return SessionReport(tuple(events), tuple(prompts), tuple(results))
+        return SessionReport(tuple(events), tuple(prompts), tuple(results), counts["events"], counts["prompts"],
+                             counts["results"])

@@ -304,12 +304,18 @@ def rss_mb(pid: int) -> float:
 
 
 def test_dev_zero_as_stdin_stays_bounded_and_ends_in_one_line():
+    peak = 0.0
     with open("/dev/zero", "rb") as zero:
         proc = spawn(["--no-log", "--lexical"], stdin=zero)
-        _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
+        while proc.poll() is None:  # VmHWM of the program itself (rusage would count the forked test process)
+            try:
+                peak = max(peak, next(int(x.split()[1]) / 1024 for x in Path(f"/proc/{proc.pid}/status").read_text()
+                                      .splitlines() if x.startswith("VmHWM:")))
+            except (OSError, StopIteration):
+                pass
+            time.sleep(0.02)
     err = proc.stderr.read()
-    assert usage.ru_maxrss / 1024 < 1000, usage.ru_maxrss
+    assert peak < 1000, peak
     assert proc.returncode == 0 and "Traceback" not in err and "stopped reading" in err, (proc.returncode, err[-500:])
 
 
@@ -486,3 +492,52 @@ def test_quit_only_when_the_whole_reply_is_a_quit_phrase(demo, engine_for, text,
     assert engine.handle(Utterance(text)).ended is quits
     engine = engine_for(demo)
     assert engine.handle(Utterance(text)).ended is quits  # as a command too
+
+
+# --- one result line per command, bounded memory and logs -------------------------------------------
+
+def test_every_command_gets_exactly_one_result_line(demo, run_session):
+    r = run_session(demo, ["the cup", "grab the laptop", "the", "x" * 2000, "the cup", "the second one", "the cup"])
+    assert [(x.status, x.command) for x in r.results] == [
+        ("replaced", "the cup"), ("grounded", "grab the laptop"), ("not_understood", "the"),
+        ("not_understood", "x" * 200 + "... (2000 characters)"), ("grounded", "the cup"), ("no_reply", "the cup")]
+
+
+def test_a_too_long_answer_keeps_the_question_open(demo, engine_for):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    engine.handle(Utterance("the cup"))
+    turn = engine.handle(Utterance("y" * 5000))
+    assert turn.result is None and turn.expect.kind == "reply"
+    assert engine.handle(Utterance("the second one")).result.object_id == 5
+
+
+def test_a_huge_line_is_logged_as_a_bounded_prefix_with_its_length(demo, run_session, tmp_path):
+    log = tmp_path / "log.jsonl"
+    run_session(demo, ["z" * 1_000_000], log=log)
+    assert log.stat().st_size < 10_000
+    heard = next(json.loads(x) for x in log.read_text().splitlines() if json.loads(x)["kind"] == "heard")
+    assert heard["text"].endswith("... (1000000 characters)")
+
+
+@pytest.mark.parametrize("policy", ["default", "paper", "ingress"])
+def test_lone_surrogates_in_a_command_never_fault_the_engine(demo, engine_for, policy):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo, policy=policy)
+    for text in ("the \udcff cup", "gr\ud800een cup", "\udc80"):
+        turn = engine.handle(Utterance(text))
+        assert "error" not in [e.kind for e in turn.events]
+        if engine.state.value == "waiting_reply":
+            engine.handle(Utterance("cancel"))
+
+
+def test_session_report_keeps_counts_and_the_last_n(demo, engine_for):
+    from assistant.channels import ScriptedChannel
+    from dialogue.session import Session
+
+    lines = ["the white cup next to the laptop"] * 50
+    report = Session(demo, ScriptedChannel(lines), engine=engine_for(demo), keep_last=10).run()
+    assert report.result_count == 50 and len(report.results) == 10
+    assert report.event_count > len(report.events) == 10 and report.input_ended

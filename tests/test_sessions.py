@@ -96,10 +96,11 @@ def test_cancel(run_session, demo):
 
 
 def test_new_command_instead_of_an_answer(run_session, demo):
-    r = run_session(demo, ["the cup", "grab the laptop"])
-    assert [x.object_id for x in r.results] == [3]
+    r = run_session(demo, ["the cup", "grab the laptop"])  # the open command ends as replaced: one line each
+    assert [(x.status, x.command, x.object_id) for x in r.results] == [("replaced", "the cup", None),
+                                                                      ("grounded", "grab the laptop", 3)]
     r = run_session(demo, ["the cup", "the remote"])
-    assert [x.object_id for x in r.results] == [9]
+    assert [(x.status, x.object_id) for x in r.results] == [("replaced", None), ("grounded", 9)]
 
 
 def test_not_understood_is_re_asked_once_with_a_hint_then_ends(run_session, demo):
