@@ -36,7 +36,9 @@ WORDS = ["the", "cup", "second", "one", "yes", "no", "quit", "cancel", "repeat",
 any_char = st.characters(codec=None, categories=None)  # every code point, lone surrogates included
 words = st.lists(st.sampled_from(WORDS), min_size=0, max_size=8).map(" ".join)
 noise = st.text(alphabet=any_char, max_size=40)
+surrogates = st.text(alphabet=st.characters(categories=["Cs"]), min_size=1, max_size=3)
 utterance_text = st.one_of(words, noise, st.tuples(words, noise, words).map("".join),
+                           st.tuples(words, surrogates, words).map(" ".join),
                            st.sampled_from(["the cup", "the second one the second one", "😀quit😀", "the plate",
                                             "the one on the sofa", "no, the red one", "", " ", "\x00", "\u2028"]))
 utterance = st.builds(lambda t, s: Utterance(t, source=s), utterance_text, st.sampled_from(["text", "speech", "script"]))
@@ -73,12 +75,15 @@ def test_any_commands_and_replies_keep_the_contract(demo, sim, lines, policy):
         assert "error" not in kinds, [e.data for e in turn.events if e.kind == "error"]
         for p in turn.prompts:
             p.text.encode("utf-8")
-        if turn.result is not None:
-            line = json.dumps(turn.result.to_json())
+        assert len(turn.results) <= 1 or [r.status for r in turn.results[:-1]] == ["replaced"]
+        for r in turn.results:
+            line = json.dumps(r.to_json())
             assert "\n" not in line and json.loads(line)["status"]
         if turn.ended:
             break
     _grounds_a_normal_command(engine)
+    engine.handle(None)  # input ends: no command is left without its result
+    assert engine.state is State.ENDED
 
 
 @FUZZ
