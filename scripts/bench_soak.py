@@ -158,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     commands = args.commands or (2000 if args.quick else 10_000)
     sessions = args.sessions or (200 if args.quick else 1000)
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
-    from assistant.options import demo_scene_path
+    from assistant.paths import demo_scene_path
     from dialogue.options import DialogueOptions
     from dialogue.similarity import Similarity, SimilarityError
     from perception.loaders import load_scene

@@ -82,7 +82,7 @@ def test_texts_that_are_not_words_are_not_stored(tmp_path, model_dir):
 
 PROBE = r"""
 import sys
-from assistant.options import demo_scene_path
+from assistant.paths import demo_scene_path
 from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.similarity import Similarity
