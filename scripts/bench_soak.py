@@ -2,7 +2,7 @@
 """Soak: memory and time per turn over a long session and over many sessions in one process.
 
 * **One long session**: ``--commands`` commands (10,000) through one :class:`Session` on the demo
-  scene with the real parser, matcher, embeddings and a session log on disk. A simulated person
+  scene with the real parser, matcher, embeddings (the model loaded first) and a session log on disk. A simulated person
   gives commands from a fixed rotation (clear, vague, wrong, not solvable; one in ``--new-every``
   names a word never seen before) and answers every question ("the second one", "yes", "no",
   "none of them"...). The resident set size (``/proc/self/statm``, current, not peak) is sampled
@@ -166,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         options = DialogueOptions(policy=args.policy, use_embeddings=not args.lexical)
         sim = Similarity(options.similarity_threshold, None, options.use_embeddings)
+        if options.use_embeddings:
+            sim._model()  # loaded as in a real session (the command line loads it in the background at once)
         scene = load_scene(demo_scene_path())
         with tempfile.TemporaryDirectory(prefix="bench-soak-") as d:
             one = long_session(scene, sim, options, commands, args.new_every, Path(d))
