@@ -5,6 +5,7 @@ that is not a readable WAV raises :class:`AudioError` with one line naming the f
 """
 from __future__ import annotations
 
+from fractions import Fraction
 from math import gcd
 from pathlib import Path
 
@@ -16,6 +17,7 @@ TARGET_RATE_HZ = 16000
 MIN_RATE_HZ = 1000            # below this nothing is speech (and resampling up would explode)
 MAX_RATE_HZ = 768000
 MAX_DURATION_S = 600.0        # a command or a reply; longer recordings are refused before decoding
+MAX_SAMPLES = 30_000_000      # frames x channels (120 MB as float32): 600 s of 48 kHz mono, or 10 min of stereo at 25 kHz
 
 
 class AudioError(ValueError):
@@ -80,6 +82,24 @@ def load_wav(path: str | Path) -> np.ndarray:
     return to_mono_16k(data, int(rate))
 
 
+MAX_RESAMPLE_FACTOR = 1000   # the polyphase filter grows with the factors: 767999 Hz exactly would need 16000/767999
+
+
+def resample_factors(rate_hz: int) -> tuple[int, int]:
+    """``(up, down)`` for ``rate_hz`` -> 16 kHz: exact when the factors are small (44100 Hz:
+    160/441), else the nearest ratio with factors of at most ``MAX_RESAMPLE_FACTOR`` (an odd rate
+    such as 44101 Hz is then off by a few parts per million, inaudible to a recogniser) so the
+    filter, its time and its memory stay small."""
+    g = gcd(rate_hz, TARGET_RATE_HZ)
+    up, down = TARGET_RATE_HZ // g, rate_hz // g
+    if max(up, down) <= MAX_RESAMPLE_FACTOR:
+        return up, down
+    ratio = Fraction(TARGET_RATE_HZ, rate_hz).limit_denominator(MAX_RESAMPLE_FACTOR)
+    while ratio.numerator > MAX_RESAMPLE_FACTOR:  # an upward ratio: bound the numerator too
+        ratio = Fraction(TARGET_RATE_HZ, rate_hz).limit_denominator(max(1, ratio.denominator // 2))
+    return max(1, ratio.numerator), max(1, ratio.denominator)
+
+
 def _regular(p: Path) -> bool:
     import stat
 
@@ -98,6 +118,9 @@ def _check_bounds(rate_hz: int, frames: int, channels: int, where: str) -> None:
         raise AudioError(f"expected 1 to 64 channels, got {channels}: {where}")
     if frames > MAX_DURATION_S * rate_hz:
         raise AudioError(f"expected at most {MAX_DURATION_S:.0f} s of audio, got {frames / rate_hz:.0f} s: {where}")
+    if frames * channels > MAX_SAMPLES:
+        raise AudioError(f"expected at most {MAX_SAMPLES // 1_000_000} M samples, got {frames * channels / 1e6:.0f} M "
+                         f"({frames / rate_hz:.0f} s at {rate_hz} Hz, {channels} channels): {where}")
 
 
 def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
@@ -125,8 +148,8 @@ def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
     if rate_hz != TARGET_RATE_HZ and a.size:
         from scipy.signal import resample_poly
 
-        g = gcd(int(rate_hz), TARGET_RATE_HZ)
-        a = resample_poly(a, TARGET_RATE_HZ // g, int(rate_hz) // g).astype(np.float32)
+        up, down = resample_factors(int(rate_hz))
+        a = resample_poly(a, up, down).astype(np.float32)
     a = np.nan_to_num(a, nan=0.0, posinf=1.0, neginf=-1.0)
     return np.ascontiguousarray(np.clip(a, -1.0, 1.0), dtype=np.float32)
 

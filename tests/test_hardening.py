@@ -541,3 +541,22 @@ def test_session_report_keeps_counts_and_the_last_n(demo, engine_for):
     report = Session(demo, ScriptedChannel(lines), engine=engine_for(demo), keep_last=10).run()
     assert report.result_count == 50 and len(report.results) == 10
     assert report.event_count > len(report.events) == 10 and report.input_ended
+
+
+def test_an_odd_sample_rate_resamples_with_a_small_filter():
+    from audio.wav import MAX_RESAMPLE_FACTOR, resample_factors, to_mono_16k
+
+    for rate in (767_999, 44_101, 96_001, 1_001, 8_001):
+        up, down = resample_factors(rate)
+        assert max(up, down) <= MAX_RESAMPLE_FACTOR and abs(up / down - 16000 / rate) < 1e-3 * 16000 / rate
+    assert resample_factors(44_100) == (160, 441)  # exact where the factors are small
+    t0 = time.monotonic()
+    out = to_mono_16k(np.zeros(767_999, np.float32), 767_999)  # was 5.7 s and 800 MB for this one second
+    assert abs(len(out) - 16000) <= 2 and time.monotonic() - t0 < 30
+
+
+def test_audio_over_the_sample_bound_is_refused_before_resampling():
+    from audio.wav import MAX_SAMPLES, AudioError, to_mono_16k
+
+    with pytest.raises(AudioError, match="expected at most 30 M samples"):
+        to_mono_16k(np.zeros(MAX_SAMPLES + 1, np.int16), 768_000)  # 39 s at 768 kHz: within 600 s, over the samples
