@@ -91,9 +91,23 @@ def main(argv: list[str] | None = None) -> int:
             if stopped.signum is not None:
                 print(f"assistant: stopped by {Stop(stopped.signum).name}", file=sys.stderr)
             return stopped.exit_status(code)
-    except (KeyboardInterrupt, Stop) as exc:
-        print(f"assistant: {_signal_name(exc)}", file=sys.stderr)
-        return 128 + getattr(exc, "signum", 2)
+    except BaseException as exc:  # noqa: BLE001 - a signal may surface wrapped (an import turns it into RuntimeError)
+        stop = _stop_in(exc)
+        if stop is None:
+            raise
+        print(f"assistant: {_signal_name(stop)}", file=sys.stderr)
+        return 128 + getattr(stop, "signum", 2)
+
+
+def _stop_in(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt (or Stop) that caused ``exc``, if one did."""
+    seen = 0
+    while exc is not None and seen < 20:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
+    return None
 
 
 def _signal_name(exc: BaseException) -> str:
