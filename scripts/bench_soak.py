@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench_soak: {exc}", file=sys.stderr)
         return 2
     print(f"\nSoak on the demo scene, policy {args.policy}{', lexical' if args.lexical else ''} "
-          f"(one command in {args.new_every} a new word)\n")
+          f"({f'one command in {args.new_every} a new word' if args.new_every else 'no new words'})\n")
     print("| run | size | turn p50 (ms) | turn p99 (ms) | RSS after warm-up -> end (MB) | slope after warm-up | log bytes per command |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     print(f"| one session | {one['commands']:,} commands, {one['turns']:,} turns | {one['turn_ms_p50']:.2f} | "
