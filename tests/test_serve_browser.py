@@ -66,6 +66,8 @@ def test_web_view_question_numbered_boxes_answer_result(server, tmp_path):
                        and d.find_element(By.ID, "status"), what="page never connected")
         session = status.get_attribute("data-session")
         assert session in service.sessions
+        _wait(driver, lambda d: d.find_elements(By.CSS_SELECTOR, "#conversation .msg.assistant"),
+              what="no greeting")  # the greeting first, as a person would see it, then the command
         box = driver.find_element(By.ID, "text")
         box.send_keys("the cup\n")
         options = _wait(driver, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#options li")) == 3

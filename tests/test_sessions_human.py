@@ -156,9 +156,10 @@ def test_a_feature_the_graph_holds_as_an_attribute_counts(run_session, rooms, ne
 # --- a description taken for a stray reply ----------------------------------------------------------
 def test_a_description_naming_an_object_is_a_new_command_during_a_question(run_session, rooms, need_wordnet):
     r = run_session(rooms["living"], ["the remote", "white with grey stripes pillow"])
-    assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "ignored", "parsed", "matched",
-                       "grounded", "ended"]
-    assert grounded(r) == ("grounded", 9, 0)
+    assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "ignored", "not_found", "parsed",
+                       "matched", "grounded", "ended"]  # the remote ends as replaced: one result line per command
+    assert [r.status for r in r.results] == ["replaced", "grounded"]
+    assert (r.results[1].status, r.results[1].object_id, r.results[1].questions) == ("grounded", 9, 0)
 
 
 def test_with_no_question_open_a_described_one_is_a_command(run_session, rooms, need_wordnet):
