@@ -12,8 +12,7 @@ command; ``grounding`` is the engine deciding (matching or taking an answer) wit
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-from enum import Enum
+from dataclasses import replace
 from typing import Callable
 
 from transitions import Machine
@@ -23,11 +22,11 @@ from perception.scene import ObjectId, SceneGraph
 from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
 
 from .asking import describe
-from .belief import Belief
-from .candidates import Candidate, MatchResult, drop, narrow_to
-from .channel import Expectation, Prompt, PromptKind, Utterance
+from .candidates import drop, narrow_to
+from .channel import Expectation, Prompt, Utterance
 from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
+from .flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
 from .hearing import Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of
 from .honest import unknown_noun_text
 from .lines import log_text, valid_text
@@ -35,102 +34,9 @@ from .options import DialogueOptions
 from .policy import Move, Progress, make_policy
 from .result import GroundingResult
 from .similarity import Similarity, SimilarityError
-from .understanding import Reading, ReadingKind, understand
+from .understanding import Reading, understand
 
 __all__ = ["State", "TRANSITIONS", "ON_READING", "Event", "Turn", "DialogueEngine"]
-
-
-class State(Enum):
-    WAITING_COMMAND = "waiting_command"
-    GROUNDING = "grounding"
-    WAITING_REPLY = "waiting_reply"
-    GROUNDED = "grounded"
-    NOT_FOUND = "not_found"
-    CANCELLED = "cancelled"
-    ENDED = "ended"
-
-
-_DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
-_IDLE = [State.WAITING_COMMAND, *_DONE]
-# ``command`` opens the command in progress (its argument); every way out of it closes it.
-TRANSITIONS = [
-    {"trigger": "command", "source": [*_IDLE, State.WAITING_REPLY], "dest": State.GROUNDING, "before": "open_command"},
-    {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
-    {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
-    {"trigger": "reask", "source": State.WAITING_REPLY, "dest": State.WAITING_REPLY},
-    {"trigger": "found", "source": State.GROUNDING, "dest": State.GROUNDED, "after": "close_command"},
-    {"trigger": "give_up", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.NOT_FOUND,
-     "after": "close_command"},
-    {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED,
-     "after": "close_command"},
-    {"trigger": "end", "source": "*", "dest": State.ENDED, "after": "close_command"},
-    {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND, "after": "close_command"},
-]
-
-# What a reading of an utterance does: the handler, by whether a question is open.
-ON_READING: dict[bool, dict[ReadingKind, str]] = {
-    False: {"quit": "_quit", "empty": "_nothing_said", "stray_answer": "_stray_answer", "command": "_new_command"},
-    True: {"empty": "_blank_reply", "quit": "_quit", "cancel": "_cancel", "repeat": "_repeat",
-           "command": "_new_command", "not_understood": "_not_understood", "exclude": "_exclude",
-           "choice": "_choose", "yes": "_choose", "no": "_reject", "none": "_reject", "correction": "_reject"},
-}
-
-
-@dataclass(frozen=True)
-class Turn:
-    prompts: tuple[Prompt, ...]
-    events: tuple[Event, ...]
-    expect: Expectation
-    result: GroundingResult | None = None
-    ended: bool = False
-    earlier: tuple[GroundingResult, ...] = ()  # commands this turn closed before ``result`` (one replaced)
-
-    @property
-    def results(self) -> tuple[GroundingResult, ...]:
-        """Every result line this turn owes, in order: one per command the person gave."""
-        return (*self.earlier, *((self.result,) if self.result is not None else ()))
-
-
-@dataclass
-class _Command:
-    """The command in progress: what was said, what matched, what is left, what was asked."""
-
-    text: str
-    graph: LanguageGraph
-    match: MatchResult
-    candidates: list[Candidate]
-    questions: int = 0
-    misunderstood: int = 0
-    rejections: int = 0
-    rejected_ids: set = field(default_factory=set)
-    widened: bool = False
-    move: Move | None = None
-    asked: list = field(default_factory=list)
-    belief: Belief | None = None        # spoken commands: the belief over what was heard and meant
-    belief_asked: bool = False          # the belief has asked its question for this command
-
-
-def _question(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
-    groups = tuple(o.ids for o in move.options) if any(o.members for o in move.options) else ()
-    return Prompt(move.text if text is None else text, kind, tuple(o.text for o in move.options),
-                  tuple(o.object_id for o in move.options), groups)
-
-
-def _ask_kind(move: Move) -> PromptKind:
-    return "question" if move.kind == "choice" else "validation"
-
-
-class _Model:
-    """The machine's model: the state and the command in progress, changed only by the table."""
-
-    state: State
-    command: _Command | None = None
-
-    def open_command(self, command: _Command | None = None) -> None:
-        self.command = command
-
-    def close_command(self, *_: object) -> None:
-        self.command = None
 
 
 _STILL_UNSURE = "I'm sorry, I still don't know which one you mean."
@@ -154,7 +60,7 @@ class DialogueEngine:
                                      self.options.use_embeddings)
         self.parse = parse
         self.policy = make_policy(self.options)
-        self._model = _Model()
+        self._model = MachineModel()
         self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
         self._cold = True
@@ -181,7 +87,7 @@ class DialogueEngine:
         getattr(self._model, "trigger")(trigger, *args)
 
     @property
-    def _cmd(self) -> _Command:
+    def _cmd(self) -> CommandInProgress:
         """The command in progress (only while grounding or waiting for a reply)."""
         if self._model.command is None:
             raise RuntimeError("no command in progress")
@@ -295,7 +201,7 @@ class DialogueEngine:
             if self.scene is not seen:   # the second look changed the scene: match again
                 result = None
         result = result if result is not None else self.policy.match(graph, self.scene, self.sim)
-        self._fire("command", _Command(text, graph, result, list(result.candidates), belief=belief))
+        self._fire("command", CommandInProgress(text, graph, result, list(result.candidates), belief=belief))
         events.append(Matched(tuple(c.object_id for c in result.candidates), tuple(c.tier for c in result.candidates),
                               result.stage, result.missing_name, result.positional_resolved, result.trace))
         return self._advance(events)
@@ -315,12 +221,12 @@ class DialogueEngine:
         """A blank line: ask again, nothing counted."""
         move = self._cmd.move
         self._fire("reask")
-        return self._turn(events, _question(move, "hint", f"I didn't catch that. {move.text}"))
+        return self._turn(events, question_prompt(move, "hint", f"I didn't catch that. {move.text}"))
 
     def _repeat(self, events: list[Event], reading: Reading) -> Turn:
         move = self._cmd.move
         self._fire("reask")
-        return self._turn(events, _question(move, _ask_kind(move)))
+        return self._turn(events, question_prompt(move, ask_kind(move)))
 
     def _cancel(self, events: list[Event], reading: Reading) -> Turn:
         return self._finish("cancelled", events, prompt=Prompt("OK, cancelled.", "info"))
@@ -441,7 +347,7 @@ class DialogueEngine:
         text = move.text if hint_text is None else hint_text
         events.append(Asked(move.kind, text, tuple(o.text for o in move.options),
                             tuple(o.object_id for o in move.options), cmd.questions, hint=hint_text is not None))
-        return self._turn(events, _question(move, "hint" if hint_text else _ask_kind(move), text))
+        return self._turn(events, question_prompt(move, "hint" if hint_text else ask_kind(move), text))
 
     def _finish(self, status: str, events: list[Event], object_id: ObjectId | None = None,
                 prompt: Prompt | None = None) -> Turn:

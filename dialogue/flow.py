@@ -1,0 +1,112 @@
+"""The dialogue flow as data: the states, the ``transitions`` table (:data:`TRANSITIONS`), what
+each reading of an utterance does (:data:`ON_READING`), the command in progress and the machine's
+model that holds it. :mod:`dialogue.engine` runs them."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from perception.language import LanguageGraph
+
+from .belief import Belief
+from .candidates import Candidate, MatchResult
+from .channel import Expectation, Prompt, PromptKind
+from .events import Event
+from .policy import Move
+from .result import GroundingResult
+from .understanding import ReadingKind
+
+__all__ = ["State", "TRANSITIONS", "ON_READING", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
+
+
+class State(Enum):
+    WAITING_COMMAND = "waiting_command"
+    GROUNDING = "grounding"
+    WAITING_REPLY = "waiting_reply"
+    GROUNDED = "grounded"
+    NOT_FOUND = "not_found"
+    CANCELLED = "cancelled"
+    ENDED = "ended"
+
+
+_DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
+_IDLE = [State.WAITING_COMMAND, *_DONE]
+# ``command`` opens the command in progress (its argument); every way out of it closes it.
+TRANSITIONS = [
+    {"trigger": "command", "source": [*_IDLE, State.WAITING_REPLY], "dest": State.GROUNDING, "before": "open_command"},
+    {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
+    {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
+    {"trigger": "reask", "source": State.WAITING_REPLY, "dest": State.WAITING_REPLY},
+    {"trigger": "found", "source": State.GROUNDING, "dest": State.GROUNDED, "after": "close_command"},
+    {"trigger": "give_up", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.NOT_FOUND,
+     "after": "close_command"},
+    {"trigger": "cancel", "source": [State.GROUNDING, State.WAITING_REPLY], "dest": State.CANCELLED,
+     "after": "close_command"},
+    {"trigger": "end", "source": "*", "dest": State.ENDED, "after": "close_command"},
+    {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND, "after": "close_command"},
+]
+
+# What a reading of an utterance does: the handler, by whether a question is open.
+ON_READING: dict[bool, dict[ReadingKind, str]] = {
+    False: {"quit": "_quit", "empty": "_nothing_said", "stray_answer": "_stray_answer", "command": "_new_command"},
+    True: {"empty": "_blank_reply", "quit": "_quit", "cancel": "_cancel", "repeat": "_repeat",
+           "command": "_new_command", "not_understood": "_not_understood", "exclude": "_exclude",
+           "choice": "_choose", "yes": "_choose", "no": "_reject", "none": "_reject", "correction": "_reject"},
+}
+
+
+@dataclass(frozen=True)
+class Turn:
+    prompts: tuple[Prompt, ...]
+    events: tuple[Event, ...]
+    expect: Expectation
+    result: GroundingResult | None = None
+    ended: bool = False
+    earlier: tuple[GroundingResult, ...] = ()  # commands this turn closed before ``result`` (one replaced)
+
+    @property
+    def results(self) -> tuple[GroundingResult, ...]:
+        """Every result line this turn owes, in order: one per command the person gave."""
+        return (*self.earlier, *((self.result,) if self.result is not None else ()))
+
+
+@dataclass
+class CommandInProgress:
+    """The command in progress: what was said, what matched, what is left, what was asked."""
+
+    text: str
+    graph: LanguageGraph
+    match: MatchResult
+    candidates: list[Candidate]
+    questions: int = 0
+    misunderstood: int = 0
+    rejections: int = 0
+    rejected_ids: set = field(default_factory=set)
+    widened: bool = False
+    move: Move | None = None
+    asked: list = field(default_factory=list)
+    belief: Belief | None = None        # spoken commands: the belief over what was heard and meant
+    belief_asked: bool = False          # the belief has asked its question for this command
+
+
+def question_prompt(move: Move, kind: PromptKind, text: str | None = None) -> Prompt:
+    groups = tuple(o.ids for o in move.options) if any(o.members for o in move.options) else ()
+    return Prompt(move.text if text is None else text, kind, tuple(o.text for o in move.options),
+                  tuple(o.object_id for o in move.options), groups)
+
+
+def ask_kind(move: Move) -> PromptKind:
+    return "question" if move.kind == "choice" else "validation"
+
+
+class MachineModel:
+    """The machine's model: the state and the command in progress, changed only by the table."""
+
+    state: State
+    command: CommandInProgress | None = None
+
+    def open_command(self, command: CommandInProgress | None = None) -> None:
+        self.command = command
+
+    def close_command(self, *_: object) -> None:
+        self.command = None
