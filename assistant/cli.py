@@ -203,8 +203,6 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
     try:
         scene, image = source.next()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
-        sim.preload()  # the greeting need not wait for sentence-transformers; the first command does
-        wordnet.preload()  # nor for the WordNet tables (read from the cache in the background)
         engine = DialogueEngine(scene, options, sim=sim, warm_now=False, looker=source.looker)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
@@ -248,6 +246,11 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
         (result_file or out).write_line(json.dumps(result.to_json()))
 
     greeting = None if args.quiet else "What should I get? (say or type a command; 'quit' to stop)"
+    # Loaded in the background from here, so that they do not slow the steps above: the greeting
+    # waits for none of the sentence model, the disk embedding cache (numpy) or the WordNet tables;
+    # the first command waits for what it needs.
+    sim.preload()
+    wordnet.preload()
     try:
         return _sessions(source, scene, image, engine, channel, annotate, log, options, sim, on_result, greeting)
     except SimilarityError as exc:  # the model failed to load in the background

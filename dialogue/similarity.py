@@ -12,11 +12,12 @@ import os
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
-
-import numpy as np
+from typing import TYPE_CHECKING, Iterable
 
 from perception import lexicon, wordnet
+
+if TYPE_CHECKING:  # numpy is imported on first use: the greeting does not wait for it
+    import numpy as np
 
 __all__ = ["Similarity", "SimilarityError", "WordMatch", "locate_sentence_model"]
 
@@ -85,7 +86,8 @@ class Similarity:
         """Start loading the sentence model in the background (importing sentence-transformers
         takes seconds); the first embedding waits for it, and a failure is raised there."""
         if self.use_embeddings and self.model_path not in _MODELS:
-            preload_disk_cache(self.model_path)
+            threading.Thread(target=preload_disk_cache, args=(self.model_path,), name="embedding-cache",
+                             daemon=True).start()
             threading.Thread(target=self._preload, name="sentence-model", daemon=True).start()
 
     def _preload(self) -> None:
@@ -152,7 +154,7 @@ class Similarity:
                 self.warm((a, b))
                 va = _EMBED_CACHE[self.model_path + "\0" + a]
                 vb = _EMBED_CACHE[self.model_path + "\0" + b]
-            hit = float(np.dot(va, vb))
+            hit = float(va @ vb)
             if len(self._pair_cache) >= MAX_PAIRS:  # bounded: new words for ever must not grow memory for ever
                 self._pair_cache.clear()
             self._pair_cache[key] = hit
@@ -246,6 +248,7 @@ _EMBED_CACHE_KEYS: set[tuple[str, str]] = set()
 MAX_EMBEDDINGS = 20_000      # labels kept in memory per process (oldest dropped first; about 35 MB)
 MAX_PAIRS = 200_000          # cosines kept per Similarity (cleared when full)
 _DISK: dict[str, object] = {}  # model path -> DiskEmbeddingCache (or None when off)
+_DISK_LOCK = threading.Lock()
 
 
 def _remember(model_path: str, text: str, vec) -> None:
@@ -255,6 +258,8 @@ def _remember(model_path: str, text: str, vec) -> None:
             del _EMBED_CACHE[k]
             mp, _, t = k.partition("\0")
             _EMBED_CACHE_KEYS.discard((mp, t))
+    import numpy as np
+
     _EMBED_CACHE[model_path + "\0" + text] = np.asarray(vec, dtype=np.float32)
     _EMBED_CACHE_KEYS.add((model_path, text))
 
@@ -262,9 +267,11 @@ def _remember(model_path: str, text: str, vec) -> None:
 def _disk(model_path: str):
     """The persistent cache of this model (opened once per process), or None when it is off."""
     if model_path not in _DISK:
-        from .embedding_cache import DiskEmbeddingCache, cache_folder
+        with _DISK_LOCK:  # opened by a background thread at start-up, or by the first command
+            if model_path not in _DISK:
+                from .embedding_cache import DiskEmbeddingCache, cache_folder
 
-        _DISK[model_path] = DiskEmbeddingCache(model_path) if cache_folder() is not None else None
+                _DISK[model_path] = DiskEmbeddingCache(model_path) if cache_folder() is not None else None
     return _DISK[model_path]
 
 
@@ -293,7 +300,7 @@ def flush_disk_cache() -> None:
 
 
 def preload_disk_cache(model_path: str) -> None:
-    """Open the disk cache now (a few milliseconds), before the first command needs it."""
+    """Open the disk cache (tens of milliseconds with numpy's import), before the first command needs it."""
     _disk(model_path)
 
 

@@ -115,3 +115,26 @@ def test_a_broken_sentence_model_fails_in_one_line(tmp_path, run_here):
     assert p.returncode == 2
     err = [line for line in p.stderr.splitlines() if line.startswith("assistant:")]
     assert len(err) == 1 and "cannot load the sentence model" in err[0] and "Traceback" not in p.stderr
+
+
+def test_the_greeting_waits_for_no_heavy_import():
+    """Everything text mode does before its greeting (options, scene, engine, channel, log) runs
+    without numpy, cv2 or torch: those load in the background once the greeting is due."""
+    code = (
+        "import io, json, sys\n"
+        "import dialogue.similarity as s\n"
+        "seen = {}\n"
+        "orig = s.Similarity.preload\n"
+        "def preload(self):\n"
+        "    seen.update({m: m in sys.modules for m in ('numpy', 'cv2', 'torch')})\n"
+        "    orig(self)\n"
+        "s.Similarity.preload = preload\n"
+        "sys.stdin = io.StringIO('quit\\n')\n"
+        "from assistant.cli import main\n"
+        "main(['--no-log', '--quiet'])\n"
+        "print('SEEN' + json.dumps(seen))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={**os.environ, "HF_HUB_OFFLINE": "1"})
+    assert done.returncode == 0, done.stderr
+    seen = json.loads(done.stdout.rsplit("SEEN", 1)[1])
+    assert seen == {"numpy": False, "cv2": False, "torch": False}
