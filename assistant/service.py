@@ -80,6 +80,7 @@ class Service:
         self.sessions: dict[str, ServeSession] = {}
         self.last_active: str | None = None
         self._lock = threading.Lock()
+        self._opening = 0  # sessions being opened (their slot is taken)
         self._detect_lock = threading.Lock()
         self._asr_lock = threading.Lock()
         self._detector = None
@@ -168,9 +169,20 @@ class Service:
 
     # --- sessions ------------------------------------------------------------------------------------
     def open_session(self, prompt_audio: bool = False) -> ServeSession:
-        with self._lock:
-            if len(self.sessions) >= self.max_sessions:
+        with self._lock:  # the slot is reserved here, so that sessions opened at once cannot pass the limit
+            if len(self.sessions) + self._opening >= self.max_sessions:
                 raise ServiceError(f"too many sessions: expected at most {self.max_sessions} at once")
+            self._opening += 1
+        try:
+            sess = self._new_session(prompt_audio)
+            with self._lock:
+                self.sessions[sess.id] = sess
+        finally:
+            with self._lock:
+                self._opening -= 1
+        return sess
+
+    def _new_session(self, prompt_audio: bool) -> ServeSession:
         sid = secrets.token_hex(4)
         path = self.log_dir / f"serve-{time.strftime('%Y%m%d-%H%M%S')}-{sid}.jsonl" if self.log_dir else None
         try:
@@ -183,8 +195,6 @@ class Service:
         log.write("session", {"policy": self.options.policy, "scene": view.scene.source, "session": sid,
                               "image_id": view.scene.image_id, "objects": len(view.scene.objects),
                               "settings": self.options.as_dict(), "service": True})
-        with self._lock:
-            self.sessions[sid] = sess
         return sess
 
     def renew_engine(self, sess: ServeSession) -> None:

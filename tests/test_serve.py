@@ -308,3 +308,42 @@ def test_cli_refuses_other_hosts_without_a_token(capsys, monkeypatch):
     assert "at least 8 characters" in capsys.readouterr().err
     assert main(["serve", "--live", "--no-log"]) == 2
     assert "--live is not used by serve" in capsys.readouterr().err
+
+
+def test_sessions_opened_at_once_never_pass_the_limit(monkeypatch):
+    """Eight sessions opened at the same moment against ``--max-sessions 3``: three open, five are
+    refused with the limit's line (each open is slowed, so that they overlap)."""
+    import threading
+    import time
+
+    from assistant import service as service_module
+    from assistant.serve import build_app, build_serve_parser
+    from assistant.service import ServiceError
+
+    class SlowLog(service_module.SessionLog):
+        def __init__(self, path):
+            time.sleep(0.05)
+            super().__init__(path)
+
+    monkeypatch.setattr(service_module, "SessionLog", SlowLog)
+    _, service, _ = build_app(build_serve_parser().parse_args(["--no-log", "--token", TOKEN, "--max-sessions", "3"]))
+    gate = threading.Barrier(8)
+    opened, refused = [], []
+
+    def open_one():
+        gate.wait()
+        try:
+            opened.append(service.open_session())
+        except ServiceError as exc:
+            refused.append(str(exc))
+
+    threads = [threading.Thread(target=open_one) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(30)
+    assert len(opened) == 3 and len(service.sessions) == 3
+    assert refused == ["too many sessions: expected at most 3 at once"] * 5
+    for sess in opened:
+        service.close_session(sess)
+    assert service.open_session() is not None  # the slots are free again
