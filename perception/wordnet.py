@@ -15,6 +15,7 @@ and one line is logged; nothing raises.
 """
 from __future__ import annotations
 
+import gc
 import hashlib
 import json
 import logging
@@ -368,7 +369,7 @@ def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None 
     derived = _derived_path(root, folder)
     if derived.is_file():
         try:
-            data = json.loads(derived.read_text(encoding="utf-8"))
+            data = _read_json(derived)
             if data.get("format") == _FORMAT:
                 return WordNet(data)
         except (OSError, ValueError, KeyError):
@@ -377,6 +378,19 @@ def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None 
     data = derive(root, folder)
     _atomic_write(derived, json.dumps(data, separators=(",", ":")))
     return WordNet(data)
+
+
+def _read_json(path: Path) -> dict:
+    """The cached tables; the cyclic garbage collector is paused meanwhile (it would walk the
+    hundreds of thousands of new lists again and again: 2-3x the time of the parse)."""
+    text = path.read_text(encoding="utf-8")
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        return json.loads(text)
+    finally:
+        if paused:
+            gc.enable()
 
 
 # --- the process-wide instance ---------------------------------------------------------------------------
