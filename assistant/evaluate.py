@@ -332,6 +332,8 @@ def add_look_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--classifier", action="store_true",
                    help="also classify proposals with the ImageNet classifier for nouns the detector has no class for "
                         "(off by default: it did not raise success on the photo suite)")
+    g.add_argument("--no-verify", action="store_true",
+                   help="second look: no ImageNet classifier confirming weak peaks of a named class the frame lacks")
     g.add_argument("--no-tiles", action="store_true", help="no tiles in the second look")
     g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for a named class the frame holds (0.1)")
     g.add_argument("--max-crops", type=int, default=None, help="second look with --classifier: proposals classified per frame (8)")
@@ -344,7 +346,8 @@ def look_options(args):
     from perception.second_look import LookOptions
 
     base = LookOptions()
-    return LookOptions(classifier=bool(args.classifier), tiles=0 if args.no_tiles else base.tiles,
+    return LookOptions(classifier=bool(args.classifier), verify=not getattr(args, "no_verify", False),
+                       tiles=0 if args.no_tiles else base.tiles,
                        score_min=base.score_min if args.look_score_min is None else args.look_score_min,
                        max_crops=base.max_crops if args.max_crops is None else args.max_crops)
 

@@ -37,7 +37,7 @@ class SceneSource:
 
             pixels = args.image is not None or self.live  # a scene file has no use for them (nor for cv2's import)
             self.look = look_options(args) if pixels and hasattr(args, "second_look") else None
-            if self.look is not None and self.look.classifier:  # a missing model is a start-up line, not a fault later
+            if self.look is not None and (self.look.classifier or self.look.verify):  # a missing model is a start-up line, not a fault later
                 from perception.classifier import imagenet_wnids, locate_classifier_weights
 
                 locate_classifier_weights()

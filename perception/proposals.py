@@ -20,7 +20,7 @@ import numpy as np
 from .detector import Detection, DetectorOptions, as_bgr, merge_detections
 from .scene import iou, merge_overlapping
 
-__all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "ALL_PEAKS"]
+__all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "fuse_views", "ALL_PEAKS"]
 
 # every peak: no threshold, no merging, all 100 rows
 ALL_PEAKS = DetectorOptions(score_min=0.0, merge_iou=1.0, max_detections=100, min_box_px=2.0)
@@ -115,6 +115,39 @@ def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min:
     out = [Detection(c["name"], round(float(np.mean(c["scores"])), 4), tuple(round(v, 2) for v in _mean_box(c)))
            for c in clusters if len(c["frames"]) >= need]
     return merge_detections(out, 0.6)
+
+
+def fuse_views(views: Sequence[Sequence[Detection]], iou_min: float = 0.5) -> list[Detection]:
+    """Detections of one frame seen through several views (the full frame, the tiles) fused per class,
+    best fused score first: boxes of one class that overlap (IoU >= ``iou_min``), at most one per view,
+    are one object whose box is their score-weighted mean and whose score is their noisy-or,
+    ``1 - prod(1 - s)`` (weighted box fusion, as in test-time augmentation ensembles): two views that
+    agree on a weak box are stronger evidence than either alone, and their mean box is the better box.
+    A box seen by one view keeps its box and score."""
+    clusters: list[dict] = []
+    for v, dets in enumerate(views):
+        for d in sorted(dets, key=lambda d: -d.score):
+            best, best_iou = None, iou_min
+            for c in clusters:
+                if c["name"] == d.class_name and v not in c["frames"]:
+                    o = iou(_weighted_box(c), d.box_xywh)
+                    if o >= best_iou:
+                        best, best_iou = c, o
+            if best is None:
+                clusters.append({"name": d.class_name, "frames": {v}, "boxes": [d.box_xywh], "scores": [d.score]})
+            else:
+                best["frames"].add(v)
+                best["boxes"].append(d.box_xywh)
+                best["scores"].append(d.score)
+    out = [Detection(c["name"], round(1.0 - float(np.prod([1.0 - s for s in c["scores"]])), 4),
+                     tuple(round(v, 2) for v in _weighted_box(c))) for c in clusters]
+    return sorted(out, key=lambda d: -d.score)
+
+
+def _weighted_box(cluster: dict) -> tuple[float, float, float, float]:
+    arr = np.asarray(cluster["boxes"], dtype=np.float64)
+    w = np.asarray(cluster["scores"], dtype=np.float64) + 1e-9
+    return tuple(float(v) for v in (arr * w[:, None]).sum(axis=0) / w.sum())
 
 
 def _mean_box(cluster: dict) -> tuple[float, float, float, float]:

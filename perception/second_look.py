@@ -32,7 +32,7 @@ from .image_graph import ImageGraphOptions, build_scene_graph
 from .language import LanguageGraph
 from .lexicon import (GENERIC_NOUNS, REGION_NOUNS, canonical_colour, everyday_names, hypernym_covers,
                       normalise_name, synonyms_of)
-from .proposals import class_agnostic, peaks, select, tile_peaks, vote
+from .proposals import class_agnostic, fuse_views, peaks, select, tile_peaks, vote
 from .scene import SceneGraph, SceneObject, iou, merge_overlapping
 
 __all__ = ["LookOptions", "LookResult", "SceneLooker", "FrameEvidence", "SecondLook", "Request",
@@ -48,13 +48,19 @@ class LookOptions:
     tiles: int = 2                   # tile grid (n x n) for named classes and proposals; 0: none
     tile_overlap: float = 0.25
     tile_score_min: float = 0.15     # ... and tile peaks down to this
+    fuse_iou: float = 0.5            # a full-frame and a tile box of the class this close are one object
+                                     # (score-weighted mean box, noisy-or score); 1.0: best box only
     absent_score_min: float = 0.3    # a named class the graph lacks: full frame and tiles need this,
     agree_score_min: float = 0.15    # ... or this, in the full frame and a tile alike (two views agree)
-    verify_max: int = 3              # ... or down to score_min when the classifier confirms it (crops per class)
-    verify_prob_min: float = 0.1     # share of the classifier's probability on the class's ImageNet kin
+    verify: bool = True              # ... or down to score_min when the ImageNet classifier confirms it:
+    verify_max: int = 3              # ... at most this many crops per class
+    verify_prob_min: float = 0.2     # ... the share of its probability on the class's ImageNet kin. Calibrated on
+                                     # 291 weak peaks (0.1-0.3) of the COCO photos: confirmed ones are right
+                                     # 0.50 / 0.58 / 0.72 of the time at 0.1 / 0.2 / 0.3 (all weak peaks: 0.24);
+                                     # 0.2 is the lowest share as precise as the detector at its own threshold
     max_added_per_class: int = 4
-    classifier: bool = False         # ImageNet classifier for nouns beyond the detector's classes (measured:
-                                     # it did not raise success on suites/photos.jsonl, so it is opt-in)
+    classifier: bool = False         # ImageNet classifier on proposals for nouns beyond the detector's classes
+                                     # (measured: it did not raise success on suites/photos.jsonl, so it is opt-in)
     max_crops: int = 8               # proposals classified per frame for nouns beyond the classes
     kin_prob_min: float = 0.2        # share of the classifier's probability on the noun's kin
     vote_share: float = 0.5          # several frames: seen in at least this share
@@ -64,7 +70,7 @@ class LookOptions:
 
     def __post_init__(self) -> None:
         for name in ("score_min", "tile_score_min", "absent_score_min", "agree_score_min", "kin_prob_min",
-                     "verify_prob_min"):
+                     "verify_prob_min", "fuse_iou"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"second look {name}: expected a value in 0..1, got {v}")
@@ -154,6 +160,7 @@ class FrameEvidence:
         self._proposals: list[tuple[float, float, float, float]] | None = None
         self._crop_probs: dict[tuple, np.ndarray] = {}
         self.crops_classified = 0
+        self.confirmed: set[tuple] = set()   # boxes of weak peaks the classifier confirmed
         self.timings_s: dict[str, float] = {}
 
     @property
@@ -177,11 +184,13 @@ class FrameEvidence:
         low = vote([[d for d in p if d.class_name == class_name and d.score >= full_min] for p in self._peaks],
                    o.vote_share)
         tiled = [d for d in self.tiles() if d.class_name == class_name and d.score >= tile_min]
-        found = merge_detections(low + tiled, self.detector_options.merge_iou)
+        found = merge_detections(fuse_views([low, tiled], o.fuse_iou), self.detector_options.merge_iou)
         if not present:
             found = merge_detections(found + self._agreed(class_name), self.detector_options.merge_iou)
-        if not present and o.classifier and o.verify_max > 0:
-            found += self._verified(class_name, found)
+        if not present and o.verify and o.verify_max > 0:
+            confirmed = self._verified(class_name, found)
+            self.confirmed |= {tuple(d.box_xywh) for d in confirmed}
+            found += confirmed
         return found
 
     def _agreed(self, class_name: str) -> list[Detection]:
@@ -287,7 +296,8 @@ class SecondLook:
                 for c in classes:
                     present = any(normalise_name(d.class_name) == normalise_name(c) for d in self.detections)
                     how = f"detector {c}, second look ({'more of a class seen' if present else 'a class not seen'})"
-                    added += [(d, how) for d in self._new(self.evidence.class_candidates(c, present), c)]
+                    added += [(d, how + (", confirmed by the classifier" if tuple(d.box_xywh) in self.evidence.confirmed
+                                         else "")) for d in self._new(self.evidence.class_candidates(c, present), c)]
                 continue
             found = self._classify(req) if o.classifier else None
             if found is None:

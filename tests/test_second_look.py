@@ -165,3 +165,35 @@ def test_camera_frames_option(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr("sys.stdin", io.StringIO(""))
     assert main(["--camera", str(video), "--frames", "0", "--no-log"]) == 2
     assert "--frames: expected at least 1" in capsys.readouterr().err
+
+
+def test_views_are_fused_weighted_box_and_noisy_or():
+    from perception.proposals import fuse_views
+
+    full = [Detection("cup", 0.2, (100, 100, 40, 40)), Detection("cup", 0.25, (300, 300, 20, 20))]
+    tiles = [Detection("cup", 0.3, (104, 100, 40, 44)), Detection("bowl", 0.5, (100, 100, 40, 40))]
+    out = fuse_views([full, tiles], 0.5)
+    cup = [d for d in out if d.class_name == "cup" and d.box_xywh[0] < 200]
+    assert len(cup) == 1 and cup[0].score == pytest.approx(1 - 0.8 * 0.7)  # two views agree: stronger
+    assert cup[0].box_xywh[0] == pytest.approx((100 * 0.2 + 104 * 0.3) / 0.5, abs=0.01)  # score-weighted box
+    assert Detection("cup", 0.25, (300, 300, 20, 20)) in out  # one view: kept as it was
+    assert [d.class_name for d in out].count("bowl") == 1  # classes never fuse
+    assert out == sorted(out, key=lambda d: -d.score)
+    # at most one box per view in a fused object: two boxes of one view stay two objects
+    twice = fuse_views([[Detection("cup", 0.3, (0, 0, 10, 10)), Detection("cup", 0.2, (1, 0, 10, 10))]])
+    assert len(twice) == 2 and fuse_views([]) == []
+
+
+def test_classifier_confirms_weak_peaks_of_a_class_the_frame_lacks():
+    coco = SHARED / "data" / "coco" / "images"
+    img = cv2.imread(str(need_shared(coco / "000000000241.jpg")))
+    det = default_detector()
+    found = SecondLook(FrameEvidence([img], det)).look_again(parse("the purse on the floor"))
+    bags = [e for e in found.log["added"] if e["name"] == "handbag"]
+    assert bags and "confirmed by the classifier" in bags[0]["how"]
+    assert iou(bags[0]["box_xywh"], (342, 468, 65, 72)) >= 0.5
+    off = SecondLook(FrameEvidence([img], det, options=LookOptions(verify=False))).look_again(parse("the purse"))
+    assert not [e for e in off.log["added"] if e["name"] == "handbag"]  # 0.15 in one view: not enough alone
+    # a poster the classifier half takes for a screen (0.16 of its probability) is not a tv
+    vg4 = cv2.imread(str(need_shared(VG / "4.jpg")))
+    assert SecondLook(FrameEvidence([vg4], det)).look_again(parse("the tv")).added == ()
