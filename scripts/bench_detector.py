@@ -6,7 +6,11 @@ lowest threshold, filtered for the others), and median milliseconds per frame fo
 building the scene graph (relations + attributes). Prints a Markdown table; ``--json PATH`` also
 writes the figures. Exits 2 with one line when the shared data is absent.
 
-    .venv/bin/python scripts/bench_detector.py [--data DIR] [--json out.json] [--repeat 1]
+    .venv/bin/python scripts/bench_detector.py [--data DIR] [--json out.json] [--repeat 1] [--second-look]
+
+``--second-look`` adds the side-by-side table of ``bench_second_look.py``'s detector part: plain,
+tiles, the second look before and after its fused views, and with the classifier confirming weak
+peaks, each with recall, precision and time per frame.
 """
 from __future__ import annotations
 
@@ -41,6 +45,8 @@ def main(argv=None) -> int:
     ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "coco")
     ap.add_argument("--json", type=Path, help="also write the figures as JSON here")
     ap.add_argument("--repeat", type=int, default=1, help="timing runs per image (median over all)")
+    ap.add_argument("--second-look", action="store_true",
+                    help="also plain / tiles / second look / classifier side by side (bench_second_look.py)")
     args = ap.parse_args(argv)
     boxes = args.data / "boxes_compact.json"
     if not boxes.is_file():
@@ -96,6 +102,11 @@ def main(argv=None) -> int:
               "objects_median": statistics.median(n_objects), "relations_median": statistics.median(n_relations),
               "images": len(runs), "default_score_min": default_score}
     print(table(results, timing))
+    if args.second_look:
+        from bench_second_look import detector_part, print_detector
+
+        print()
+        print_detector(detector_part(args.data, None))
     if args.json:
         args.json.write_text(json.dumps({"thresholds": results, "timing": timing}, indent=1) + "\n")
     return 0
