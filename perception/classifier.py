@@ -156,11 +156,18 @@ def crop_for_classifier(image_bgr: np.ndarray, box_xywh: Sequence[float], margin
 class RegionClassifier:
     """EfficientNet-Lite2 over crops of one image, in batches; loaded once per instance."""
 
-    def __init__(self, weights_path: str | Path | None = None, batch_size: int = 16) -> None:
+    def __init__(self, weights_path: str | Path | None = None, batch_size: int = 16, threads: int | None = 1) -> None:
+        """``threads``: torch's intra-op threads while classifying (restored afterwards; None: torch's
+        own setting). 1 by default: on the shared 2-core machine (load average 3-4) one thread took
+        0.06-0.07 s for a crop and 0.18-0.26 s for three, two threads 0.25-0.39 s and 0.45-2.2 s (the
+        threads wait on each other when the cores are busy); a crop or a few is the usual batch here."""
         if batch_size < 1:
             raise ValueError(f"batch_size: expected at least 1, got {batch_size}")
+        if threads is not None and threads < 1:
+            raise ValueError(f"threads: expected at least 1 or None, got {threads}")
         self.weights_path = locate_classifier_weights(weights_path)
         self.batch_size = batch_size
+        self.threads = threads
         self.wnids = imagenet_wnids()
         self.lemmas = imagenet_lemmas()
         try:
@@ -187,10 +194,17 @@ class RegionClassifier:
         crops = (crops - 127.0) / 128.0
         torch = self._torch
         out = []
-        with torch.inference_mode():
-            for k in range(0, len(crops), self.batch_size):
-                batch = torch.from_numpy(crops[k:k + self.batch_size]).permute(0, 3, 1, 2).contiguous()
-                out.append(torch.softmax(self._model(batch), dim=1).numpy())
+        before = torch.get_num_threads()
+        if self.threads is not None and self.threads != before:
+            torch.set_num_threads(self.threads)
+        try:
+            with torch.inference_mode():
+                for k in range(0, len(crops), self.batch_size):
+                    batch = torch.from_numpy(crops[k:k + self.batch_size]).permute(0, 3, 1, 2).contiguous()
+                    out.append(torch.softmax(self._model(batch), dim=1).numpy())
+        finally:
+            if torch.get_num_threads() != before:
+                torch.set_num_threads(before)
         return np.concatenate(out, axis=0)
 
     def top(self, probs_row: np.ndarray, k: int = 5) -> tuple[Label, ...]:

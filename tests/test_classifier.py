@@ -67,3 +67,17 @@ def test_missing_weights_say_how_to_fix(tmp_path):
     with pytest.raises(ClassifierError, match="cannot load classifier weights"):
         RegionClassifier(bad)
     assert locate_classifier_weights().suffix == ".pth"
+
+
+def test_classifying_leaves_torch_threads_as_they_were():
+    import torch
+
+    before = torch.get_num_threads()
+    one = RegionClassifier(threads=1)
+    img = np.full((120, 160, 3), 90, np.uint8)
+    p1 = one.probabilities(img, [(10, 10, 60, 60)])
+    assert torch.get_num_threads() == before
+    p2 = RegionClassifier(threads=None).probabilities(img, [(10, 10, 60, 60)])
+    assert np.allclose(p1, p2, atol=1e-5)  # the thread count changes the time, not the answer
+    with pytest.raises(ValueError, match="threads"):
+        RegionClassifier(threads=0)
