@@ -38,10 +38,18 @@ class SceneSource:
             pixels = args.image is not None or self.live  # a scene file has no use for them (nor for cv2's import)
             self.look = look_options(args) if pixels and hasattr(args, "second_look") else None
             if self.look is not None and (self.look.classifier or self.look.verify):  # a missing model is a start-up line, not a fault later
-                from perception.classifier import imagenet_wnids, locate_classifier_weights
+                from perception.classifier import ClassifierError, imagenet_wnids, locate_classifier_weights
 
-                locate_classifier_weights()
-                imagenet_wnids()
+                try:
+                    locate_classifier_weights()
+                    imagenet_wnids()
+                except ClassifierError as exc:
+                    if self.look.classifier:  # asked for by name: an error
+                        raise
+                    from dataclasses import replace
+
+                    print(f"assistant: weak peaks go unconfirmed ({exc})", file=sys.stderr)
+                    self.look = replace(self.look, verify=False)
         except ValueError as exc:
             raise WiringError(str(exc)) from None
         except RuntimeError as exc:  # ClassifierError

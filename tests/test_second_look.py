@@ -136,7 +136,34 @@ def test_look_options_are_checked():
         LookOptions(score_min=1.5)
     with pytest.raises(ValueError, match="when"):
         LookOptions(when="sometimes")
-    assert LookOptions().as_dict()["classifier"] is False
+    assert LookOptions().as_dict()["classifier"] is False and LookOptions().verify is True
+    import argparse
+
+    from assistant.evaluate import add_look_arguments, look_options
+
+    ap = argparse.ArgumentParser()
+    add_look_arguments(ap)
+    assert look_options(ap.parse_args([])).verify and not look_options(ap.parse_args(["--no-verify"])).verify
+
+
+def test_a_missing_classifier_leaves_weak_peaks_unconfirmed(tmp_path, monkeypatch, capsys):
+    from assistant.cli import main
+    from perception import classifier
+
+    def missing(path=None):
+        raise classifier.ClassifierError("the ImageNet classifier is not installed: pip install ...")
+
+    monkeypatch.setattr(classifier, "locate_classifier_weights", missing)  # no package: a true boundary
+    photo = tmp_path / "drawn.png"
+    cv2.imwrite(str(photo), drawn())
+    monkeypatch.setattr("sys.stdin", io.StringIO("the kite\n"))
+    assert main(["--image", str(photo), "--no-log"]) == 0
+    captured = capsys.readouterr()
+    assert "weak peaks go unconfirmed (the ImageNet classifier is not installed" in captured.err
+    assert '"status": "grounded"' in captured.out
+    monkeypatch.setattr("sys.stdin", io.StringIO("the kite\n"))
+    assert main(["--image", str(photo), "--no-log", "--classifier"]) != 0  # asked for by name: an error
+    assert "not installed" in capsys.readouterr().err
 
 
 def test_cli_second_look_on_a_photo(monkeypatch, capsys):
