@@ -1,4 +1,4 @@
-"""What the detector says below its threshold: raw peaks, tiles, and votes over frames.
+"""What the detector says below its threshold: raw peaks, tiles, votes over frames, fused views.
 
 * :func:`peaks`: every one of CenterNet's 100 peaks, whatever its class and score (the second look
   re-reads these at a lower threshold for the classes a command names, at no extra cost).
@@ -9,11 +9,13 @@
   ImageNet classifier.
 * :func:`vote`: detections of several consecutive frames merged: an object counts when it is seen
   in at least ``min_share`` of the frames; its box is the mean box, its score the mean score.
+* :func:`fuse_views`: detections of one frame through several views (full frame, tiles) fused: a
+  score-weighted mean box and a noisy-or score where views agree.
 """
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -96,21 +98,7 @@ def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min:
         return []
     if n == 1:
         return list(frames[0])
-    clusters: list[dict] = []
-    for f, dets in enumerate(frames):
-        for d in sorted(dets, key=lambda d: -d.score):
-            best, best_iou = None, iou_min
-            for c in clusters:
-                if c["name"] == d.class_name and f not in c["frames"]:
-                    v = iou(_mean_box(c), d.box_xywh)
-                    if v >= best_iou:
-                        best, best_iou = c, v
-            if best is None:
-                clusters.append({"name": d.class_name, "frames": {f}, "boxes": [d.box_xywh], "scores": [d.score]})
-            else:
-                best["frames"].add(f)
-                best["boxes"].append(d.box_xywh)
-                best["scores"].append(d.score)
+    clusters = _cluster(frames, iou_min, _mean_box)
     need = max(1, math.ceil(min_share * n - 1e-9))
     out = [Detection(c["name"], round(float(np.mean(c["scores"])), 4), tuple(round(v, 2) for v in _mean_box(c)))
            for c in clusters if len(c["frames"]) >= need]
@@ -124,24 +112,32 @@ def fuse_views(views: Sequence[Sequence[Detection]], iou_min: float = 0.5) -> li
     ``1 - prod(1 - s)`` (weighted box fusion, as in test-time augmentation ensembles): two views that
     agree on a weak box are stronger evidence than either alone, and their mean box is the better box.
     A box seen by one view keeps its box and score."""
-    clusters: list[dict] = []
-    for v, dets in enumerate(views):
-        for d in sorted(dets, key=lambda d: -d.score):
-            best, best_iou = None, iou_min
-            for c in clusters:
-                if c["name"] == d.class_name and v not in c["frames"]:
-                    o = iou(_weighted_box(c), d.box_xywh)
-                    if o >= best_iou:
-                        best, best_iou = c, o
-            if best is None:
-                clusters.append({"name": d.class_name, "frames": {v}, "boxes": [d.box_xywh], "scores": [d.score]})
-            else:
-                best["frames"].add(v)
-                best["boxes"].append(d.box_xywh)
-                best["scores"].append(d.score)
+    clusters = _cluster(views, iou_min, _weighted_box)
     out = [Detection(c["name"], round(1.0 - float(np.prod([1.0 - s for s in c["scores"]])), 4),
                      tuple(round(v, 2) for v in _weighted_box(c))) for c in clusters]
     return sorted(out, key=lambda d: -d.score)
+
+
+def _cluster(groups: Sequence[Sequence[Detection]], iou_min: float, box_of: Callable[[dict], tuple]) -> list[dict]:
+    """Greedy per class: each group's detections (a frame's, a view's), best first, join the cluster
+    whose box (``box_of``) they overlap most (IoU >= ``iou_min``), at most once per group; else they
+    start a cluster. A cluster: ``name``, ``frames`` (the groups in it), ``boxes``, ``scores``."""
+    clusters: list[dict] = []
+    for g, dets in enumerate(groups):
+        for d in sorted(dets, key=lambda d: -d.score):
+            best, best_iou = None, iou_min
+            for c in clusters:
+                if c["name"] == d.class_name and g not in c["frames"]:
+                    v = iou(box_of(c), d.box_xywh)
+                    if v >= best_iou:
+                        best, best_iou = c, v
+            if best is None:
+                clusters.append({"name": d.class_name, "frames": {g}, "boxes": [d.box_xywh], "scores": [d.score]})
+            else:
+                best["frames"].add(g)
+                best["boxes"].append(d.box_xywh)
+                best["scores"].append(d.score)
+    return clusters
 
 
 def _weighted_box(cluster: dict) -> tuple[float, float, float, float]:
