@@ -20,7 +20,7 @@ from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positi
 from .closest import modifier_fit, name_closeness
 from .similarity import Similarity, WordMatch
 
-__all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among"]
+__all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among", "wholes_of"]
 
 _SYMMETRIC = {"next to", "against"}
 
@@ -158,8 +158,7 @@ def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: lis
     what of the rest of the command they fit. Scored by closeness."""
     node = graph.target_node()
     fit_ids = {c.object_id for c in fits}
-    wholes = tuple(graph.nodes[e.subject].name for e in graph.edges if e.object == graph.target and e.predicate == "has")
-    near = {o.id: name_closeness(node, o, sim, wholes)[0] for o in scene.objects}
+    near = {o.id: name_closeness(node, o, sim, _named_wholes(graph))[0] for o in scene.objects}
     top = max(near.values(), default=0.0)
     out = []
     for o in scene.objects:
@@ -172,6 +171,21 @@ def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: lis
 
 
 _CLOSE_MARGIN = 0.05
+
+
+def wholes_of(graph: LanguageGraph, sim: Similarity) -> tuple[str, ...]:
+    """What the command's target is a part of: the holder the command names ("the arm of the man",
+    "the man's arm", "the reflection of a cat"), else what WordNet says it is a part of ("the
+    tabletop" -> table, "a hand holding a corn dog" -> a person, "the clock face" -> clock)."""
+    named = _named_wholes(graph)
+    if named:
+        return named
+    wn = sim.wordnet()
+    return wn.wholes(graph.target_node().name) if wn is not None else ()
+
+
+def _named_wholes(graph: LanguageGraph) -> tuple[str, ...]:
+    return tuple(graph.nodes[e.subject].name for e in graph.edges if e.object == graph.target and e.predicate == "has")
 
 
 def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:
@@ -217,12 +231,17 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         trace.append(f"no '{node.name}': {len(fits)} objects fit the rest of the command")
         cands = _closest(graph, scene, sim, fits)
         trace.append(f"closest to '{node.name}' or fitting the rest: {len(cands)}")
-        if not cands:  # nothing fits the rest either: offer things of the same kind ("a cat" for "the dog")
-            alike = [(o, sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0) for o, _ in pool
-                     if any(kinds_alike(node.name, n) for n in o.names)]
+        if not cands:  # nothing fits the rest either: offer what WordNet says it is a part of ("a
+            # hand holding a corn dog": a person; "the keyboard": the laptop), then things of the
+            # same kind ("a cat" for "the dog")
+            part_of = wholes_of(graph, sim)
+            alike = [(o, 1.0 + (sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0)) for o, _ in pool
+                     if any(sim.name(w, o.names).ok for w in part_of)]
+            alike += [(o, sim.cosine(node.name, o.name) if sim.use_embeddings else 0.0) for o, _ in pool
+                      if all(o is not a for a, _ in alike) and any(kinds_alike(node.name, n) for n in o.names)]
             cands = [replace(_evaluate(o, WordMatch(0.0, "none"), graph, scene, sim), score=cos)
                      for o, cos in sorted(alike, key=lambda oc: -oc[1])]
-            trace.append(f"objects of the same kind as '{node.name}': {len(cands)}")
+            trace.append(f"objects '{node.name}' is a part of, or of the same kind: {len(cands)}")
     if not cands:
         return MatchResult((), missing_name=missing, trace=tuple(trace), stage="none")
     best = min(c.tier for c in cands)

@@ -164,15 +164,16 @@ class Similarity:
     def name(self, said: str, names: Iterable[str]) -> WordMatch:
         """The best match of a command noun against an object's name and aliases."""
         best = NONE
+        names = tuple(names)
         for i, n in enumerate(names):
-            m = self._name_one(said, n)
+            m = self._name_one(said, n, names[0] if i > 0 else None)
             if i > 0 and m.how == "exact":
                 m = WordMatch(0.97, "alias")  # an alias ranks just under the object's own name
             if m.score > best.score:
                 best = m
         return best
 
-    def _name_one(self, said: str, name: str) -> WordMatch:
+    def _name_one(self, said: str, name: str, own: str | None = None) -> WordMatch:
         if said == name:
             return WordMatch(1.0, "exact")
         if lexicon.is_generic(said):
@@ -183,7 +184,7 @@ class Similarity:
             return WordMatch(0.9, "hypernym")
         wn = self.wordnet()
         if wn is not None:
-            m = wordnet_match(wn, said, name)
+            m = wordnet_match(wn, said, name, own)
             if m is not None:
                 return m
         cos = self.cosine(said, name) if self.use_embeddings else 0.0
@@ -309,17 +310,27 @@ atexit.register(flush_disk_cache)
 
 # "armchair" names a chair (1 hypernym link), "tree" a plant (3), not "laptop" a computer (4); a
 # "giraffe" is not an object named "animal" (8). People are named by their role at any depth
-# ("catcher", "mother" -> person, 6), as a detector's "person" class covers them all.
+# ("catcher", "mother" -> person, 6), as a detector's "person" class covers them all; so does
+# every detector class its kinds ("goose" and "duck" are birds at 4 links, "flower" a plant).
 KIND_STEPS = 3
 _ANY_DEPTH = frozenset({"person", "people", "human"})
 
 
-def wordnet_match(wn: "wordnet.WordNet", said: str, name: str) -> WordMatch | None:
+def _any_depth(name: str) -> bool:
+    return name in _ANY_DEPTH or name in lexicon.detector_classes()
+
+
+def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None) -> WordMatch | None:
     """WordNet's opinion of a said noun and an object's name: a synonym ("sofa"/"couch"), the word
     said more general ("chair" for an armchair: hypernym) or a close kind of the name ("armchair"
     for a chair, "alarm clock" for a clock: kind, at most ``KIND_STEPS`` hypernym links, so that a
     scene's general names such as "animal" do not take every specific word); a multiword name is
-    also tried by its head ("potted plant")."""
+    also tried by its head ("potted plant").
+
+    ``own`` is the object's own name when ``name`` is another of its names: that name is read in
+    the sense of the object's own ("controller" of a remote is a device, so "person" does not name
+    the remote), and a name more general than the object's own ("seat" of a chair, "toy" of a teddy
+    bear) takes no kinds: a sofa is a kind of seat but not the chair."""
     lemma = wn.noun_lemma(said)
     if lemma is not None and lemma == wn.noun_lemma(name):
         return WordMatch(0.95, "synonym")        # two forms of one noun ("skis", "ski")
@@ -329,12 +340,18 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str) -> WordMatch | No
         if head in heads or wn.noun_lemma(head) in {wn.noun_lemma(n) for n in heads}:
             return WordMatch(0.86, "kind")
         said = head
+    usual = wn.senses(said, dominant=True)
     for n in heads:
+        # each word in its usual sense: "cat" said is the animal, not the "guy" of slang
+        senses = wn.name_senses(n, own)
         if n in wn.synonyms(said) or said in wn.synonyms(n):
             return WordMatch(0.93, "synonym")
-        if wn.is_kind_of(n, said):
+        if wn.is_kind_of(n, said, noun_senses=senses, other_senses=usual):
             return WordMatch(0.88, "hypernym")
-        if wn.is_kind_of(said, n, max_steps=None if n in _ANY_DEPTH else KIND_STEPS):
+        if own and own != n and wn.is_kind_of(own, n):
+            continue            # "seat" of a chair: kinds of seats are not chairs
+        if wn.is_kind_of(said, n, max_steps=None if _any_depth(n) or _any_depth(name) else KIND_STEPS,
+                         other_senses=senses):
             return WordMatch(0.86, "kind")
     return None
 

@@ -13,7 +13,7 @@ from typing import Iterable
 from .vocabulary import fold_text
 
 __all__ = [
-    "everyday_names", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "detector_classes", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite", "inverse_groups",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -371,11 +371,17 @@ def object_nouns() -> frozenset[str]:
 
 
 def _detector_class_words() -> set[str]:
+    return {w for name in detector_classes() for w in name.split()}
+
+
+@functools.lru_cache(maxsize=1)
+def detector_classes() -> frozenset[str]:
+    """The detector's class names ("person", "potted plant", "bird"), from the shipped model's list."""
     path = Path(__file__).resolve().parent / "models" / "coco_classes.txt"
     try:
-        return {w for line in path.read_text(encoding="utf-8").splitlines() for w in line.lower().split()}
+        return frozenset(n for n in (line.strip().lower() for line in path.read_text(encoding="utf-8").splitlines()) if n)
     except OSError:
-        return set()
+        return frozenset()
 
 
 _HOUSEHOLD = frozenset("""cable cord wire charger plug ball toy box tray pan pot kettle jar can basket towel napkin spoon

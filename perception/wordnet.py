@@ -28,13 +28,13 @@ from pathlib import Path
 __all__ = [
     "WordNet", "WordNetError", "locate_wordnet", "cache_dir", "load", "get", "preload", "reset",
     "available", "synonyms", "is_kind_of", "kin", "closeness", "hypernyms", "is_noun", "parts_of_speech",
-    "noun_lemma", "lemmas_of", "LEXNAMES",
+    "noun_lemma", "lemmas_of", "wholes", "LEXNAMES",
 ]
 
 log = logging.getLogger("perception.wordnet")
 
 DEBIAN_DIR = Path("/usr/share/wordnet")
-_FORMAT = "igsg-wordnet/3"
+_FORMAT = "igsg-wordnet/4"
 _NEEDED = ("data.noun", "index.noun", "data.verb", "index.verb", "data.adj", "index.adj",
            "data.adv", "index.adv", "noun.exc", "verb.exc", "adj.exc", "adv.exc")
 _OPTIONAL = ("index.sense", "cntlist.rev")
@@ -55,6 +55,10 @@ _CATEGORY = {"adj": 3, "adv": 4, "noun": 1, "verb": 2}
 THING_FILES = frozenset({"noun.artifact", "noun.object", "noun.animal", "noun.plant", "noun.food",
                          "noun.person", "noun.body", "noun.substance", "noun.Tops"})
 _MAX_SENSES = 4          # a word's rarer senses ("man" as a chess piece) are not what people mean
+# which senses a word no tagged text uses means first: things made by people, food, living things,
+# other things, and people last (an object's word is a person only in slang: "hot dog", "controller")
+_UNTAGGED_ORDER = ("noun.artifact", "noun.food", "noun.animal", "noun.plant", "noun.object", "noun.substance",
+                   "noun.body", "noun.Tops", "noun.person", "noun.communication")
 
 
 class WordNetError(RuntimeError):
@@ -155,18 +159,79 @@ class WordNet:
         out = self._nouns[lemma]
         counts = dict(zip(out, self._counts.get(lemma, ())))
         if things_only:
-            out = [i for i in out if self.lexname(i) in THING_FILES]
+            # proper names ("Warren Burger", "Charles Lamb") are not what a person points at; a
+            # word with no thing sense may name a sign or signal that stands in a street ("stoplight")
+            every = out
+            out = [i for i in every if self.lexname(i) in THING_FILES and not self.is_instance(i)]
+            if not out:
+                out = [i for i in every if self.lexname(i) == "noun.communication" and not self.is_instance(i)]
         if dominant and out:
             top = max(counts.get(i, 0) for i in out)
             if top:
                 out = [i for i in out if counts.get(i, 0) * 4 >= top]
-            else:   # no tagged use of any sense: a thing made by people before a gullible "mug"
-                out = [next((i for i in out if self.lexname(i) == "noun.artifact"), out[0])]
+            else:   # no tagged use of any sense: every sense of the first kind of thing in
+                # _UNTAGGED_ORDER ("van" the truck and the camper, "hot dog" the food, not the
+                # show-off; "mug" the cup, not the gullible person)
+                files = {self.lexname(i) for i in out}
+                first = next((f for f in _UNTAGGED_ORDER if f in files), None)
+                out = [i for i in out if self.lexname(i) == first] if first else out[:1]
         if dominant and any(self.lexname(i) == "noun.food" for i in out):
             out = [i for i in out if self.lexname(i) != "noun.plant"]
         return tuple(out[:limit])
 
+    def name_senses(self, name: str, own: str | None = None) -> tuple[int, ...]:
+        """The senses in which an object's name is read: its usual ones (a "cat" in a scene is no
+        "guy", a "bench" no work table). ``own`` is the object's own name when ``name`` is another
+        of its names: then the senses in the lexicographer files of the own name's usual senses, or
+        kinds of them (the "controller" of a remote is the device, not the accountant; the "kid"
+        of a person the child, not the goat; the "pot" of a potted plant the container)."""
+        if own and own != name:
+            like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
+            mine = self.name_senses(like)
+            files = {self.lexname(i) for i in mine}
+            # in the same file, or a kind of the own name ("kid" of a person: the child, not the goat)
+            out = tuple(i for i in self.senses(name, limit=8)
+                        if self.lexname(i) in files or any(j in self.ancestors(i) for j in mine))
+            if out:
+                return out
+        return self.senses(name, dominant=True)
+
+    def is_instance(self, index: int) -> bool:
+        """A proper name (an instance, not a kind: "Warren Burger", "Buffalo" the city)."""
+        row = self._rows[index]
+        return len(row) > 5 and bool(row[5])
+
     # --- relations ----------------------------------------------------------------------------
+    def wholes(self, noun: str, max_steps: int = 4) -> tuple[str, ...]:
+        """What the noun's usual senses are a part of, nearest first, by WordNet's part holonyms
+        ("tabletop" -> table, "clock face" -> clock, "hand" -> arm, human), each named by the
+        lemmas whose own usual sense it is; a part of the body with no other whole named is a
+        person's ("leg": WordNet's body-part file describes the human body), since a detector's
+        person is the whole that a scene holds."""
+        out: dict[str, None] = {}
+        body = False
+        frontier = list(self.senses(noun, dominant=True))
+        seen = set(frontier)
+        for _ in range(max_steps):
+            nxt = []
+            for i in frontier:
+                body = body or self.lexname(i) == "noun.body"
+                row = self._rows[i]
+                for h in (row[4] if len(row) > 4 else ()):
+                    if h in seen:
+                        continue
+                    seen.add(h)
+                    nxt.append(h)
+                    names = self._rows[h][2]
+                    for k, lem in enumerate(names):
+                        if k == 0 or h in self.senses(lem, dominant=True):
+                            out.setdefault(lem, None)
+            frontier = nxt
+        if body:
+            out.setdefault("person", None)
+        out.pop(self.noun_lemma(noun) or noun, None)
+        return tuple(out)
+
     def ancestors(self, index: int) -> dict[int, int]:
         """Every hypernym (instance hypernyms too) of a synset with its distance; itself at 0."""
         hit = self._ancestors.get(index)
@@ -206,11 +271,15 @@ class WordNet:
                if i in self.senses(lem, dominant=True)}
         return frozenset(out - {lemma, noun})
 
-    def is_kind_of(self, noun: str, other: str, max_steps: int | None = None) -> bool:
+    def is_kind_of(self, noun: str, other: str, max_steps: int | None = None,
+                   noun_senses: tuple[int, ...] | None = None, other_senses: tuple[int, ...] | None = None) -> bool:
         """True when a usual thing sense of ``noun`` is (transitively, within ``max_steps``
         hypernym links when given) a kind of a sense of ``other`` ("armchair" of "chair", "man" of
-        "person", "urn" of "vase"); False for the same word."""
-        a, b = self.senses(noun, dominant=True), self.senses(other, things_only=False)
+        "person", "urn" of "vase"); False for the same word. At any depth, only the thing senses
+        of ``other`` count (a "bird" is never a kind of the kite a person flies, but "kite" names
+        no bird either way)."""
+        a = self.senses(noun, dominant=True) if noun_senses is None else noun_senses
+        b = self.senses(other, things_only=max_steps is None) if other_senses is None else other_senses
         if not a or not b or self.noun_lemma(noun) == self.noun_lemma(other):
             return False
         targets = set(b)
@@ -330,7 +399,13 @@ def derive(root: Path, where: Path) -> dict:
     for s in synsets:
         hyp = [index[h.offset()] for h in s.hypernyms() + s.instance_hypernyms() if h.offset() in index]
         lemmas = list(dict.fromkeys(n.replace("_", " ").lower() for n in s.lemma_names()))
-        rows.append([s.offset(), lexnames.index(s.lexname()), lemmas, hyp])
+        parts = [index[h.offset()] for h in s.part_holonyms() if h.offset() in index]
+        instance = int(bool(s.instance_hypernyms()) and not s.hypernyms())   # a proper name: "Warren Burger"
+        rows.append([s.offset(), lexnames.index(s.lexname()), lemmas, hyp, parts, instance])
+    for young, animal in _young_of(reader):      # "lamb: young sheep": a lamb is a kind of sheep
+        row = rows[index[young.offset()]]
+        if index[animal.offset()] not in row[3]:
+            row[3].append(index[animal.offset()])
     nouns: dict[str, list[int]] = {}
     for name in reader.all_lemma_names("n"):
         key = name.replace("_", " ").lower()
@@ -359,6 +434,41 @@ def derive(root: Path, where: Path) -> dict:
             noun_exc[parts[0].replace("_", " ")] = parts[1].replace("_", " ")
     return {"format": _FORMAT, "source": _source_key(root), "lexnames": lexnames, "synsets": rows,
             "nouns": nouns, "counts": counts, "pos": pos, "noun_exc": noun_exc}
+
+
+_GLOSS_STOP = frozenset("under such e.g. especially that which with in from for as or and".split())
+
+
+def _young_of(reader) -> list[tuple[object, object]]:
+    """(young animal, animal) pairs read from the glosses of WordNet's young animals ("lamb: young
+    sheep", "foal: a young horse", "calf: young of domestic cattle", "kitten: young domestic cat"),
+    which WordNet files under "young mammal" rather than under their kind: the last animal noun
+    after "young" and before a clause or preposition."""
+    import re
+
+    try:
+        root = reader.synset("young.n.01")
+    except Exception:   # another WordNet version without that synset: no such links
+        return []
+    out = []
+    for s in root.closure(lambda x: x.hyponyms()):
+        words = re.split(r"[;,(]", s.definition().lower())[0].split()
+        if "young" not in words:
+            continue
+        words = words[words.index("young") + 1:]
+        if words[:1] == ["of"]:
+            words = words[1:]
+        animal = None
+        for w in words:
+            if w in _GLOSS_STOP:
+                break
+            lemma = reader.morphy(w, "n")
+            kinds = [x for x in reader.synsets(lemma, "n") if x.lexname() == "noun.animal"] if lemma else []
+            if kinds:
+                animal = kinds[0]
+        if animal is not None and animal != s:
+            out.append((s, animal))
+    return out
 
 
 def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None = None) -> WordNet:
@@ -469,6 +579,11 @@ def parts_of_speech(word: str) -> str:
 def noun_lemma(word: str) -> str | None:
     wn = get()
     return wn.noun_lemma(word) if wn else None
+
+
+def wholes(noun: str) -> tuple[str, ...]:
+    wn = get()
+    return wn.wholes(noun) if wn else ()
 
 
 def lemmas_of(synset_id: str | int) -> tuple[str, ...]:

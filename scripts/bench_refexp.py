@@ -52,34 +52,48 @@ def load(data: Path) -> list[dict]:
 
 def run(items: list[dict], use_wordnet: bool) -> dict:
     from dialogue.similarity import Similarity
-    from perception.lexicon import everyday_names, normalise_name
     from perception.parser import parse
 
     try:
         sim = Similarity(use_embeddings=False, use_wordnet=use_wordnet)
     except TypeError:  # the code before WordNet (for a "before" figure)
         sim = Similarity(use_embeddings=False)
+    classes = ROOT / "perception" / "models" / "coco_classes.txt"   # the detector's 80 classes
+    categories = sorted({c.strip() for c in classes.read_text(encoding="utf-8").splitlines() if c.strip()}
+                        | {i["target_category"] for i in items})
+    mapped = _Mapper(sim, categories)
+    in_image: dict[object, set[str]] = collections.defaultdict(set)
+    for item in items:
+        in_image[item.get("coco_image_id", id(item))].add(item["target_category"])
     per_cat: dict[str, list[int]] = collections.defaultdict(lambda: [0, 0])
     fails: collections.Counter[str] = collections.Counter()
     example: dict[str, str] = {}
     how_counts: collections.Counter[str] = collections.Counter()
     whole = near = 0
+    rows = []               # per expression: (strict, resolved, with offers, false strict, false resolved, false in image)
     offered = _offer_check(use_wordnet)
     t0 = time.perf_counter()
     for item in items:
         text, cat = item["refexp"], item["target_category"]
         g = parse(text)
         head = "" if g.is_empty else g.target_node().name
-        m = sim.name(head, (cat, normalise_name(cat), *everyday_names(cat))) if head else None
+        m = mapped.match(head, cat) if head else None
         ok = m is not None and m.ok and m.how != "generic"
+        heads = mapped.categories(head)
+        # the names the matcher falls back to when no object has the head's name: the whole it is part of
+        names = [head] if heads or not head else wholes(g, sim)
+        reached = set().union(*(mapped.categories(n) for n in names)) if names else set()
+        resolved = ok or cat in reached
         per_cat[cat][0] += ok
         per_cat[cat][1] += 1
         if ok:
             how_counts[m.how] += 1
-        elif head and any(_maps(sim, w, cat) for w in wholes(g)):
-            whole += 1      # "the arm of the man", "the chair leg": offered the whole when no part is there
-        elif head and offered(g, cat):
-            near += 1       # "goat" for a sheep: offered as the closest object ("Do you mean the sheep?")
+        elif resolved:
+            whole += 1      # "the arm of the man", "the chair leg", "a hand holding a corn dog": offered the whole
+        offer = not resolved and bool(head) and offered(g, cat)
+        near += offer       # "goat" for a sheep: offered as the closest object ("Do you mean the sheep?")
+        others = in_image[item.get("coco_image_id", id(item))] - {cat}
+        rows.append((ok, resolved, resolved or offer, bool(heads - {cat}), bool(reached - {cat}), bool(reached & others)))
         if not ok:
             key = f"{head or '(nothing)'} -> {cat}"
             fails[key] += 1
@@ -87,18 +101,54 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
     seconds = time.perf_counter() - t0
     use_wordnet = bool(getattr(sim, "use_wordnet", False)) and sim.wordnet() is not None
     hits = sum(v[0] for v in per_cat.values())
-    return {"expressions": len(items), "head_matches_category": hits, "accuracy": hits / max(1, len(items)),
-            "whole_matches_category": whole, "accuracy_with_wholes": (hits + whole) / max(1, len(items)),
-            "offered_as_closest": near, "accuracy_with_offers": (hits + whole + near) / max(1, len(items)),
+    n = max(1, len(items))
+    half = len(items) // 2
+    shared = sum(1 for item in items if len(in_image[item.get("coco_image_id", id(item))]) > 1)
+    return {"expressions": len(items), "head_matches_category": hits, "accuracy": hits / n,
+            "whole_matches_category": whole, "accuracy_with_wholes": (hits + whole) / n,
+            "offered_as_closest": near, "accuracy_with_offers": (hits + whole + near) / n,
+            "halves": {name: {"n": len(part), "accuracy": _share(part, 0), "accuracy_with_wholes": _share(part, 1)}
+                       for name, part in (("first", rows[:half]), ("second", rows[half:]))},
+            "false_matches": {"categories": len(categories), "head": sum(r[3] for r in rows),
+                              "head_rate": sum(r[3] for r in rows) / n, "with_wholes": sum(r[4] for r in rows),
+                              "with_wholes_rate": sum(r[4] for r in rows) / n,
+                              "same_image": sum(r[5] for r in rows), "same_image_expressions": shared},
             "wordnet": use_wordnet, "how": dict(how_counts), "seconds": seconds,
             "per_category": {c: {"n": v[1], "accuracy": v[0] / v[1]} for c, v in sorted(per_cat.items())},
             "failures": [{"head_to_category": k, "count": n, "example": example[k]} for k, n in fails.most_common()]}
 
 
-def _maps(sim, said: str, cat: str) -> bool:
-    from perception.lexicon import everyday_names, normalise_name
+def _share(rows: list[tuple], column: int) -> float:
+    return sum(1 for r in rows if r[column]) / max(1, len(rows))
 
-    m = sim.name(said, (cat, normalise_name(cat), *everyday_names(cat)))
+
+class _Mapper:
+    """The matcher's name test against every category, cached by word: ``categories(word)`` is
+    the set of categories whose name or everyday names the word matches (not generically)."""
+
+    def __init__(self, sim, categories: list[str]) -> None:
+        from perception.lexicon import everyday_names, normalise_name
+
+        self.sim = sim
+        self.names = {c: (c, normalise_name(c), *everyday_names(c)) for c in categories}
+        self._cache: dict[str, frozenset[str]] = {}
+
+    def match(self, said: str, cat: str):
+        names = self.names.get(cat)
+        if names is None:
+            from perception.lexicon import everyday_names, normalise_name
+            names = self.names[cat] = (cat, normalise_name(cat), *everyday_names(cat))
+        return self.sim.name(said, names)
+
+    def categories(self, said: str) -> frozenset[str]:
+        hit = self._cache.get(said)
+        if hit is None:
+            hit = frozenset(c for c in self.names if _good(self.match(said, c))) if said else frozenset()
+            self._cache[said] = hit
+        return hit
+
+
+def _good(m) -> bool:
     return m.ok and m.how != "generic"
 
 
@@ -123,12 +173,18 @@ def _offer_check(use_wordnet: bool):
     return check
 
 
-def wholes(g) -> list[str]:
-    """What the target is a part of: the holder of a "has" edge ("the arm of the man", "the man's
-    arm") and noun modifiers ("the chair leg")."""
+def wholes(g, sim) -> list[str]:
+    """What the target is a part of, as the matcher reads it (:func:`dialogue.matching.wholes_of`):
+    the holder of a "has" edge ("the arm of the man", "the man's arm", "the reflection of a cat"),
+    noun modifiers ("the chair leg"), else WordNet's wholes of the head ("a hand holding a corn
+    dog": a person's)."""
     node = g.target_node()
-    return [g.nodes[e.subject].name for e in g.edges if e.object == g.target and e.predicate == "has"] + \
-        list(getattr(node, "modifiers", ()))
+    try:
+        from dialogue.matching import wholes_of
+        found = list(wholes_of(g, sim))
+    except ImportError:   # the code before WordNet's wholes (for a "before" figure)
+        found = [g.nodes[e.subject].name for e in g.edges if e.object == g.target and e.predicate == "has"]
+    return found + list(getattr(node, "modifiers", ()))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -152,6 +208,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| {r['expressions']} | {r['head_matches_category']} | **{r['accuracy']:.3f}** | {how} | "
           f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.3f} | {r['offered_as_closest']} | "
           f"{r['accuracy_with_offers']:.3f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
+    h, f = r["halves"], r["false_matches"]
+    print(f"\nHalves: first {h['first']['n']} {h['first']['accuracy']:.3f} (with wholes {h['first']['accuracy_with_wholes']:.3f}), "
+          f"second {h['second']['n']} {h['second']['accuracy']:.3f} (with wholes {h['second']['accuracy_with_wholes']:.3f})")
+    print(f"False matches (the name read also matches another of {f['categories']} categories): head {f['head']} "
+          f"({f['head_rate']:.3f}), with wholes {f['with_wholes']} ({f['with_wholes_rate']:.3f}); another target "
+          f"category of the same image {f['same_image']} (of {f['same_image_expressions']} expressions whose image has two)")
     worst = sorted(((c, v) for c, v in r["per_category"].items() if v["n"] >= 20), key=lambda cv: cv[1]["accuracy"])[:8]
     print("\nLowest categories (20+ expressions): " + ", ".join(f"{c} {v['accuracy']:.2f} ({v['n']})" for c, v in worst))
     print(f"\nHeads taken when the category was missed (top {a.errors} of {len(r['failures'])} kinds):\n")

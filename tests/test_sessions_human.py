@@ -121,8 +121,9 @@ def test_a_missing_name_offers_the_closest_kinds_as_a_choice(run_session, rooms,
     r = run_session(rooms["bedroom"], ["the keyboard", "none of them"])
     assert flow(r)[:4] == ["heard", "parsed", "matched", "asked"]
     first = said(r)[0]
-    assert first.startswith("I can't see a keyboard. Do you mean the white mouse")
-    assert "laptop" in first and "I can see:" not in first
+    # the laptop first: WordNet says a keyboard is a part of a computer; then the same kind of thing
+    assert first.startswith("I can't see a keyboard. Do you mean the black laptop")
+    assert "the white mouse" in first and "I can see:" not in first
     assert r.results[0].status == "not_found" and "I can see:" in said(r)[-1]
 
 
