@@ -344,7 +344,10 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
     for n in heads:
         # each word in its usual sense: "cat" said is the animal, not the "guy" of slang
         senses = wn.name_senses(n, own)
-        if n in wn.synonyms(said) or said in wn.synonyms(n):
+        if own and own != n:
+            if set(usual) & set(senses):     # "couch" for a sofa's "couch", not a chair's "seat" for "backside"
+                return WordMatch(0.93, "synonym")
+        elif n in wn.synonyms(said) or said in wn.synonyms(n):
             return WordMatch(0.93, "synonym")
         if wn.is_kind_of(n, said, noun_senses=senses, other_senses=usual):
             return WordMatch(0.88, "hypernym")

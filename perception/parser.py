@@ -96,6 +96,11 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         k = t.kind
         if k == "DET" and not np.words and not np.attrs:
             np.has_det = True
+        elif k == "DET" and not np.words and (t.text in ("other", "another") or all(a in W.PORTION_NOUNS for a in np.attrs)):
+            pass                # "the only other muffin", "half a sandwich"
+        elif k == "ADV" and not np.words and _modifies_noun(toks, i):
+            np.attrs.append(toks[i + 1].text)     # "a slightly eaten pizza", "a nicely dressed man"
+            i += 1
         elif k == "NUM" and not np.words:
             pass
         elif k == "ORD" and not np.words:
@@ -118,8 +123,13 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         elif k == "CONJ" and np.attrs and not np.words and i + 1 < len(toks) and toks[i + 1].kind == "ADJ" \
                 and (i + 2 >= len(toks) or toks[i + 2].kind in ("ADJ", "NOUN", "CONJ", "NUM")):
             np.listed = True        # an attribute list ("red and white")
+        elif k == "NOUN" and t.text == "one" and np.words:
+            break               # "a frosted cupcake, one out of four": "one" starts a phrase of its own
         elif k == "NOUN":
             np.words.append(t.text)
+        elif k == "ADJ" and np.words and i + 1 < len(toks) and toks[i + 1].kind == "NOUN" \
+                and _known_name([t.text, *toks[i + 1].text.split()]):
+            np.words.append(t.text)     # "a baby polar bear": the adjective begins a known name
         else:
             break
         i += 1
@@ -138,6 +148,15 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         np.words = [f"{np.attrs.pop()} {np.words[0]}"]     # "polar bear", "baby carrot": one name
     np.quant = bool(np.words) and normalise_name(np.words[-1]) in W.QUANTITY_NOUNS
     return np, i
+
+
+def _modifies_noun(toks: list[W.Tok], i: int) -> bool:
+    """An adverb, then a participle or adjective-like word, then a noun ("slightly eaten pizza",
+    "nicely dressed man", "slightly overweight man"): the middle word is an attribute."""
+    if i + 2 >= len(toks) or toks[i + 2].kind != "NOUN" or toks[i + 1].kind not in ("NOUN", "VERB", "ADJ"):
+        return False
+    w = toks[i + 1].text
+    return toks[i + 1].kind != "NOUN" or w.endswith(("ed", "en")) or _adjectival(w)
 
 
 def _noun_follows(toks: list[W.Tok], i: int) -> bool:
@@ -285,16 +304,22 @@ def _parse(text: str) -> LanguageGraph:
     # "one of the cups", "the biggest of the cups", "a bunch of birds": the later phrase is the head
     i = 0
     while i + 1 < len(nps):
-        if [t.kind for t in links[i + 1]] == ["PREP"] and links[i + 1][0].text == "of" and \
-                (nps[i].headless or nps[i].quant or not nps[i].words):
-            a, b = nps[i], nps[i + 1]
+        kinds = [t.kind for t in links[i + 1]]
+        sides = [t.extra for t in links[i + 1][:-1]] if kinds[-1:] == ["PREP"] and set(kinds[:-1]) <= {"POS"} else None
+        if sides is not None and links[i + 1][-1].text == "of" and \
+                (nps[i].headless or nps[i].quant or not nps[i].words or nps[i].words == ["one"]):
+            a, b = nps[i], nps[i + 1]       # "the left side of the parking meter": its leftmost
             b.attrs[:0] = a.attrs
-            b.kinds[:0] = a.kinds
+            b.kinds[:0] = a.kinds + sides
             b.ordinal = b.ordinal or a.ordinal
             del nps[i]
-            links[i] = links[i] + links.pop(i + 1)[1:]
+            links.pop(i + 1)
             continue
         i += 1
+    if nps and len(links[0]) >= 2 and [t.kind for t in links[0]][-1] == "PREP" and links[0][-1].text == "of" \
+            and all(t.kind == "POS" for t in links[0][:-1]):
+        nps[0].kinds[:0] = [t.extra for t in links[0][:-1]]   # "far left of the couch": the couch, leftmost
+        links[0] = []
     b = _Builder(text)
     head_link = _link_parts(links[0])
     if not nps:

@@ -276,6 +276,7 @@ _CLEAN = re.compile(r"[^a-z0-9' ]+")   # hyphens too: speech has none ("t-shirt"
 _MOST = re.compile(r"\b(left|right|top|bottom) most\b")
 _SPACED_S = re.compile(r"\s*'\s+s\b")
 _IS_AFTER = frozenset("it that there here where what who which this he she".split())
+_RUN_ON_IS = frozenset("thats theres heres whats wheres whos".split())   # "that's" written without the apostrophe
 NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
 _NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
 
@@ -310,6 +311,9 @@ def split_words(text: str) -> list[str]:
             out.extend((base, "is" if base in _IS_AFTER else "'s"))
             continue
         if w in ("'d", "'re", "'m", "'ll", "'ve"):
+            continue
+        if w in _RUN_ON_IS:         # "tv screen thats on top of a dresser"
+            out.extend((w[:-1], "is"))
             continue
         out.append(w.replace("'", ""))
         if len(out) >= _MAX_WORDS:

@@ -192,8 +192,8 @@ class WordNet:
             # in the same file, or a kind of the own name ("kid" of a person: the child, not the goat)
             out = tuple(i for i in self.senses(name, limit=8)
                         if self.lexname(i) in files or any(j in self.ancestors(i) for j in mine))
-            if out:
-                return out
+            if out or mine:
+                return out      # no sense of this name fits the object: "animal" of a stuffed animal
         return self.senses(name, dominant=True)
 
     def is_instance(self, index: int) -> bool:
