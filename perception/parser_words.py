@@ -274,6 +274,7 @@ TAG_PRECEDENCE: tuple[tuple[str, frozenset[str]], ...] = (
 _MAX_WORDS = 200
 _CLEAN = re.compile(r"[^a-z0-9' ]+")   # hyphens too: speech has none ("t-shirt" == "t shirt")
 _MOST = re.compile(r"\b(left|right|top|bottom) most\b")
+_AND_OR = re.compile(r"\band\s+or\b")
 _SPACED_S = re.compile(r"\s*'\s+s\b")
 _IS_AFTER = frozenset("it that there here where what who which this he she".split())
 _RUN_ON_IS = frozenset("thats theres heres whats wheres whos".split())   # "that's" written without the apostrophe
@@ -298,6 +299,7 @@ def split_words(text: str) -> list[str]:
     t = _SPACED_S.sub("'s", t)            # "a person ' s hand" (tokenised text) -> "person's"
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
     t = _MOST.sub(r"\1most", t)           # "left-most", "left most" -> "leftmost"
+    t = _AND_OR.sub("or", t)              # "dark brown and / or black"
     out: list[str] = []
     for w in t.split():
         w = w.strip("-")
@@ -526,7 +528,8 @@ def tag(words: list[str]) -> list[Tok]:
         prev = out[-1].kind if out else ""
         nxt = raw[i + 1].kind if i + 1 < len(raw) else ""
         k = t.kind
-        inside = prev in NP_INSIDE or prev == ""
+        # inside a noun phrase, also after "ADJ and" ("a gray and faded bag")
+        inside = prev in NP_INSIDE or prev == "" or (prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ")
         if k == "THAT":
             k = "REL" if prev in ("NOUN", "ONE", "PRON") else ("DET" if t.text == "that" or nxt in _NOUNISH
                                                                else "REL")

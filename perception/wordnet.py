@@ -206,11 +206,14 @@ class WordNet:
         """What the noun's usual senses are a part of, nearest first, by WordNet's part holonyms
         ("tabletop" -> table, "clock face" -> clock, "hand" -> arm, human), each named by the
         lemmas whose own usual sense it is; a part of the body with no other whole named is a
-        person's ("leg": WordNet's body-part file describes the human body), since a detector's
-        person is the whole that a scene holds."""
+        person's ("leg": WordNet's body-part file describes the human body), and so is clothing
+        ("a red sweater": WordNet's clothing is "designed to be worn on a person's body"), since
+        a detector's person is the whole that a scene holds."""
         out: dict[str, None] = {}
-        body = False
-        frontier = list(self.senses(noun, dominant=True))
+        usual = self.senses(noun, dominant=True)
+        worn = set(self._nouns.get("clothing", ())[:1])
+        body = any(worn & self.ancestors(i).keys() for i in usual)
+        frontier = list(usual)
         seen = set(frontier)
         for _ in range(max_steps):
             nxt = []
