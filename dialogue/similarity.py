@@ -345,7 +345,7 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
         # each word in its usual sense: "cat" said is the animal, not the "guy" of slang
         senses = wn.name_senses(n, own)
         if own and own != n:
-            if set(usual) & set(senses):     # "couch" for a sofa's "couch", not a chair's "seat" for "backside"
+            if set(usual) & set(wn.name_senses(n, own, usual=False)):   # a shared synset: not a chair's "seat" for "backside"
                 return WordMatch(0.93, "synonym")
         elif n in wn.synonyms(said) or said in wn.synonyms(n):
             return WordMatch(0.93, "synonym")

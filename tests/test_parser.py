@@ -383,3 +383,30 @@ def test_one_folding_for_every_normaliser():
     assert split_words("ｔｈｅ Cüp") == ["the", "cup"]
     assert normalise_name("Cüps") == "cup"
     assert normalise_transcript("ｔｈｅ Cüp.") == "the cup"
+
+
+@pytest.mark.parametrize("text, head, attrs", [
+    ("a frosted sprinkled cupcake , one out of four to the right", "cupcake", ("frosted", "sprinkled")),
+    ("a slightly overweight man in a yellow jersey", "man", ("overweight",)),
+    ("a slightly eaten pizza , with a number of black olives", "pizza", ("eaten",)),
+    ("a nicely dressed man and woman , cutting a cake together", "man", ("dressed",)),
+    ("the only other muffin , between the two cups of coffee", "muffin", ("only",)),
+    ("half a sandwich facing away from french fries", "sandwich", ("half",)),
+    ("one of the cups", "cup", ()),
+    ("far left of the couch the dog is laying on", "couch", ()),
+    ("the left side of a parking meter", "parking meter", ()),
+    ("tv screen thats on top of a dresser", "screen", ()),
+    ("a baby polar bear standing next to its mother", "polar bear", ()),
+    ("a gray and camoflaged bag with a hook", "bag", ("gray", "camoflaged")),
+    ("the dark brown and / or black cat", "cat", ("dark brown", "black")),
+    ("the very big cup", "cup", ("big",)),
+])
+def test_the_head_of_real_peoples_descriptions(text, head, attrs):
+    g = parse(text)
+    assert g.target_node().name == head and g.target_node().attributes == attrs
+
+
+def test_a_side_of_a_thing_is_the_thing_on_that_side():
+    g = parse("the left side of a parking meter")
+    assert g.target_node().name == "parking meter"
+    assert [(p.kind, p.node) for p in g.positionals] == [("leftmost", g.target)]

@@ -82,6 +82,60 @@ def test_closeness_orders_near_kinds_before_far_ones():
     assert wn.closeness("blorft", "cup") == 0.0
 
 
+def test_wholes_come_from_part_holonyms_and_body_parts_and_clothing_are_a_persons():
+    wn = need_wordnet()
+    assert "table" in wn.wholes("tabletop")
+    assert "clock" in wn.wholes("clock face")
+    assert "car" in wn.wholes("car window")
+    assert "arm" in wn.wholes("hand") and "person" in wn.wholes("hand")
+    for worn in ("sweater", "jeans", "hat"):
+        assert "person" in wn.wholes(worn), worn
+    assert wn.wholes("cup") == () and wn.wholes("blorft") == ()
+    assert "tabletop" not in wn.wholes("tabletop")
+
+
+def test_young_animals_are_kinds_of_their_animal_from_the_glosses():
+    wn = need_wordnet()
+    for young, animal in (("lamb", "sheep"), ("foal", "horse"), ("kitten", "cat"), ("puppy", "dog")):
+        assert wn.is_kind_of(young, animal), (young, animal)
+    assert not wn.is_kind_of("lamb", "horse")
+
+
+def test_proper_names_are_no_things_and_untagged_words_are_things_before_people():
+    wn = need_wordnet()
+    assert all(not wn.is_instance(i) for i in wn.senses("burger"))
+    assert wn.is_kind_of("burger", "sandwich")          # the hamburger, not Warren Burger
+    assert wn.is_kind_of("van", "truck")                # every untagged artifact sense of "van"
+    assert {wn.lexname(i) for i in wn.senses("hot dog", dominant=True)} == {"noun.food"}
+    assert "traffic light" in wn.synonyms("stoplight")  # a signal, filed under communication
+
+
+def test_another_name_of_an_object_is_read_in_the_sense_of_its_own():
+    wn = need_wordnet()
+    assert {wn.lexname(i) for i in wn.name_senses("controller", "remote")} == {"noun.artifact"}
+    assert "noun.person" not in {wn.lexname(i) for i in wn.name_senses("blade", "knife")}
+    assert all(wn.is_kind_of(wn.lemmas(i)[0], "person") for i in wn.name_senses("kid", "person"))
+    assert wn.name_senses("animal", "teddy bear") == ()   # no sense of "animal" fits a toy
+    assert wn.name_senses("cat") == wn.senses("cat", dominant=True)
+
+
+def test_the_matcher_reads_names_in_their_usual_sense():
+    from dialogue.similarity import Similarity
+    from perception.lexicon import everyday_names
+
+    need_wordnet()
+    sim = Similarity(use_embeddings=False)
+
+    def names(cls):
+        return (cls, *everyday_names(cls))
+    for said, cls in (("goose", "bird"), ("lamb", "sheep"), ("flower", "potted plant"), ("stoplight", "traffic light"),
+                      ("burger", "sandwich"), ("tumbler", "cup"), ("armchair", "chair"), ("catcher", "person")):
+        assert sim.name(said, names(cls)).ok, (said, cls)
+    for said, cls in (("person", "knife"), ("person", "remote"), ("person", "hot dog"), ("cat", "person"),
+                      ("guy", "cat"), ("dog", "teddy bear"), ("sofa", "chair"), ("door", "tv"), ("giraffe", "bird")):
+        assert not sim.name(said, names(cls)).ok, (said, cls)
+
+
 def test_parts_of_speech_tell_adjectives_and_participles_from_nouns():
     wn = need_wordnet()
     assert "n" not in wn.parts_of_speech("buttoned") and "a" in wn.parts_of_speech("buttoned")

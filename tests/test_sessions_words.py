@@ -1,0 +1,150 @@
+"""Whole sessions for how the head noun meets a detector's classes (issue 10, second part): kinds
+WordNet files deeper than three links under a class ("a goose" for a bird), young animals ("the
+black lamb" for a sheep), proper names left out ("a burger" is the sandwich, not the judge),
+signals ("the stoplight"), parts and clothing offered as the whole they belong to when the scene
+has no such part ("a hand ...", "the red sweater", "the tabletop"), an object's other names read
+in the sense of its own ("the person" never names a knife through "blade"), and head-finding in
+long descriptions ("a slightly eaten pizza", "half a sandwich", "the left side of the bench").
+
+Scenes are written here the way the detector's scene graphs are: COCO class names, with the
+everyday names (``lexicon.everyday_names``) as aliases. Real parser, WordNet and embeddings."""
+from __future__ import annotations
+
+import pytest
+
+from perception.lexicon import everyday_names
+from perception.scene import Relation, SceneGraph, SceneObject
+
+
+@pytest.fixture(scope="module", autouse=True)
+def need_wordnet():
+    from perception import wordnet
+
+    if wordnet.get() is None:
+        pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
+
+
+def scene(*objects, relations=()):
+    """Objects as (class, attributes, x): boxes side by side, ids from 1."""
+    objs = tuple(SceneObject(i, name, (float(x), 300.0, 120.0, 160.0), tuple(attrs), everyday_names(name))
+                 for i, (name, attrs, x) in enumerate(objects, start=1))
+    return SceneGraph(objs, tuple(Relation(s, p, o) for s, p, o in relations), image_size_wh=(1280, 720))
+
+
+def flow(report):
+    return report.kinds(said=False)
+
+
+def said(report):
+    return [p.text for p in report.prompts]
+
+
+def result(report):
+    res = report.results[0]
+    return (res.status, res.object_id, res.questions)
+
+
+STRAIGHT = ["heard", "parsed", "matched", "grounded", "ended"]
+ASKED_YES = ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
+
+
+# --- kinds of a detector class at any depth, young animals, proper names, signals -----------------
+@pytest.mark.parametrize("objects, command, target", [
+    ((("person", (), 100), ("bird", ("white",), 400), ("dog", (), 700)), "a goose", 2),
+    ((("bird", ("brown",), 100), ("cat", (), 400)), "the brown duck", 1),
+    ((("sheep", ("white",), 100), ("sheep", ("black",), 400), ("dog", ("black",), 700)), "the black lamb", 2),
+    ((("horse", ("brown",), 100), ("dog", ("brown",), 400)), "a brown foal", 1),
+    ((("pizza", (), 100), ("sandwich", (), 400), ("cup", (), 700)), "a burger", 2),
+    ((("car", ("red",), 100), ("traffic light", (), 400)), "the stoplight", 2),
+    ((("car", ("red",), 100), ("truck", ("white",), 400)), "the white van", 2),
+])
+def test_a_kind_of_a_detector_class_grounds_it_at_once(run_session, objects, command, target):
+    r = run_session(scene(*objects), [command])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", target, 0)
+
+
+# --- an object's other names are read in the sense of its own -----------------------------------------
+def test_the_person_is_not_a_knife_nor_a_remote_nor_a_hot_dog(run_session):
+    # "blade", "controller" and "hot dog" each have a sense that is a person in WordNet
+    r = run_session(scene(("knife", (), 100), ("remote", (), 300), ("hot dog", (), 500), ("person", (), 800)),
+                    ["the person"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 4, 0)
+
+
+def test_a_cat_is_not_a_guy_and_a_dog_is_not_a_toy(run_session):
+    r = run_session(scene(("person", (), 100), ("cat", (), 400)), ["the cat"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0)
+    r = run_session(scene(("teddy bear", (), 100), ("dog", (), 400)), ["the dog"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0)
+
+
+def test_a_sofa_is_not_the_chair_its_seat_alias_covers(run_session):
+    # "seat" is an everyday name of the chair class; a sofa is a kind of seat, not a chair: asked
+    r = run_session(scene(("chair", ("brown",), 100), ("dog", (), 600)), ["the sofa", "yes"])
+    assert flow(r)[:4] == ["heard", "parsed", "matched", "asked"]
+    assert said(r)[0].startswith("I can't see a sofa. Do you mean the brown chair")
+    assert result(r) == ("grounded", 1, 1)
+
+
+# --- a missing part or piece of clothing offers the whole it belongs to -----------------------------
+@pytest.mark.parametrize("command, noun", [
+    ("a hand holding a corn dog", "hand"),
+    ("the right arm", "arm"),
+    ("the red sweater", "sweater"),
+])
+def test_a_missing_body_part_or_garment_offers_the_person(run_session, command, noun):
+    r = run_session(scene(("person", ("red",), 100), ("umbrella", ("blue",), 700)), [command, "yes"])
+    assert flow(r) == ASKED_YES, said(r)
+    assert said(r)[0].startswith(f"I can't see {'an' if noun[0] in 'aeiou' else 'a'} {noun}"), said(r)
+    assert "Do you mean the red person" in said(r)[0]
+    assert result(r) == ("grounded", 1, 1)
+
+
+def test_without_wordnet_a_missing_part_lists_the_scene_as_before(run_session, monkeypatch):
+    from perception import wordnet
+
+    monkeypatch.setitem(wordnet._STATE, "wn", None)
+    r = run_session(scene(("person", ("red",), 100), ("umbrella", ("blue",), 700)), ["a hand holding a corn dog"])
+    assert flow(r) == ["heard", "parsed", "matched", "not_found", "ended"], said(r)
+    assert "I can see:" in said(r)[0]
+
+
+def test_a_missing_tabletop_offers_the_table(run_session):
+    r = run_session(scene(("cup", ("white",), 100), ("dining table", ("wooden",), 400)), ["the tabletop", "yes"])
+    assert flow(r) == ASKED_YES, said(r)
+    assert said(r)[0].startswith("I can't see a tabletop. Do you mean the wooden dining table")
+    assert result(r) == ("grounded", 2, 1)
+
+
+def test_a_part_named_with_its_whole_offers_the_whole_the_command_names(run_session):
+    # "the trunk of the elephant": the whole the command names, not WordNet's (a tree's trunk)
+    r = run_session(scene(("elephant", ("grey",), 100), ("potted plant", (), 600)),
+                    ["the trunk of the elephant", "yes"])
+    assert flow(r) == ASKED_YES, said(r)
+    assert "Do you mean the grey elephant" in said(r)[0]
+    assert result(r) == ("grounded", 1, 1)
+
+
+# --- the head of a long description ---------------------------------------------------------------
+@pytest.mark.parametrize("objects, command, target", [
+    ((("pizza", (), 100), ("dining table", (), 400), ("cup", (), 700)), "a slightly eaten pizza", 1),
+    ((("sandwich", (), 100), ("cup", (), 400)), "half a sandwich", 1),
+    ((("donut", (), 100), ("cup", (), 700)), "a frosted sprinkled donut , one out of four", 1),
+    ((("bench", (), 100), ("bench", (), 600), ("dog", (), 900)), "the left side of a bench", 1),
+    ((("person", (), 100), ("cake", (), 400)), "a nicely dressed man", 1),
+    ((("tv", ("black",), 100), ("chair", (), 400)), "tv screen thats black", 1),
+    ((("cat", ("black",), 100), ("dog", ("black",), 400)), "the dark brown and / or black cat", 1),
+])
+def test_the_head_of_a_long_description_is_found(run_session, objects, command, target):
+    r = run_session(scene(*objects), [command])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", target, 0)
+
+
+def test_one_of_the_cups_is_the_cups(run_session):
+    r = run_session(scene(("cup", ("red",), 100), ("cup", ("blue",), 400), ("bowl", (), 700)),
+                    ["one of the cups", "the red one"])
+    assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
+    assert said(r)[0] == "Do you mean the red cup or the blue cup?"
+    assert result(r) == ("grounded", 1, 1)
