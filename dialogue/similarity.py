@@ -166,14 +166,14 @@ class Similarity:
         best = NONE
         names = tuple(names)
         for i, n in enumerate(names):
-            m = self._name_one(said, n, names[0] if i > 0 else None)
+            m = self._name_one(said, n, names[0] if i > 0 else None, names[1:])
             if i > 0 and m.how == "exact":
                 m = WordMatch(0.97, "alias")  # an alias ranks just under the object's own name
             if m.score > best.score:
                 best = m
         return best
 
-    def _name_one(self, said: str, name: str, own: str | None = None) -> WordMatch:
+    def _name_one(self, said: str, name: str, own: str | None = None, others: tuple[str, ...] = ()) -> WordMatch:
         if said == name:
             return WordMatch(1.0, "exact")
         if lexicon.is_generic(said):
@@ -184,7 +184,7 @@ class Similarity:
             return WordMatch(0.9, "hypernym")
         wn = self.wordnet()
         if wn is not None:
-            m = wordnet_match(wn, said, name, own)
+            m = wordnet_match(wn, said, name, own, others)
             if m is not None:
                 return m
         cos = self.cosine(said, name) if self.use_embeddings else 0.0
@@ -320,7 +320,8 @@ def _any_depth(name: str) -> bool:
     return name in _ANY_DEPTH or name in lexicon.detector_classes()
 
 
-def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None) -> WordMatch | None:
+def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None,
+                  others: tuple[str, ...] = ()) -> WordMatch | None:
     """WordNet's opinion of a said noun and an object's name: a synonym ("sofa"/"couch"), the word
     said more general ("chair" for an armchair: hypernym) or a close kind of the name ("armchair"
     for a chair, "alarm clock" for a clock: kind, at most ``KIND_STEPS`` hypernym links, so that a
@@ -330,7 +331,8 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
     ``own`` is the object's own name when ``name`` is another of its names: that name is read in
     the sense of the object's own ("controller" of a remote is a device, so "person" does not name
     the remote), and a name more general than the object's own ("seat" of a chair, "toy" of a teddy
-    bear) takes no kinds: a sofa is a kind of seat but not the chair."""
+    bear) takes no kinds: a sofa is a kind of seat but not the chair. ``others`` are the object's
+    other names, which tell the sense of its own ("cake" with "pastry": the baked cake)."""
     lemma = wn.noun_lemma(said)
     if lemma is not None and lemma == wn.noun_lemma(name):
         return WordMatch(0.95, "synonym")        # two forms of one noun ("skis", "ski")
@@ -343,9 +345,9 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
     usual = wn.senses(said, dominant=True)
     for n in heads:
         # each word in its usual sense: "cat" said is the animal, not the "guy" of slang
-        senses = wn.name_senses(n, own)
+        senses = wn.name_senses(n, own, others=others)
         if own and own != n:
-            if set(usual) & set(wn.name_senses(n, own, usual=False)):   # a shared synset: not a chair's "seat" for "backside"
+            if set(usual) & set(wn.name_senses(n, own, usual=False, others=others)):   # a shared synset: not a chair's "seat" for "backside"
                 return WordMatch(0.93, "synonym")
         elif n in wn.synonyms(said) or said in wn.synonyms(n):
             return WordMatch(0.93, "synonym")

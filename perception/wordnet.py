@@ -179,27 +179,35 @@ class WordNet:
             out = [i for i in out if self.lexname(i) != "noun.plant"]
         return tuple(out[:limit])
 
-    def name_senses(self, name: str, own: str | None = None, usual: bool = True) -> tuple[int, ...]:
+    def name_senses(self, name: str, own: str | None = None, usual: bool = True,
+                    others: tuple[str, ...] = ()) -> tuple[int, ...]:
         """The senses in which an object's name is read: its usual ones (a "cat" in a scene is no
-        "guy", a "bench" no work table). ``own`` is the object's own name when ``name`` is another
-        of its names: then the senses in the lexicographer files of the own name's usual senses, or
-        kinds of them (the "controller" of a remote is the device, not the accountant; the "kid"
-        of a person the child, not the goat), its usual ones first (``usual``: a tv's "screen" is
-        no screen door; without it every sense that fits, for a shared synset: "flowerpot" and a
-        vase's "pot")."""
+        "guy", a "bench" no work table), and those in the lexicographer files of the usual senses
+        of the object's ``others`` names ("cake" with "pastry" is the baked cake, not only the
+        cake of soap that the tagged corpus counts more often).
+
+        ``own`` is the object's own name when ``name`` is another of its names: then the senses
+        in the files of the own name's senses, or kinds of them (the "controller" of a remote is
+        the device, not the accountant; the "kid" of a person the child, not the goat), its usual
+        ones first (``usual``: a tv's "screen" is no screen door; without it every sense that
+        fits, for a shared synset: "flowerpot" and a vase's "pot"); none when no sense fits
+        ("animal" of a stuffed animal)."""
         if own and own != name:
             like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
-            mine = self.name_senses(like)
+            mine = self.name_senses(like, others=others)
             files = {self.lexname(i) for i in mine}
-            # in the same file, or a kind of the own name ("kid" of a person: the child, not the goat)
+
             def fits(i: int) -> bool:
                 return self.lexname(i) in files or any(j in self.ancestors(i) for j in mine)
-            # its usual senses that fit, else any that fits (the rare "screen door" stays out of a tv)
             out = (tuple(i for i in self.senses(name, dominant=True) if fits(i)) if usual else ()) or \
                 tuple(i for i in self.senses(name, limit=8) if fits(i))
             if out or mine:
-                return out      # no sense of this name fits the object: "animal" of a stuffed animal
-        return self.senses(name, dominant=True)
+                return out
+        out = self.senses(name, dominant=True)
+        files = {self.lexname(i) for o in others if o != name for i in self.senses(o, dominant=True)}
+        if files:
+            out += tuple(i for i in self.senses(name, limit=8) if i not in out and self.lexname(i) in files)
+        return out
 
     def is_instance(self, index: int) -> bool:
         """A proper name (an instance, not a kind: "Warren Burger", "Buffalo" the city)."""
