@@ -15,11 +15,18 @@ man, woman, ...). A generic head ("one", "thing") or an empty parse counts as a 
 Figures, overall and per category:
 
 * **head maps to the category**: the strict figure, the parse's head noun against the category;
-* **or its whole**: the head is a part ("the arm of the man", "the man's arm", "the chair leg")
-  and the whole maps: the matcher offers the whole when the scene has no such part;
+* **or its whole**: the head names none of the categories and is a part or garment of a whole
+  that maps ("the arm of the man", "the man's arm", "the chair leg", or WordNet's wholes of the
+  head: "the tabletop", "a hand holding a corn dog", "the red sweater"): the matcher offers the
+  whole when the scene has no such part (the README's headline);
 * **or offered as the closest**: no name matches, but the matcher would offer an object of the
   target's category as the closest one ("goat" for a sheep, "planter" for a potted plant), so
-  one yes/no question reaches it (uses the sentence model as the matcher does).
+  one yes/no question reaches it (uses the sentence model as the matcher does);
+* **halves**: the first two figures on the first and the second half of the expressions (rules
+  were written from failures of the first half only);
+* **false matches**: expressions whose head (or whole) also matches another category than the
+  target's, of the detector's 80 (an upper bound: the images' other annotations are not in
+  ``../shared``), and of the target categories of other expressions on the same image.
 
 And the words taken as the head when it fails, most frequent first, with an example each.
 Many misses are the dataset's own category choices (a "chair" annotated as couch, a "goat" as

@@ -52,16 +52,20 @@ def test_bench_refexp_reports_head_nouns_and_their_failures(tmp_path):
         {"refexp": "the white alarm clock on the table", "target_category": "clock"},
         {"refexp": "a catcher in a blue jersey", "target_category": "person"},
         {"refexp": "blue next to the girl feeding the giraffes", "target_category": "person"},
+        {"refexp": "a hand holding a corn dog", "target_category": "person"},
     ]))
     out = tmp_path / "refexp.json"
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_refexp.py"), "--data", str(data),
                         "--json", str(out)], capture_output=True, text=True, cwd=str(ROOT), timeout=300)
     assert r.returncode == 0, r.stderr
     res = json.loads(out.read_text())
-    assert res["expressions"] == 3
+    assert res["expressions"] == 4
     if res["wordnet"]:
         assert res["head_matches_category"] == 2 and res["failures"][0]["head_to_category"] == "one -> person"
-    assert "| head -> category | count | example |" in r.stdout
+        assert res["whole_matches_category"] == 1          # "a hand holding a corn dog": a person's
+        assert res["false_matches"]["categories"] == 80 and res["false_matches"]["head"] == 0
+    assert res["halves"]["first"]["n"] + res["halves"]["second"]["n"] == 4
+    assert "| head -> category | count | example |" in r.stdout and "False matches" in r.stdout
 
 
 def test_bench_refexp_without_its_data_says_skipped(tmp_path):
