@@ -6,9 +6,9 @@ Located by :func:`locate_wordnet` (explicit path, ``$ASSISTANT_WORDNET``, then D
 database is read once through nltk's ``WordNetCorpusReader`` from a copy in the project's cache
 folder (nltk reads only from folders on ``nltk.data.path``, and wants the ``lexnames`` file that
 Debian leaves out; the project writes it from ``lexnames(5WN)``). What the assistant needs (noun
-senses, their lemmas, hypernyms and lexicographer files; which words are adjectives or verbs) is
-derived once and cached as JSON next to it, so a later start reads one file (about 0.2 s), in a
-background thread when :func:`preload` is called.
+senses, their lemmas, hypernyms, part holonyms and lexicographer files; which words are adjectives
+or verbs) is derived once (:mod:`perception.wordnet_derive`) and cached as JSON next to it, so a
+later start reads one file (about 0.3 s), in a background thread when :func:`preload` is called.
 
 Without WordNet (or nltk) every function answers "don't know" (empty sets, ``False``, ``0.0``)
 and one line is logged; nothing raises.
@@ -20,7 +20,6 @@ import hashlib
 import json
 import logging
 import os
-import shutil
 import tempfile
 import threading
 from pathlib import Path
@@ -197,12 +196,19 @@ class WordNet:
             mine = self.name_senses(like, others=others)
             files = {self.lexname(i) for i in mine}
 
-            def fits(i: int) -> bool:
-                return self.lexname(i) in files or any(j in self.ancestors(i) for j in mine)
-            out = (tuple(i for i in self.senses(name, dominant=True) if fits(i)) if usual else ()) or \
-                tuple(i for i in self.senses(name, limit=8) if fits(i))
-            if out or mine:
-                return out
+            def kin(i: int) -> bool:     # a kind of the own name, or the own name a kind of it
+                return any(j in self.ancestors(i) or i in self.ancestors(j) for j in mine)
+
+            def filed(i: int) -> bool:
+                return self.lexname(i) in files or kin(i)
+            pools = ((self.senses(name, dominant=True),) if usual else ()) + (self.senses(name, limit=8),)
+            for pool in pools:           # the goblet of a wine glass is the glass, not the chalice (a cup)
+                for fits in (kin, filed):
+                    out = tuple(i for i in pool if fits(i))
+                    if out:
+                        return out
+            if mine:
+                return ()
         out = self.senses(name, dominant=True)
         files = {self.lexname(i) for o in others if o != name for i in self.senses(o, dominant=True)}
         if files:
@@ -366,22 +372,6 @@ def _derived_path(root: Path, where: Path) -> Path:
     return where / f"wordnet-{hashlib.sha1(key.encode()).hexdigest()[:12]}.json"
 
 
-def _corpus_copy(root: Path, where: Path) -> Path:
-    """A copy of the database with ``lexnames`` under ``where/nltk_data/corpora/wordnet`` (nltk
-    refuses files that resolve outside its data folders, so links would not do)."""
-    dest = where / "nltk_data" / "corpora" / "wordnet"
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in _NEEDED + _OPTIONAL:
-        src = root / name
-        if src.is_file() and (not (dest / name).is_file() or (dest / name).stat().st_size != src.stat().st_size):
-            tmp = dest / f".{name}.tmp{os.getpid()}"
-            shutil.copyfile(src, tmp)
-            os.replace(tmp, dest / name)
-    if not (dest / "lexnames").is_file():
-        _atomic_write(dest / "lexnames", lexnames_text())
-    return dest
-
-
 def _atomic_write(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
@@ -391,100 +381,6 @@ def _atomic_write(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-
-def derive(root: Path, where: Path) -> dict:
-    """Reads the database through nltk (seconds) and returns the tables :class:`WordNet` uses."""
-    try:
-        import nltk
-        from nltk.corpus.reader.wordnet import WordNetCorpusReader
-    except ImportError:
-        raise WordNetError("nltk is missing: install it with 'pip install nltk'") from None
-    corpus = _corpus_copy(root, where)
-    data_root = str(corpus.parents[1])
-    if data_root not in nltk.data.path:
-        nltk.data.path.append(data_root)
-    import warnings
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")   # "multilingual functions are not available": not used
-        reader = WordNetCorpusReader(nltk.data.find("corpora/wordnet"), None)
-    synsets = list(reader.all_synsets("n"))
-    index = {s.offset(): i for i, s in enumerate(synsets)}
-    lexnames = list(LEXNAMES)
-    rows = []
-    for s in synsets:
-        hyp = [index[h.offset()] for h in s.hypernyms() + s.instance_hypernyms() if h.offset() in index]
-        lemmas = list(dict.fromkeys(n.replace("_", " ").lower() for n in s.lemma_names()))
-        parts = [index[h.offset()] for h in s.part_holonyms() if h.offset() in index]
-        instance = int(bool(s.instance_hypernyms()) and not s.hypernyms())   # a proper name: "Warren Burger"
-        rows.append([s.offset(), lexnames.index(s.lexname()), lemmas, hyp, parts, instance])
-    for young, animal in _young_of(reader):      # "lamb: young sheep": a lamb is a kind of sheep
-        row = rows[index[young.offset()]]
-        if index[animal.offset()] not in row[3]:
-            row[3].append(index[animal.offset()])
-    nouns: dict[str, list[int]] = {}
-    for name in reader.all_lemma_names("n"):
-        key = name.replace("_", " ").lower()
-        for s in reader.synsets(name, "n"):
-            if name in s.lemma_names() or name.lower() in (n.lower() for n in s.lemma_names()):
-                i = index[s.offset()]
-                if i not in nouns.setdefault(key, []):
-                    nouns[key].append(i)
-    pos: dict[str, str] = {}
-    for letter, tag in (("v", "v"), ("a", "a"), ("r", "r")):
-        for name in reader.all_lemma_names(tag):
-            key = name.replace("_", " ").lower()
-            pos[key] = pos.get(key, "") + letter
-    tagged: dict[tuple[str, int], int] = {}
-    sense_index = corpus / "index.sense"
-    if sense_index.is_file():        # "banana%1:13:00:: 07753592 2 1": lemma, offset, sense number, uses
-        for line in sense_index.read_text(encoding="utf-8").splitlines():
-            parts = line.split()
-            if len(parts) >= 4 and "%1:" in parts[0]:
-                tagged[(parts[0].split("%")[0].replace("_", " ").lower(), int(parts[1]))] = int(parts[3])
-    counts = {k: [tagged.get((k, rows[i][0]), 0) for i in v] for k, v in nouns.items()}
-    noun_exc = {}
-    for line in (corpus / "noun.exc").read_text(encoding="utf-8").splitlines():
-        parts = line.split()
-        if len(parts) >= 2:
-            noun_exc[parts[0].replace("_", " ")] = parts[1].replace("_", " ")
-    return {"format": _FORMAT, "source": _source_key(root), "lexnames": lexnames, "synsets": rows,
-            "nouns": nouns, "counts": counts, "pos": pos, "noun_exc": noun_exc}
-
-
-_GLOSS_STOP = frozenset("under such e.g. especially that which with in from for as or and".split())
-
-
-def _young_of(reader) -> list[tuple[object, object]]:
-    """(young animal, animal) pairs read from the glosses of WordNet's young animals ("lamb: young
-    sheep", "foal: a young horse", "calf: young of domestic cattle", "kitten: young domestic cat"),
-    which WordNet files under "young mammal" rather than under their kind: the last animal noun
-    after "young" and before a clause or preposition."""
-    import re
-
-    try:
-        root = reader.synset("young.n.01")
-    except Exception:   # another WordNet version without that synset: no such links
-        return []
-    out = []
-    for s in root.closure(lambda x: x.hyponyms()):
-        words = re.split(r"[;,(]", s.definition().lower())[0].split()
-        if "young" not in words:
-            continue
-        words = words[words.index("young") + 1:]
-        if words[:1] == ["of"]:
-            words = words[1:]
-        animal = None
-        for w in words:
-            if w in _GLOSS_STOP:
-                break
-            lemma = reader.morphy(w, "n")
-            kinds = [x for x in reader.synsets(lemma, "n") if x.lexname() == "noun.animal"] if lemma else []
-            if kinds:
-                animal = kinds[0]
-        if animal is not None and animal != s:
-            out.append((s, animal))
-    return out
 
 
 def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None = None) -> WordNet:
@@ -501,6 +397,8 @@ def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None 
         except (OSError, ValueError, KeyError):
             pass  # a damaged cache is derived again
     folder.mkdir(parents=True, exist_ok=True)
+    from .wordnet_derive import derive    # nltk and the database: only when there is no cache
+
     data = derive(root, folder)
     _atomic_write(derived, json.dumps(data, separators=(",", ":")))
     return WordNet(data)

@@ -156,7 +156,9 @@ def test_a_second_load_reads_the_cache_without_nltk(monkeypatch):
     root = wordnet.locate_wordnet()
     cached = wordnet._derived_path(root, wordnet.cache_dir())
     assert cached.is_file()
-    monkeypatch.setattr(wordnet, "derive", lambda *a: pytest.fail("derived again although cached"))
+    from perception import wordnet_derive
+
+    monkeypatch.setattr(wordnet_derive, "derive", lambda *a: pytest.fail("derived again although cached"))
     assert wordnet.load().is_kind_of("urn", "vase")
 
 
@@ -174,7 +176,9 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
             "synsets": [[1, 3, ["entity"], []], [2, 6, ["vase"], [0]], [3, 6, ["urn"], [1]]],
             "nouns": {"entity": [0], "vase": [1], "urn": [2]}, "pos": {}, "noun_exc": {}}
     calls = []
-    monkeypatch.setattr(wordnet, "derive", lambda r, w: calls.append(r) or tiny)
+    from perception import wordnet_derive
+
+    monkeypatch.setattr(wordnet_derive, "derive", lambda r, w: calls.append(r) or tiny)
     wn = wordnet.load(root, cache)
     assert calls == [root]
     assert wn.is_kind_of("urn", "vase") and not wn.is_kind_of("vase", "urn")
