@@ -11,6 +11,8 @@ everyday names (``lexicon.everyday_names``) as aliases. Real parser, WordNet and
 from __future__ import annotations
 
 import pytest
+from test_sessions_human import flow, said
+from test_sessions_human import grounded as result
 
 from perception.lexicon import everyday_names
 from perception.scene import Relation, SceneGraph, SceneObject
@@ -31,17 +33,10 @@ def scene(*objects, relations=()):
     return SceneGraph(objs, tuple(Relation(s, p, o) for s, p, o in relations), image_size_wh=(1280, 720))
 
 
-def flow(report):
-    return report.kinds(said=False)
-
-
-def said(report):
-    return [p.text for p in report.prompts]
-
-
-def result(report):
-    res = report.results[0]
-    return (res.status, res.object_id, res.questions)
+def grounds_at_once(run_session, objects, command, target):
+    r = run_session(scene(*objects), [command])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", target, 0)
 
 
 STRAIGHT = ["heard", "parsed", "matched", "grounded", "ended"]
@@ -59,9 +54,7 @@ ASKED_YES = ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded"
     ((("car", ("red",), 100), ("truck", ("white",), 400)), "the white van", 2),
 ])
 def test_a_kind_of_a_detector_class_grounds_it_at_once(run_session, objects, command, target):
-    r = run_session(scene(*objects), [command])
-    assert flow(r) == STRAIGHT, said(r)
-    assert result(r) == ("grounded", target, 0)
+    grounds_at_once(run_session, objects, command, target)
 
 
 # --- an object's other names are read in the sense of its own -----------------------------------------
@@ -137,9 +130,7 @@ def test_a_part_named_with_its_whole_offers_the_whole_the_command_names(run_sess
     ((("cat", ("black",), 100), ("dog", ("black",), 400)), "the dark brown and / or black cat", 1),
 ])
 def test_the_head_of_a_long_description_is_found(run_session, objects, command, target):
-    r = run_session(scene(*objects), [command])
-    assert flow(r) == STRAIGHT, said(r)
-    assert result(r) == ("grounded", target, 0)
+    grounds_at_once(run_session, objects, command, target)
 
 
 def test_one_of_the_cups_is_the_cups(run_session):
