@@ -106,6 +106,7 @@ class WordNet:
         self._noun_exc: dict[str, str] = data["noun_exc"]
         self.source = data.get("source", {})
         self._ancestors: dict[int, dict[int, int]] = {}
+        self._name_cache: dict[tuple, tuple[int, ...]] = {}
         self._depth: dict[int, int] = {}
 
     def __len__(self) -> int:
@@ -191,6 +192,16 @@ class WordNet:
         ones first (``usual``: a tv's "screen" is no screen door; without it every sense that
         fits, for a shared synset: "flowerpot" and a vase's "pot"); none when no sense fits
         ("animal" of a stuffed animal)."""
+        key = (name, own, usual, others)
+        hit = self._name_cache.get(key)
+        if hit is None:
+            hit = self._name_senses(name, own, usual, others)
+            if len(self._name_cache) >= 20_000:    # bounded: new names for ever must not grow memory for ever
+                self._name_cache.clear()
+            self._name_cache[key] = hit
+        return hit
+
+    def _name_senses(self, name: str, own: str | None, usual: bool, others: tuple[str, ...]) -> tuple[int, ...]:
         if own and own != name:
             like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
             mine = self.name_senses(like, others=others)
