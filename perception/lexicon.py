@@ -158,8 +158,17 @@ def hypernym_covers(general: str, specific: str) -> bool:
     """True when a person saying ``general`` may mean an object named ``specific``."""
     if general in _HYPERNYMS and specific in _HYPERNYMS[general]:
         return True
-    # "the cup" covers "coffee cup", "the table" covers "glass table": the head word matches
-    return " " in specific and specific.rsplit(" ", 1)[1] == general
+    # "the cup" covers "coffee cup", "the table" covers "glass table": the head word matches,
+    # unless WordNet knows the compound as a thing of its own ("hot dog" is no dog)
+    if " " not in specific or specific.rsplit(" ", 1)[1] != general:
+        return False
+    from . import wordnet
+
+    wn = wordnet.get()
+    if wn is None or not wn.is_noun(specific):
+        return True
+    heads = set(wn.senses(general, things_only=False, limit=50))   # a kind of one, not one ("dog" a frank)
+    return any(d >= 1 and a in heads for i in wn.senses(specific, dominant=True) for a, d in wn.ancestors(i).items())
 
 
 # --- attributes --------------------------------------------------------------------------------

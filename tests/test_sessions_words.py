@@ -70,6 +70,8 @@ def test_a_cat_is_not_a_guy_and_a_dog_is_not_a_toy(run_session):
     assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0)
     r = run_session(scene(("teddy bear", (), 100), ("dog", (), 400)), ["the dog"])
     assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0)
+    r = run_session(scene(("hot dog", (), 100), ("dog", (), 400)), ["the dog"])     # a hot dog is no dog
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0)
 
 
 def test_a_sofa_is_not_the_chair_its_seat_alias_covers(run_session):

@@ -132,7 +132,8 @@ def test_the_matcher_reads_names_in_their_usual_sense():
                       ("burger", "sandwich"), ("tumbler", "cup"), ("armchair", "chair"), ("catcher", "person")):
         assert sim.name(said, names(cls)).ok, (said, cls)
     for said, cls in (("person", "knife"), ("person", "remote"), ("person", "hot dog"), ("cat", "person"),
-                      ("guy", "cat"), ("dog", "teddy bear"), ("sofa", "chair"), ("door", "tv"), ("giraffe", "bird")):
+                      ("guy", "cat"), ("dog", "teddy bear"), ("sofa", "chair"), ("door", "tv"), ("giraffe", "bird"),
+                      ("dog", "hot dog"), ("cup", "wine glass")):
         assert not sim.name(said, names(cls)).ok, (said, cls)
 
 
@@ -184,3 +185,13 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
     assert wn.is_kind_of("urn", "vase") and not wn.is_kind_of("vase", "urn")
     assert json.loads(derived.read_text())["nouns"]["urn"] == [2]
     assert [p.name for p in cache.iterdir()] == [derived.name]     # no temporary file left behind
+
+
+def test_the_head_word_of_a_compound_covers_it_unless_wordnet_knows_it_as_another_thing():
+    from perception.lexicon import hypernym_covers
+
+    need_wordnet()
+    for general, specific in (("table", "coffee table"), ("cup", "coffee cup"), ("glass", "wine glass"),
+                              ("light", "traffic light"), ("bat", "baseball bat"), ("table", "glass table")):
+        assert hypernym_covers(general, specific), (general, specific)
+    assert not hypernym_covers("dog", "hot dog") and not hypernym_covers("bear", "teddy bear")
