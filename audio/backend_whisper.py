@@ -9,7 +9,8 @@ Clips up to LONG_CLIP_S are encoded once and decoded below ``transcribe`` (audio
 the beam's n-best becomes the transcript's hypotheses; while a question is open the expected
 answers are scored against the clip by forced decoding and the best one is taken unless the
 open transcription beats it by ANSWER_MARGIN nats ("Today." for a clear "two" is scored as
-"two"); a command's words the scene does not know get scene words in their place, scored the
+"two"), except when the beam's best already is an expected answer holding BEAM_SURE of the beam
+(a clear "two": no forced decoding, which is most of an answer's latency); a command's words the scene does not know get scene words in their place, scored the
 same way (audio/rescoring.py).
 """
 from __future__ import annotations
@@ -42,6 +43,7 @@ ANSWER_MARGIN = 3.0        # nats an expected answer may score below the open tr
 SHORTLIST = 3              # expected answers scored per clip (by their first token's likelihood)
 OVERLAP_SHORTLIST = 2      # and those sharing the most words with what the beam heard
 OFF_TOPIC_MARGIN = 8.0     # the margin when the open transcription is short and answers nothing
+BEAM_SURE = 0.9            # the beam's best is an expected answer with this share: no forced scoring
 _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
 
@@ -90,7 +92,8 @@ class WhisperRecogniser:
 
     def __init__(self, model_path: Path, *, cpu_threads: int = 2, beam_size: int = 5,
                  bias: bool = True, pad_s: float = PAD_S, score_answers: bool = True,
-                 n_best: int = 5, answer_margin: float = ANSWER_MARGIN, rescore: bool = True) -> None:
+                 n_best: int = 5, answer_margin: float = ANSWER_MARGIN, rescore: bool = True,
+                 beam_sure: float = BEAM_SURE) -> None:
         self.model_path = Path(model_path)
         self.cpu_threads = cpu_threads
         self.beam_size = beam_size
@@ -100,6 +103,7 @@ class WhisperRecogniser:
         self.n_best = n_best
         self.answer_margin = answer_margin
         self.rescore = rescore
+        self.beam_sure = beam_sure
         self._decoder = None
 
     def load(self):
@@ -134,7 +138,12 @@ class WhisperRecogniser:
                               rejected="no speech", bias=prompt)
         allowed = reply_phrases(expect)
         if expect.kind == "reply" and allowed and self.score_answers:
-            hyps, answer = score_answers(dec, enc, nbest, answer_phrases(expect), self.answer_margin)
+            answers = answer_phrases(expect)
+            beam = beam_hypotheses(nbest)
+            if beam and beam[0].text in answers and beam[0].probability >= self.beam_sure:
+                hyps, answer = beam, beam[0].text      # the beam itself heard an answer, surely
+            else:
+                hyps, answer = score_answers(dec, enc, nbest, answers, self.answer_margin)
         else:
             hyps, answer = beam_hypotheses(nbest), None
             if expect.kind == "command" and expect.vocabulary and self.rescore and nbest:

@@ -54,12 +54,25 @@ def test_vosk_alternatives_become_hypotheses():
 # --- real recognisers ----------------------------------------------------------------------------
 @needs_espeak
 @pytest.mark.parametrize("said,want", [("two", "two"), ("the third one", "the third one")])
-def test_whisper_scores_the_expected_answers(whisper, synth, said, want):
+def test_whisper_scores_the_expected_answers(whisper, synth, said, want, monkeypatch):
+    """Forced scoring of the expected answers (the beam's shortcut turned off)."""
+    monkeypatch.setattr(whisper, "beam_sure", 1.01)
     tr = whisper.transcribe(load_wav(synth(said, "en-gb")), CHOICE)
     assert tr.answer == want and tr.text == want, tr
     assert tr.alternatives[0].source == "answer" and len(tr.alternatives) >= 2
     assert sum(h.probability for h in tr.alternatives) == pytest.approx(1.0, abs=1e-3)
     assert tr.confidence is not None and tr.confidence > 0.5
+
+
+@needs_espeak
+def test_a_clear_answer_from_the_beam_skips_the_forced_scoring(whisper, synth, monkeypatch):
+    """When the beam's best already is an expected answer holding most of the beam, it is the
+    answer and no forced decoding runs (the latency of a clear "two" is one encoding and a beam)."""
+    calls = []
+    monkeypatch.setattr(type(whisper.decoder()), "score", lambda self, enc, text: calls.append(text) or 0.0)
+    tr = whisper.transcribe(load_wav(synth("two", "en-us")), CHOICE)
+    assert tr.answer == "two" and tr.text == "two" and not calls, (tr, calls)
+    assert tr.alternatives[0].source == "beam" and tr.confidence >= whisper.beam_sure
 
 
 @needs_espeak
