@@ -27,7 +27,7 @@ from .recognition import (Hypothesis, RecogniserError, Transcript, answer_phrase
                           reply_phrases, shares)
 from .rescoring import rescored
 from .text import HALLUCINATIONS, normalise_transcript
-from .vad import speech_spans_s
+from .vad import GATE_THRESHOLD, speech_spans_s
 from .wav import pad_silence
 
 __all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses"]
@@ -43,6 +43,11 @@ ANSWER_MARGIN = 3.0        # nats an expected answer may score below the open tr
 SHORTLIST = 3              # expected answers scored per clip (by their first token's likelihood)
 OVERLAP_SHORTLIST = 2      # and those sharing the most words with what the beam heard
 OFF_TOPIC_MARGIN = 8.0     # the margin when the open transcription is short and answers nothing
+# A reply clip whose voice activity stays under the gate but reaches FAINT_THRESHOLD (a digit
+# cut to 0.3 s) is decoded, and kept only when the open beam's best is itself an expected answer
+# with Whisper's no-speech probability at most FAINT_NO_SPEECH: never forced onto an answer.
+FAINT_THRESHOLD = 0.15
+FAINT_NO_SPEECH = 0.5
 BEAM_SURE = 0.9            # the beam's best is an expected answer with this share: no forced scoring
 _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
@@ -122,9 +127,13 @@ class WhisperRecogniser:
         duration_s = a.size / 16000.0
         prompt, max_tokens = whisper_prompt(expect) if self.bias else (None, None)
         padded = pad_silence(a, self.pad_s)
-        if not speech_spans_s(padded):
-            return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
-                              rejected="no speech" if a.size else None, bias=prompt)
+        faint = False
+        if not speech_spans_s(padded, GATE_THRESHOLD):   # a faint reply may still be heard: see FAINT_THRESHOLD
+            faint = (expect.kind == "reply" and bool(reply_phrases(expect)) and duration_s <= LONG_CLIP_S
+                     and bool(speech_spans_s(padded, FAINT_THRESHOLD)))
+            if not faint:
+                return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
+                                  rejected="no speech" if a.size else None, bias=prompt)
         if duration_s > LONG_CLIP_S:
             return self._transcribe_long(padded, expect, prompt, max_tokens, t0, duration_s)
         dec = self.decoder()
@@ -137,7 +146,13 @@ class WhisperRecogniser:
             return Transcript("", raw, self.name, time.perf_counter() - t0, duration_s,
                               rejected="no speech", bias=prompt)
         allowed = reply_phrases(expect)
-        if expect.kind == "reply" and allowed and self.score_answers:
+        if faint:     # a faint clip counts only when the open beam itself hears an expected answer
+            beam = beam_hypotheses(nbest)
+            if not beam or beam[0].text not in answer_phrases(expect) or no_speech > FAINT_NO_SPEECH:
+                return Transcript("", raw, self.name, time.perf_counter() - t0, duration_s,
+                                  rejected="no speech", bias=prompt)
+            hyps, answer = beam, beam[0].text
+        elif expect.kind == "reply" and allowed and self.score_answers:
             answers = answer_phrases(expect)
             beam = beam_hypotheses(nbest)
             if beam and beam[0].text in answers and beam[0].probability >= self.beam_sure:

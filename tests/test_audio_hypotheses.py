@@ -165,3 +165,22 @@ def test_whisper_scores_scene_words_in_place_of_a_misheard_noun(whisper, synth):
     out = rescored(heard, lambda t: dec.score(enc, t), "The cat closest to the door.", vocab)
     assert out[0].text == "the chair closest to the door" and out[0].source == "rescored"
     assert sum(h.probability for h in out) == pytest.approx(1.0, abs=1e-3)
+
+
+@needs_espeak
+def test_a_faint_reply_counts_only_when_the_beam_hears_an_expected_answer(whisper, synth, monkeypatch):
+    """A reply whose voice activity stays under the gate (as a digit cut to 0.3 s does) but
+    reaches the faint threshold is decoded: kept when the open beam hears an expected answer,
+    "no speech" otherwise; never forced onto an answer. The gate's own verdict is what is
+    replaced here: the clip counts as faint (the real VAD still runs at the faint threshold)."""
+    import audio.backend_whisper as bw
+
+    real = bw.speech_spans_s
+    monkeypatch.setattr(bw, "speech_spans_s", lambda a, threshold=bw.GATE_THRESHOLD, **k:
+                        [] if threshold == bw.GATE_THRESHOLD else real(a, threshold, **k))
+    tr = whisper.transcribe(load_wav(synth("three", "en-us")), CHOICE)
+    assert tr.answer == "three" and tr.text == "three", tr
+    tr = whisper.transcribe(load_wav(synth("grab the laptop", "en-us")), CHOICE)
+    assert tr.text == "" and tr.rejected == "no speech" and tr.answer is None, tr
+    tr = whisper.transcribe(load_wav(synth("two", "en-us")), Expectation("command", vocabulary=SCENE))
+    assert tr.text == "" and tr.rejected == "no speech", tr     # a faint command is never taken
