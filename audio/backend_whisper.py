@@ -30,7 +30,7 @@ from .text import HALLUCINATIONS, normalise_transcript
 from .vad import GATE_THRESHOLD, speech_spans_s
 from .wav import pad_silence
 
-__all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses"]
+__all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses", "words_first"]
 
 _MODELS: dict[tuple[str, int], object] = {}
 _LOCK = threading.Lock()
@@ -166,7 +166,9 @@ class WhisperRecogniser:
                                 next_token_scorer(dec, enc))
         text, rejected = (hyps[0].text if hyps else ""), None
         if not answer and text in HALLUCINATIONS and text not in set(allowed) and text:
-            text, rejected = "", "hallucination"
+            hyps = words_first(hyps) if expect.kind == "command" else []
+            text = hyps[0].text if hyps else ""
+            rejected = None if hyps else "hallucination"
         conf = hyps[0].probability if (hyps and answer) else float(np.exp(top_lp / n_tokens))
         return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s, confidence=conf,
                           rejected=rejected, bias=prompt or None, alternatives=tuple(hyps) if text else (),
@@ -190,6 +192,14 @@ class WhisperRecogniser:
         return Transcript(text, raw, self.name, time.perf_counter() - t0, duration_s,
                           confidence=None if logprob is None else float(np.exp(logprob)),
                           rejected=rejected, bias=prompt or None)
+
+
+def words_first(hyps: list[Hypothesis]) -> list[Hypothesis]:
+    """A command whose likeliest hypothesis is a filler Whisper invents ("Okay.") while others are
+    words ("Take care.", "The camera."): the words first, the fillers kept after them as readings
+    that name nothing; [] when every hypothesis is a filler (then nothing was heard)."""
+    words = [h for h in hyps if h.text not in HALLUCINATIONS]
+    return words + [h for h in hyps if h.text in HALLUCINATIONS] if words else []
 
 
 def off_topic(text: str, answers: tuple[str, ...]) -> bool:

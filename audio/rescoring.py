@@ -14,8 +14,10 @@ from .recognition import Hypothesis
 from .repair import PROTECTED_WORDS, edit_distance, phonetic_key
 from .text import normalise_transcript
 
-__all__ = ["unknown_words", "scene_variants", "rescored"]
+__all__ = ["unknown_words", "scene_variants", "rescored", "JOINING_WORDS"]
 
+# Words that join a command's parts, tried in an unknown word's place by the recogniser's likelihood
+JOINING_WORDS = ("that", "with", "on", "in", "of", "and")
 MAX_UNKNOWN = 1        # unknown words replaced per command (the first: usually the object's noun)
 PER_WORD = 3           # scene words tried per unknown word: 2 the model finds likeliest there, 1 nearest in sound
 
@@ -57,7 +59,9 @@ def scene_variants(raw: str, vocabulary, next_token=None) -> list[str]:
         by_sound = sorted(targets, key=lambda t: (_sound_distance(core, t), t))
         if next_token is not None:
             prefix = " " + " ".join(toks[:i]) if i else ""
-            likely = sorted(targets, key=lambda t: (-next_token(prefix, " " + lead + spelled(t)), t))[:PER_WORD - 1]
+            after_noun = i > 0 and normalise_transcript(toks[i - 1]) not in ("the", "a", "an")
+            words = [*targets, *(JOINING_WORDS if after_noun else ())]   # "the sign map says" -> "sign that says"
+            likely = sorted(words, key=lambda t: (-next_token(prefix, " " + lead + spelled(t)), t))[:PER_WORD - 1]
             near = list(dict.fromkeys([*likely, *by_sound]))[:PER_WORD]
         else:
             near = by_sound[:PER_WORD]

@@ -83,10 +83,14 @@ class WhisperDecoder:
 
     def first_token_logprobs(self, enc: Encoded, prefix: str = "") -> np.ndarray:
         """log P(next token | clip, prompt, ``prefix`` already written) over the vocabulary."""
-        start = list(enc.start) + (self.tok.encode(prefix) if prefix else [])
+        written = self.tok.encode(prefix) if prefix else []
+        start = list(enc.start) + written
         res = self.model.model.generate(enc.output, [start], beam_size=1, max_length=len(start) + 1,
                                         return_logits_vocab=True, suppress_blank=False, suppress_tokens=[])[0]
-        logits = np.asarray(res.logits[0], dtype=np.float64).reshape(-1)
+        # one row per token of the sequence, the prefix's own tokens included: the row after them
+        rows = np.asarray(res.logits[0], dtype=np.float64)
+        rows = rows.reshape(-1, rows.shape[-1])
+        logits = rows[min(len(written), rows.shape[0] - 1)]
         m = logits.max()
         return logits - (m + np.log(np.exp(logits - m).sum()))
 

@@ -84,6 +84,10 @@ class _Sessions:
         self.demo = load_scene(root / "perception" / "data" / "demo_scene.json")
         self.four = scene_from_dict(FOUR_CUPS)
         self.latency: list[float] = []
+        # per answer: seconds in the recogniser, in the rest of hearing (WAV, repair, readings), in
+        # the dialogue, and rendering the next prompt's audio (espeak-ng, as the speaker would)
+        self.parts: dict[str, list[float]] = {"recogniser": [], "hearing, other": [], "dialogue": [], "prompt audio": []}
+        self._speaker = None
 
     def engine(self, scene):
         from dialogue.engine import DialogueEngine
@@ -98,8 +102,26 @@ class _Sessions:
         ch = self.channel([wav])
         t0 = time.perf_counter()
         utt = ch.hear(turn.expect)
+        t1 = time.perf_counter()
         after = engine.handle(utt)
-        return after, time.perf_counter() - t0
+        t2 = time.perf_counter()
+        self._prompt_audio(after, t0, t1, t2, utt)
+        return after, t2 - t0
+
+    def _prompt_audio(self, turn, t0: float, t1: float, t2: float, utt) -> None:
+        """Render the next prompt as the speaker would and note where the time went."""
+        from audio.tts import Speaker
+
+        if self._speaker is None:
+            self._speaker = Speaker(Path(tempfile.mkdtemp(prefix="bench-prompts-")))
+        t3 = time.perf_counter()
+        if turn.prompts:
+            self._speaker.speak(turn.prompts[0].text)
+        rec = float((getattr(utt, "info", None) or {}).get("latency_s", 0.0)) if utt is not None else 0.0
+        self.parts["recogniser"].append(rec)
+        self.parts["hearing, other"].append(max(0.0, t1 - t0 - rec))
+        self.parts["dialogue"].append(t2 - t1)
+        self.parts["prompt audio"].append(time.perf_counter() - t3)
 
     def choice(self, scene, n: int, clips: list[tuple[Path, int]]) -> dict:
         ok, errors = 0, []
@@ -225,7 +247,8 @@ def run_sessions(data: Path, recognisers, limit: int | None, seed: int, parts=("
     if lat:
         res["latency_s"] = {"p50": round(statistics.median(lat), 3), "p90": round(lat[int(0.9 * (len(lat) - 1))], 3),
                             "n": len(lat), "load_avg_1min": [round(load0, 2), round(os.getloadavg()[0], 2)],
-                            "cpus": os.cpu_count()}
+                            "cpus": os.cpu_count(),
+                            "parts_p50": {k: round(statistics.median(v), 3) for k, v in s.parts.items() if v}}
     return res
 
 
@@ -246,4 +269,7 @@ def markdown(res: dict) -> list[str]:
         lines.append(f"| end of speech -> next prompt | {lat['n']} | p50 {lat['p50']:.2f} s, p90 {lat['p90']:.2f} s "
                      f"(load average {lat['load_avg_1min'][0]:.1f} -> {lat['load_avg_1min'][1]:.1f} on "
                      f"{lat['cpus']} CPUs) |")
+        if lat.get("parts_p50"):
+            lines.append("| of which (answers, p50) | | " + ", ".join(f"{k} {v:.3f} s" for k, v in lat["parts_p50"].items())
+                         + " |")
     return lines

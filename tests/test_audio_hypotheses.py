@@ -151,6 +151,25 @@ def test_scene_variants_replace_unknown_words_by_nearest_scene_words():
     assert scene_variants("The chair closest to the door.", vocab) == []
 
 
+def test_a_joining_word_is_tried_in_place_of_an_unknown_word_after_a_noun():
+    """ "the sign map says walk": the recogniser's likelihood may put "that" where it heard "map";
+    after an article only scene words are tried ("the that" is no reading)."""
+    from audio.rescoring import scene_variants
+
+    vocab = ("sign", "walk", "man", "car")
+    likes_that = lambda prefix, word: 0.0 if word.strip() == "that" else -10.0   # noqa: E731
+    assert "The sign that says, walk." in scene_variants("The sign map says, walk.", vocab, likes_that)
+    assert not any(" that " in v for v in scene_variants("The map says walk.", vocab, likes_that))
+
+
+def test_a_filler_over_words_in_a_command_goes_last_and_all_fillers_are_nothing():
+    from audio.backend_whisper import words_first
+
+    hyps = [Hypothesis("okay", 0.56), Hypothesis("take care", 0.29), Hypothesis("the camera", 0.15)]
+    assert [h.text for h in words_first(hyps)] == ["take care", "the camera", "okay"]
+    assert words_first([Hypothesis("thank you", 0.7), Hypothesis("okay", 0.3)]) == []
+
+
 @needs_espeak
 def test_whisper_scores_scene_words_in_place_of_a_misheard_noun(whisper, synth):
     """Forced decoding of the real model: on a clip of "the chair ...", the scene variant of a
@@ -184,3 +203,21 @@ def test_a_faint_reply_counts_only_when_the_beam_hears_an_expected_answer(whispe
     assert tr.text == "" and tr.rejected == "no speech" and tr.answer is None, tr
     tr = whisper.transcribe(load_wav(synth("two", "en-us")), Expectation("command", vocabulary=SCENE))
     assert tr.text == "" and tr.rejected == "no speech", tr     # a faint command is never taken
+
+
+@needs_espeak
+def test_next_token_likelihood_is_the_forced_score_of_that_token(whisper, synth):
+    """The look-ahead used to shortlist words (after a prefix already written) is the model's own
+    probability of the next token: it agrees with the difference of two forced scores."""
+    from audio.backend_whisper import next_token_scorer, whisper_prompt
+    from audio.wav import pad_silence
+
+    dec = whisper.decoder()
+    expect = Expectation("command", vocabulary=SCENE)
+    enc = dec.encode(pad_silence(load_wav(synth("grab the laptop next to the lamp", "en-us")), 0.3),
+                     whisper_prompt(expect)[0])
+    lp = next_token_scorer(dec, enc)
+    for prefix, word in ((" Grab the", " laptop"), (" Grab the", " lamp"), ("", " Grab")):
+        forced = dec.score(enc, prefix + word) - (dec.score(enc, prefix) if prefix else 0.0)
+        assert lp(prefix, word) == pytest.approx(forced, abs=1.0), (prefix, word)   # int8: not exact
+    assert lp(" Grab the", " laptop") > lp(" Grab the", " sofa")
