@@ -27,7 +27,8 @@ from .channel import Expectation, Prompt, Utterance
 from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
 from .flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
-from .hearing import Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of
+from .hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of,
+                      still_believed)
 from .honest import unknown_noun_text
 from .lines import log_text, valid_text
 from .options import DialogueOptions
@@ -279,6 +280,10 @@ class DialogueEngine:
         if wider is not None:  # every best candidate was turned down: offer the next tier once
             cmd.widened, cmd.candidates = True, wider
             events.append(Widened(tuple(c.object_id for c in wider)))
+        if not cmd.candidates and reading.kind != "correction":
+            cmd.candidates = still_believed(cmd.belief, cmd.rejected_ids)   # other readings of speech
+            if cmd.candidates:
+                events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
         if reading.kind == "correction" and reading.graph is not None:
             corrected = self.policy.correct(reading.graph, cmd.graph, tuple(cmd.candidates),
                                             frozenset(cmd.rejected_ids), self.scene, self.sim)

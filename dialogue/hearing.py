@@ -18,7 +18,8 @@ from .channel import Utterance
 from .events import Event
 from .policy import Move
 
-__all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods"]
+__all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods",
+           "still_believed"]
 
 
 @dataclass(frozen=True)
@@ -121,3 +122,13 @@ def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likeliho
         return post, None
     opt = next(o for o in move.options if picked in o.ids)
     return post, Move("validate", validation_question(Option(picked, opt.text)), picked, (Option(picked, opt.text),))
+
+
+def still_believed(belief: Belief | None, rejected, options: BeliefOptions = BeliefOptions()) -> list[Candidate]:
+    """After "no" / "none of them" left the policy nothing to offer: the objects other readings of
+    a shakily heard command still make likely ("take area" turned down, "take chair" was heard
+    too), best first, at most ``max_options``; [] for typed text or when none is likely."""
+    if belief is None:
+        return []
+    gone = set(rejected)
+    return [Candidate(o) for o, p in belief.probs if o not in gone and p >= options.min_option_p][:options.max_options]

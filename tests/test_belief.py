@@ -160,3 +160,26 @@ def test_a_reading_that_fits_several_options_supports_none(demo, sim):
     done = engine.handle(speech("the one on the sofa", [("the one on the sofa", 0.6), ("the cup", 0.4)],
                                 confidence=0.6))
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == 6 and first.result is None
+
+
+def test_none_of_them_offers_what_other_readings_of_the_command_named(demo, sim):
+    """ "the plate" (0.7) or "the plant" (0.3): the two plates are asked about; "none of them"
+    leaves the policy nothing, and the plant the other reading named is offered instead of "I can't
+    find it" (confirmed: it was heard only as the less likely reading). Typed text has no other readings: "none of them" ends the command."""
+    engine = DialogueEngine(demo, sim=sim)
+    turn = engine.handle(speech("the plate", [("the plate", 0.7), ("the plant", 0.3)]))
+    assert set(turn.prompts[0].option_ids) == {7, 14} and turn.result is None
+    after = engine.handle(speech("none of them", confidence=0.99))
+    assert "widened" in kinds(after) and after.result is None and after.prompts[0].option_ids == (15,)
+    assert engine.handle(speech("yes", confidence=0.99)).result.object_id == 15
+    typed = DialogueEngine(demo, sim=sim)
+    typed.handle(Utterance("the plate"))
+    assert typed.handle(Utterance("none of them")).result.object_id is None
+
+
+def test_still_believed_keeps_likely_objects_not_turned_down():
+    from dialogue.hearing import still_believed
+
+    b = Belief(((5, 0.5), (6, 0.3), (7, 0.02)), 0.18)
+    assert [c.object_id for c in still_believed(b, {5})] == [6]
+    assert still_believed(None, set()) == []
