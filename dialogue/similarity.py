@@ -355,8 +355,12 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
             return WordMatch(0.88, "hypernym")
         if own and own != n and wn.is_kind_of(own, n):
             continue            # "seat" of a chair: kinds of seats are not chairs
-        if wn.is_kind_of(said, n, max_steps=None if _any_depth(n) or _any_depth(name) else KIND_STEPS,
-                         other_senses=senses):
+        # another name read in a sense only filed with the own name's (a remote's "controller",
+        # the mechanism) takes its near kinds only ("pie" of a cake's "pastry"; not "wheel", a
+        # steering wheel, two links under the controls)
+        steps = 1 if own and own != n and not wn.kin_senses(senses, own, others) else (
+            None if _any_depth(n) or _any_depth(name) else KIND_STEPS)
+        if wn.is_kind_of(said, n, max_steps=steps, other_senses=senses):
             return WordMatch(0.86, "kind")
     return None
 

@@ -218,9 +218,16 @@ def _closest(word: str, vocabulary: Iterable[str]) -> str | None:
     allowed = 2 if len(word) >= 8 else 1
     best = sorted((d, c) for c in vocabulary
                   if abs(len(c) - len(word)) <= allowed and (d := _edits(word, c)) <= allowed)
-    if best and (len(best) == 1 or best[0][0] < best[1][0]):
-        return best[0][1]
+    nearest = [c for d, c in best if d == best[0][0]] if best else []
+    # a tie between the forms of one noun is no tie ("scissore": scissor / scissors)
+    if nearest and len({_noun_key(c) for c in nearest}) == 1:
+        return max(nearest, key=len)      # the longer form: "scissors", the class's own name
     return None
+
+
+def _noun_key(word: str) -> str:
+    w = singular(word)
+    return w[:-1] if w.endswith("s") and not w.endswith("ss") else w
 
 
 @functools.lru_cache(maxsize=4096)
@@ -234,8 +241,14 @@ def closest_colour(word: str) -> str | None:
 @functools.lru_cache(maxsize=4096)
 def closest_object_noun(word: str) -> str | None:
     """An object noun a misspelling stands for ("umprella" -> "umbrella", "bannanas" -> "banana"),
-    from the lexicon's nouns and the detector's classes; None when none is close or two tie."""
-    vocab = [w for w in object_nouns() if len(w) >= 5]
+    from the lexicon's nouns and the detector's classes, or a letter typed twice ("skiis" -> skis);
+    None when none is close or two tie."""
+    nouns = object_nouns()
+    undoubled = {word[:i] + word[i + 1:] for i in range(len(word) - 1) if word[i] == word[i + 1]}
+    undoubled = {w for w in undoubled if w in nouns}
+    if len(word) >= 5 and len(undoubled) == 1:
+        return undoubled.pop()
+    vocab = [w for w in nouns if len(w) >= 5]
     return _closest(word, vocab) or _closest(singular(word), vocab)
 
 

@@ -466,8 +466,8 @@ _WORD_LISTS = frozenset()    # filled below, once every list exists
 
 def _open_class(w: str) -> Tok:
     """A word no list knows: an adjective when WordNet lists it only as one ("solid" is also a
-    noun, "matte" is not), a misspelt colour when WordNet does not know it at all ("lavendar"),
-    else a noun (unknown nouns stay nouns: the scene may use them)."""
+    noun, "matte" is not), a misspelt colour or object noun when WordNet does not know it at all
+    ("lavendar") or only as a proper name ("peron": Juan Peron), else a noun (unknown nouns stay nouns: the scene may use them)."""
     from . import wordnet
 
     wn = wordnet.get()
@@ -478,14 +478,14 @@ def _open_class(w: str) -> Tok:
         return Tok("ADJ", w)
     if not pos and _comparative(w, wn):
         return Tok("ADJ", w)            # "the taller white vase"
-    if not pos:
+    if not pos or (pos == "n" and wn.is_proper_name(w)):    # "peron": only Juan Peron
         colour = closest_colour(w)
         if colour is not None:
             return Tok("ADJ", colour)
         noun = closest_object_noun(w)
         if noun is not None and w not in _WORD_LISTS:
             return Tok("NOUN", noun)    # "umprella" -> umbrella
-        joined = _run_together(w, wn)
+        joined = _run_together(w, wn) if not pos else ""
         if joined:
             return Tok("NOUN", joined)  # "firetruck" -> "fire truck"
     return Tok("NOUN", w)
@@ -514,6 +514,21 @@ def _run_together(w: str, wn) -> str:
         if tail in nouns and len(tail) >= 3 and wn.is_noun(head):
             return f"{head} {tail}"
     return ""
+
+
+def _also_adjective(w: str) -> bool:
+    """A noun WordNet also lists as an adjective ("taupe")."""
+    from . import wordnet
+
+    wn = wordnet.get()
+    return wn is not None and "a" in wn.parts_of_speech(w)
+
+
+def _wordnet_noun(w: str) -> bool:
+    from . import wordnet
+
+    wn = wordnet.get()
+    return wn is not None and wn.is_noun(w)
 
 
 def _plural(w: str) -> bool:
@@ -555,8 +570,9 @@ def tag(words: list[str]) -> list[Tok]:
                     and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
                 out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
                 k = "VERB"
-            elif prev in ("DET", "ADJ", "POSS") and k != "VERBS":
-                k = "NOUN"
+            elif (prev in ("DET", "ADJ", "POSS") or (prev == "POSW" and i + 1 < len(raw)
+                                                      and raw[i + 1].text == "of")) and k != "VERBS":
+                k = "NOUN"                              # "the middle set of skis"
             else:
                 k = "VERB"
         elif k == "VERBC":
@@ -565,9 +581,15 @@ def tag(words: list[str]) -> list[Tok]:
                 and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
         elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
             k = "REF"               # "the cup nearest the lamp"
+        elif k == "NOUN" and prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ" \
+                and nxt in ("NOUN", "ADJ", "ED", "ING") and _also_adjective(t.text):
+            k = "ADJ"                                   # "a red and taupe patterned chair"
         elif k == "NOUN" and prev == "NOUN" and nxt == "DET" and t.text.endswith("s") \
                 and not t.text.endswith("ss") and not _plural(out[-1].text):
             k = "VERB"
+        elif k == "ADJ" and prev in ("", "DET") and nxt in ("PREP", "") and t.text not in ADJECTIVES \
+                and not canonical_colour(t.text) and _wordnet_noun(t.text):
+            k = "NOUN"                                  # "husky with lighter coloring": guessed by its -y
         elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
                                                                 and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
                                                                        "VERBC", "CONJ", "SIDE") \

@@ -226,6 +226,22 @@ class WordNet:
             out += tuple(i for i in self.senses(name, limit=8) if i not in out and self.lexname(i) in files)
         return out
 
+    def kin_senses(self, senses: tuple[int, ...], own: str, others: tuple[str, ...] = ()) -> bool:
+        """Whether some of ``senses`` (another name's of an object) are a kind of a usual sense of
+        the object's own name, or it a kind of them, rather than only filed with it ("controller"
+        of a remote read as the mechanism is filed with the remote control, no kin of it)."""
+        like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
+        mine = self.name_senses(like, others=others)
+        if not mine:
+            return True
+        return any(j in self.ancestors(i) or i in self.ancestors(j) or i == j for i in senses for j in mine)
+
+    def is_proper_name(self, word: str) -> bool:
+        """Whether every noun sense of the word is a proper name ("peron": Juan Peron; "dell" is
+        also a small valley)."""
+        senses = self._nouns.get(word.lower())     # the word itself, not a form ("bunches" is no Bunche)
+        return bool(senses) and all(self.is_instance(i) for i in senses)
+
     def is_instance(self, index: int) -> bool:
         """A proper name (an instance, not a kind: "Warren Burger", "Buffalo" the city)."""
         row = self._rows[index]

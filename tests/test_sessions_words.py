@@ -141,3 +141,35 @@ def test_one_of_the_cups_is_the_cups(run_session):
     assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
     assert said(r)[0] == "Do you mean the red cup or the blue cup?"
     assert result(r) == ("grounded", 1, 1)
+
+
+# --- this round: misspelt nouns, names read in a sense only filed with the own, hidden heads ---------
+@pytest.mark.parametrize("objects, command, target", [
+    ((("knife", (), 100), ("scissors", (), 400)), "the scissore", 2),
+    ((("snowboard", (), 100), ("skis", (), 400), ("person", (), 700)), "the skiis", 2),
+    ((("dog", ("black",), 100), ("person", ("black",), 400)), "the black peron", 2),
+    ((("cat", (), 100), ("dog", ("white",), 400)), "a husky", 2),
+    ((("couch", (), 100), ("chair", ("red",), 400), ("dining table", (), 700)),
+     "a red and taupe patterned chair", 2),
+    ((("person", (), 100), ("skis", (), 400), ("skis", (), 700), ("skis", (), 1000)), "middle set of skis", 3),
+])
+def test_a_misspelt_or_hidden_head_grounds_at_once(run_session, objects, command, target):
+    grounds_at_once(run_session, objects, command, target)
+
+
+def test_a_tie_between_two_nouns_is_not_guessed(run_session):
+    # "cate" is one edit from both cat and cake: not corrected, so nothing is grounded at once
+    r = run_session(scene(("cat", (), 100), ("cake", (), 400)), ["the white cate"])
+    assert "grounded" not in flow(r)[:4], said(r)
+    assert said(r)[0].startswith("I can't see a cate"), said(r)
+
+
+def test_a_wheel_is_not_the_remote_through_its_controller_alias(run_session):
+    # a steering wheel is a kind of control; the remote's "controller" is the mechanism only filed
+    # with it, so "the wheel" never names the remote; "the controller" still does
+    objects = (("remote", (), 100), ("bicycle", (), 500))
+    r = run_session(scene(*objects), ["the front wheel of the bicycle", "yes"])
+    assert "remote" not in said(r)[0], said(r)
+    assert result(r) == ("grounded", 2, 1), said(r)
+    r = run_session(scene(*objects), ["the controller"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 1, 0)

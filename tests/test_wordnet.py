@@ -195,3 +195,55 @@ def test_the_head_word_of_a_compound_covers_it_unless_wordnet_knows_it_as_anothe
                               ("light", "traffic light"), ("bat", "baseball bat"), ("table", "glass table")):
         assert hypernym_covers(general, specific), (general, specific)
     assert not hypernym_covers("dog", "hot dog") and not hypernym_covers("bear", "teddy bear")
+
+
+def test_a_misspelt_noun_is_read_as_the_one_noun_it_is_close_to():
+    """One edit from five letters ("scissore": scissor and scissors are one noun, no tie), a letter
+    typed twice ("skiis"), a word WordNet knows only as a proper name ("peron": Juan Peron); a
+    short word or a tie between two nouns is left as it is ("cate": cat or cake, "boad": boat or road)."""
+    need_wordnet()
+    from perception.parser import parse
+
+    def head(text):
+        return parse(text).target_node().name
+    assert head("the scissore that have the protector plastic on it") == "scissors"
+    assert head("the skiis on the left") == "skis"
+    assert head("a peron in a black shirt") == "person"
+    assert head("the white cate") == "cate"
+    assert head("a red boad") == "boad"
+    assert head("a pile of small bunches of bananas") == "banana"     # "bunches" is no Ralph Bunche
+    wn = wordnet.get()
+    assert wn.is_proper_name("peron") and not wn.is_proper_name("dell") and not wn.is_proper_name("bunches")
+
+
+def test_a_name_read_in_a_sense_only_filed_with_the_own_takes_near_kinds_only():
+    """A remote's "controller" is read as the mechanism (filed with the remote control, no kin of
+    it): it names the remote, and a steering wheel (two links under the controls) does not; a cake's
+    "pastry" still takes a pie, and a cup's "glass" a shot glass (one link)."""
+    need_wordnet()
+    from dialogue.similarity import Similarity
+    from perception.lexicon import everyday_names
+
+    sim = Similarity(use_embeddings=False)
+
+    def names(c):
+        return (c, *everyday_names(c))
+    assert sim.name("controller", names("remote")).ok
+    assert not sim.name("wheel", names("remote")).ok
+    assert not sim.name("steering wheel", names("remote")).ok
+    assert sim.name("pie", names("cake")).ok
+    assert sim.name("shot glass", names("cup")).ok
+
+
+@pytest.mark.parametrize("text, name", [
+    ("husky with lighter coloring", "husky"),                   # a -y word WordNet knows as a noun
+    ("a red and taupe patterned chair by the fireplace", "chair"),   # "taupe" also an adjective
+    ("middle set of skis", "skis"),
+    ("the left set of skis", "skis"),
+    ("the dirty one on the left", "one"),
+])
+def test_heads_the_words_around_them_hid(text, name):
+    need_wordnet()
+    from perception.parser import parse
+
+    assert parse(text).target_node().name == name
