@@ -317,10 +317,51 @@ def split_words(text: str) -> list[str]:
         if w in _RUN_ON_IS:         # "tv screen thats on top of a dresser"
             out.extend((w[:-1], "is"))
             continue
-        out.append(w.replace("'", ""))
+        w = w.replace("'", "")
+        out.extend(_missed_space(w))      # "sandwich inthe front", "a personholding a kite"
         if len(out) >= _MAX_WORDS:
             break
     return out
+
+
+# words typed before another without a space ("inthe", "ablue") and after one ("fromit")
+_FUNCTION_WORDS = frozenset("a an the this that these those in on of at to from by for with into onto "
+                            "it its his her their and or".split())
+_FUNCTION_AFTER = frozenset("the it its his her their".split())
+
+
+def _missed_space(w: str) -> tuple[str, ...]:
+    """Two words typed without the space between them, when the word is unknown (no list, no
+    WordNet, no misspelling of a known noun or colour) and exactly one cut gives a function word
+    and a known word: "inthe" -> in the, "ablue" -> a blue, "personholding" -> person holding."""
+    from . import wordnet
+
+    if len(w) < 4 or not w.isalpha() or w in _WORD_LISTS or w in _FUNCTION_WORDS or w.endswith(("self", "selves")):
+        return (w,)
+    wn = wordnet.get()
+    if wn is None or wn.parts_of_speech(w) or _inflection(w, wn) or closest_colour(w) \
+            or closest_object_noun(w) or _run_together(w, wn):
+        return (w,)
+
+    def known(part: str) -> bool:
+        return part in _FUNCTION_WORDS or part in _WORD_LISTS or (
+            len(part) >= 3 and (bool(wn.parts_of_speech(part)) or bool(_inflection(part, wn))))
+    cuts = [(w[:i], w[i:]) for i in range(1, len(w))
+            if known(w[:i]) and known(w[i:]) and (w[:i] in _FUNCTION_WORDS or w[i:] in _FUNCTION_AFTER
+                                                  or w[i:].endswith("ing"))]
+    return cuts[0] if len(cuts) == 1 else (w,)
+
+
+def _inflection(w: str, wn) -> str:
+    """The WordNet verb or adjective a form of it stands for ("follows" -> follow, "hopping" ->
+    hop, "circled" -> circle), "" when there is none: such a form is no misspelt noun."""
+    for suffix in ("ing", "ed", "es", "s", "en", "d"):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2:
+            stem = w[: -len(suffix)]
+            for cand in (stem, stem + "e", stem[:-1] if stem[-1] == stem[-2] else ""):
+                if cand and ("v" in wn.parts_of_speech(cand) or "a" in wn.parts_of_speech(cand)):
+                    return cand
+    return ""
 
 
 def _match(words: list[str], i: int, table: dict, longest: int = 6):
@@ -478,6 +519,8 @@ def _open_class(w: str) -> Tok:
         return Tok("ADJ", w)
     if not pos and _comparative(w, wn):
         return Tok("ADJ", w)            # "the taller white vase"
+    if not pos and _inflection(w, wn) and not wn.is_noun(_inflection(w, wn)):
+        return Tok("VERBS" if w.endswith("s") else "ING" if w.endswith("ing") else "ED", w)   # "follows"
     if not pos or (pos == "n" and wn.is_proper_name(w)):    # "peron": only Juan Peron
         colour = closest_colour(w)
         if colour is not None:

@@ -173,3 +173,12 @@ def test_a_wheel_is_not_the_remote_through_its_controller_alias(run_session):
     assert result(r) == ("grounded", 2, 1), said(r)
     r = run_session(scene(*objects), ["the controller"])
     assert flow(r) == STRAIGHT and result(r) == ("grounded", 1, 0)
+
+
+@pytest.mark.parametrize("objects, command, target", [
+    ((("sandwich", (), 100), ("cup", (), 400)), "the sandwich inthe front", 1),
+    ((("motorcycle", (), 100), ("car", ("blue",), 400), ("car", ("red",), 700)), "ablue car", 2),
+    ((("person", ("blue",), 100), ("truck", ("white",), 400)), "a white truck follows", 2),
+])
+def test_words_run_together_or_inflected_ground_at_once(run_session, objects, command, target):
+    grounds_at_once(run_session, objects, command, target)

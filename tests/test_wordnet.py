@@ -247,3 +247,29 @@ def test_heads_the_words_around_them_hid(text, name):
     from perception.parser import parse
 
     assert parse(text).target_node().name == name
+
+
+@pytest.mark.parametrize("text, words", [
+    ("sandwich inthe front", ["sandwich", "in", "the", "front"]),
+    ("ablue mini van", ["a", "blue", "mini", "van"]),
+    ("a personholding a kite", ["a", "person", "holding", "a", "kite"]),
+    ("frogs hopping fromit", ["frogs", "hopping", "from", "it"]),
+    ("the cup infront of the lamp", ["the", "cup", "in", "front", "of", "the", "lamp"]),
+    ("she sees herself", ["she", "sees", "herself"]),        # a reflexive pronoun stays
+    ("a red honda", ["a", "red", "honda"]),                  # no article after a word
+    ("the white cate", ["the", "white", "cate"]),
+    ("a firetruck", ["a", "firetruck"]),                     # a run-together name, split later
+])
+def test_two_words_typed_without_a_space_are_two_words(text, words):
+    need_wordnet()
+    from perception.parser_words import split_words
+
+    assert split_words(text) == words
+
+
+def test_a_form_of_a_verb_is_no_misspelt_noun():
+    # "follows" is not "fellow" (a person): the van follows, and is the head
+    need_wordnet()
+    from perception.parser import parse
+
+    assert parse("a white commercial van follows right behind an orange sedan").target_node().name == "van"
