@@ -230,6 +230,11 @@ def _noun_key(word: str) -> str:
     return w[:-1] if w.endswith("s") and not w.endswith("ss") else w
 
 
+def closest_word(word: str, vocabulary: Iterable[str]) -> str | None:
+    """The one word of ``vocabulary`` a misspelling stands for (see :func:`closest_object_noun`)."""
+    return None if word in vocabulary else _closest(word, vocabulary)
+
+
 @functools.lru_cache(maxsize=4096)
 def closest_colour(word: str) -> str | None:
     """A colour word a misspelling stands for ("lavendar" -> "lavender", "yelow" -> "yellow")."""

@@ -110,7 +110,10 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         elif k == "ADJ" and not np.words:
             np.attrs.append(t.text)
         elif k in ("ADJ", "NUM") and np.words and _noun_follows(toks, i) and (
-                all(map(_adjectival, np.words)) or (k == "ADJ" and t.text.endswith(("ed", "ing")))):
+                all(map(_adjectival, np.words)) or (k == "ADJ" and t.text.endswith(("ed", "ing")))
+                or (k == "ADJ" and canonical_colour(t.text) and len(np.words) == 1 and _no_thing(np.words[0]))):
+            # "a dapple grey horse": a noun that names no thing, before a colour, shades the colour
+            # ("a girl gray dress" keeps the girl)
             # "heart shaped purse", "gray haired man": a noun and a participle make one adjective
             # "the solid white mouse", "silver 4 slice toaster": the nouns so far were modifiers
             for w in np.words:
@@ -172,6 +175,12 @@ def _adjectival(word: str) -> bool:
     return wn is not None and "a" in wn.parts_of_speech(word)
 
 
+def _no_thing(word: str) -> bool:
+    """A word WordNet knows as a noun, in no usual sense a thing ("dapple", "navy")."""
+    wn = wordnet.get()
+    return wn is not None and wn.is_noun(word) and not wn.senses(word, dominant=True)
+
+
 def _known_name(words: list[str]) -> bool:
     if tuple(words) in W.COMPOUND_NOUNS:
         return True
@@ -194,6 +203,31 @@ def _split_head(words: list[str]) -> tuple[list[str], list[str]]:
         if len(words) >= n and _known_name(words[-n:]):
             return [w for w in words[:-n] if not w.isdigit()], [" ".join(words[-n:])]
     return [w for w in words[:-1] if not w.isdigit()], [words[-1]]
+
+
+def _ordinal_from_a_side(toks: list[W.Tok]) -> list[W.Tok]:
+    """ "the second from the right zebra", "the second to the left sheep": the side after the noun,
+    as in "the second zebra from the right"."""
+    out = list(toks)
+    for i in range(len(out) - 2):
+        if out[i].kind != "ORD":
+            continue
+        j = i + 1
+        if out[j].kind == "DIR":
+            side, end = out[j], j + 1
+        elif out[j].kind == "PREP" and out[j].text in ("to", "from") and j + 1 < len(out):
+            k = j + 2 if out[j + 1].kind == "DET" else j + 1
+            if k >= len(out) or out[k].kind != "POSW" or out[k].text not in ("left", "right"):
+                continue
+            side, end = W.Tok("DIR", " ".join(t.text for t in out[j:k + 1]), out[k].extra), k + 1
+        else:
+            continue
+        n = end
+        while n < len(out) and out[n].kind == "NOUN":
+            n += 1
+        if n > end:
+            return out[:j] + out[end:n] + [side] + out[n:]
+    return out
 
 
 def _headed_description(toks: list[W.Tok]) -> list[W.Tok]:
@@ -300,7 +334,7 @@ def parse(text: str) -> LanguageGraph:
 
 def _parse(text: str) -> LanguageGraph:
     words = W.strip_command(W.split_words(text))
-    links, nps = _chunk(_headed_description(W.tag(words)))
+    links, nps = _chunk(_headed_description(_ordinal_from_a_side(W.tag(words))))
     # "one of the cups", "the biggest of the cups", "a bunch of birds": the later phrase is the head
     i = 0
     while i + 1 < len(nps):

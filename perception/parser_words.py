@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, object_nouns
+from .lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word, object_nouns
 from .vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS, ORDINALS as _ORDINALS, fold_text
 
 # --- command prefixes and politeness (stripped from the start; longest phrase first) -----------
@@ -521,6 +521,8 @@ def _open_class(w: str) -> Tok:
         return Tok("ADJ", w)            # "the taller white vase"
     if not pos and _inflection(w, wn) and not wn.is_noun(_inflection(w, wn)):
         return Tok("VERBS" if w.endswith("s") else "ING" if w.endswith("ing") else "ED", w)   # "follows"
+    if not pos and (ordinal := closest_word(w, _LONG_ORDINALS)):
+        return Tok("ORD", ordinal, rank=ORDINALS[ordinal])     # "the seond from the right"
     if not pos or (pos == "n" and wn.is_proper_name(w)):    # "peron": only Juan Peron
         colour = closest_colour(w)
         if colour is not None:
@@ -532,6 +534,9 @@ def _open_class(w: str) -> Tok:
         if joined:
             return Tok("NOUN", joined)  # "firetruck" -> "fire truck"
     return Tok("NOUN", w)
+
+
+_LONG_ORDINALS = tuple(o for o in ORDINALS if len(o) >= 5 and " " not in o)
 
 
 def _comparative(w: str, wn) -> bool:
@@ -624,6 +629,12 @@ def tag(words: list[str]) -> list[Tok]:
                 and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
         elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
             k = "REF"               # "the cup nearest the lamp"
+        elif k == "NOUN" and t.text in ("hand", "handed") and prev == "POSW" and out[-1].text in ("left", "right") \
+                and nxt in ("NOUN", "ADJ", "ED", "ING"):
+            continue                                    # "left hand white surfboard": the left-hand one
+        elif k == "NOUN" and t.text in NOUNY_ADJECTIVES and prev in ("DET", "") and nxt == "ADJ" \
+                and i + 2 < len(raw) and raw[i + 2].kind in ("PREP", "NOUN"):
+            k = "ADJ"                                   # "the back half of the sandwich"
         elif k == "NOUN" and prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ" \
                 and nxt in ("NOUN", "ADJ", "ED", "ING") and _also_adjective(t.text):
             k = "ADJ"                                   # "a red and taupe patterned chair"

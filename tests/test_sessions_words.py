@@ -182,3 +182,20 @@ def test_a_wheel_is_not_the_remote_through_its_controller_alias(run_session):
 ])
 def test_words_run_together_or_inflected_ground_at_once(run_session, objects, command, target):
     grounds_at_once(run_session, objects, command, target)
+
+
+def test_the_second_from_the_right_before_the_noun(run_session):
+    objects = (("zebra", (), 100), ("zebra", (), 400), ("zebra", (), 700), ("person", (), 1000))
+    r = run_session(scene(*objects), ["the seond from the right zebra"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0), said(r)
+    r = run_session(scene(*objects), ["the second to the left zebra"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0), said(r)
+
+
+@pytest.mark.parametrize("objects, command, target", [
+    ((("sandwich", (), 100), ("cup", (), 400)), "the back half of the sandwich", 1),
+    ((("horse", ("gray",), 100), ("horse", ("brown",), 400)), "a dapple grey horse", 1),
+    ((("surfboard", ("white",), 100), ("surfboard", ("white",), 400)), "left hand white surfboard", 1),
+])
+def test_a_head_behind_a_shade_or_a_half_grounds_at_once(run_session, objects, command, target):
+    grounds_at_once(run_session, objects, command, target)

@@ -273,3 +273,31 @@ def test_a_form_of_a_verb_is_no_misspelt_noun():
     from perception.parser import parse
 
     assert parse("a white commercial van follows right behind an orange sedan").target_node().name == "van"
+
+
+@pytest.mark.parametrize("text, name, kind, rank", [
+    ("the second to the left sheep", "sheep", "leftmost", 2),      # the side before the noun
+    ("the third from left elephant", "elephant", "leftmost", 3),
+    ("the seond from the right zebra", "zebra", "rightmost", 2),   # a misspelt ordinal
+    ("left hand white surfboard", "surfboard", "leftmost", 1),     # "left hand": the left-hand one
+])
+def test_an_ordinal_or_side_before_the_noun(text, name, kind, rank):
+    need_wordnet()
+    from perception.parser import parse
+
+    g = parse(text)
+    assert g.target_node().name == name
+    assert [(p.kind, p.rank) for p in g.positionals] == [(kind, rank)]
+
+
+@pytest.mark.parametrize("text, name", [
+    ("the back half of the sandwich", "sandwich"),        # "back" before an adjective is one
+    ("a dapple grey horse", "horse"),                     # a noun naming no thing shades the colour
+    ("a girl gray dress", "girl"),                        # a girl is a thing: kept as the head
+    ("the left hand of the man", "hand"),                 # a hand of a whole stays the hand
+])
+def test_words_before_an_adjective_or_colour(text, name):
+    need_wordnet()
+    from perception.parser import parse
+
+    assert parse(text).target_node().name == name
