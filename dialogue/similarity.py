@@ -320,6 +320,13 @@ def _any_depth(name: str) -> bool:
     return name in _ANY_DEPTH or name in lexicon.detector_classes()
 
 
+def _other_class(said: str, own: str) -> bool:
+    """Whether the said word is one detector class's name and the object's own name another's."""
+    classes = lexicon.detector_classes()
+    said = lexicon.normalise_name(said)
+    return said in classes and own in classes and said != own
+
+
 def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None,
                   others: tuple[str, ...] = ()) -> WordMatch | None:
     """WordNet's opinion of a said noun and an object's name: a synonym ("sofa"/"couch"), the word
@@ -336,6 +343,8 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
     lemma = wn.noun_lemma(said)
     if lemma is not None and lemma == wn.noun_lemma(name):
         return WordMatch(0.95, "synonym")        # two forms of one noun ("skis", "ski")
+    if _other_class(said, own or name):
+        return None     # "vase" for a bottle (a vase is a kind of jar): the detector's classes exclude each other
     heads = [name] + ([name.rsplit(" ", 1)[1]] if " " in name and not wn.is_noun(name) else [])
     if " " in said and lemma is None:          # "office chair" for a chair, "lawn chairs"
         head = said.rsplit(" ", 1)[1]

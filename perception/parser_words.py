@@ -321,6 +321,34 @@ def split_words(text: str) -> list[str]:
         out.extend(_missed_space(w))      # "sandwich inthe front", "a personholding a kite"
         if len(out) >= _MAX_WORDS:
             break
+    return _hyphenated_adjectives(out)
+
+
+def _hyphenated_adjectives(words: list[str]) -> list[str]:
+    """Two words WordNet knows hyphenated as an adjective only ("an upside - down wine glass",
+    "a hand made rug"): one word, an adjective; colours keep their own reading ("light blue")."""
+    from . import wordnet
+
+    wn = wordnet.get()
+    if wn is None or len(words) < 2:
+        return words
+    out: list[str] = []
+    i = 0
+    while i < len(words):
+        if i + 1 < len(words) and words[i].isalpha() and words[i + 1].isalpha() \
+                and not canonical_colour(words[i]) and not canonical_colour(words[i + 1]):
+            for joined in (f"{words[i]}-{words[i + 1]}", f"{words[i]}{words[i + 1]}"):
+                if wn.parts_of_speech(joined) == "a" and words[i] not in _NOT_HYPHENATED \
+                        and (words[i + 1] not in _NOT_HYPHENATED or words[i + 1] in ("up", "down")):
+                    out.append(joined)
+                    i += 2
+                    break
+            else:
+                out.append(words[i])
+                i += 1
+            continue
+        out.append(words[i])
+        i += 1
     return out
 
 
@@ -655,6 +683,8 @@ def tag(words: list[str]) -> list[Tok]:
 
 _WORD_LISTS = frozenset(DETERMINERS | NUMBERS | AUXILIARIES | RELATIVES | CONJUNCTIONS | NEGATIONS | PRONOUNS
                         | SPEAKER | ADVERBS | ADJECTIVES | HARD_VERBS | PLAIN_VERBS | PREPOSITIONS_TEXT)
+# words that keep their own reading next to another ("far right", "one person", "a tie on")
+_NOT_HYPHENATED = frozenset((_WORD_LISTS - ADJECTIVES) | set(POSITION_WORDS) | SIDE_WORDS | {"one", "ones", "far"})
 # plain verb forms that also end a noun compound ("tv stand", "coat hang"): not -s, -ing, -ed, irregular past
 _PLAIN_HARD_VERBS = frozenset(w for w in HARD_VERBS if not w.endswith(("s", "ing", "ed")) and w not in
                               "made held worn hung laid shown grown seen drawn written thrown stuck sold kept left sat "

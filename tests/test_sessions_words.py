@@ -199,3 +199,19 @@ def test_the_second_from_the_right_before_the_noun(run_session):
 ])
 def test_a_head_behind_a_shade_or_a_half_grounds_at_once(run_session, objects, command, target):
     grounds_at_once(run_session, objects, command, target)
+
+
+def test_a_class_name_grounds_its_class_without_asking_about_another(run_session):
+    # a vase is a kind of jar, a bottle's other name; "the vase" is the vase, at once
+    r = run_session(scene(("bottle", ("green",), 100), ("vase", ("white",), 400)), ["the vase"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 2, 0), said(r)
+    # with no sandwich, "the sandwich" offers the hot dog as the closest thing, with one question
+    r = run_session(scene(("hot dog", (), 100), ("cup", (), 400)), ["the sandwich", "yes"])
+    assert flow(r) == ASKED_YES, said(r)
+    assert said(r)[0].startswith("I can't see a sandwich. Do you mean the hot dog"), said(r)
+    assert result(r) == ("grounded", 1, 1)
+
+
+def test_an_upside_down_glass_is_the_glass(run_session):
+    r = run_session(scene(("wine glass", (), 100), ("bottle", (), 400)), ["an upside - down wine glass"])
+    assert flow(r) == STRAIGHT and result(r) == ("grounded", 1, 0), said(r)

@@ -301,3 +301,37 @@ def test_words_before_an_adjective_or_colour(text, name):
     from perception.parser import parse
 
     assert parse(text).target_node().name == name
+
+
+@pytest.mark.parametrize("text, words", [
+    ("an upside - down wine glass", ["an", "upside-down", "wine", "glass"]),
+    ("a dressed - up girl", ["a", "dressed-up", "girl"]),
+    ("the far right cup", ["the", "far", "right", "cup"]),        # positional words keep their reading
+    ("one person", ["one", "person"]),
+    ("a man with a tie on", ["a", "man", "with", "a", "tie", "on"]),
+    ("a light blue cup", ["a", "light", "blue", "cup"]),           # colours keep their reading
+])
+def test_words_wordnet_hyphenates_as_an_adjective_are_one(text, words):
+    need_wordnet()
+    from perception.parser_words import split_words
+
+    assert split_words(text) == words
+
+
+def test_one_detector_class_never_names_another_as_a_kind():
+    """The detector's classes exclude each other: "vase" is no bottle though a vase is a kind of jar
+    (a bottle's other name), nor "sandwich" a hot dog though WordNet files it under sandwiches; a
+    word that is no class still names the class it is a kind of ("urn" for a vase)."""
+    need_wordnet()
+    from dialogue.similarity import Similarity
+    from perception.lexicon import everyday_names
+
+    sim = Similarity(use_embeddings=False)
+
+    def names(c):
+        return (c, *everyday_names(c))
+    assert not sim.name("vase", names("bottle")).ok
+    assert not sim.name("sandwich", names("hot dog")).ok
+    assert sim.name("vase", names("vase")).how == "exact"
+    assert sim.name("urn", names("vase")).ok
+    assert sim.name("jar", names("bottle")).ok
