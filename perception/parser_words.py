@@ -295,6 +295,8 @@ class Tok:
 
 # --- words -------------------------------------------------------------------------------------
 def split_words(text: str) -> list[str]:
+    from . import spelling
+
     t = fold_text(text).replace("\u2019", "'").replace("n't", " not")  # "ｃｕｐ", "cüp" -> "cup"
     t = _SPACED_S.sub("'s", t)            # "a person ' s hand" (tokenised text) -> "person's"
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
@@ -318,78 +320,10 @@ def split_words(text: str) -> list[str]:
             out.extend((w[:-1], "is"))
             continue
         w = w.replace("'", "")
-        out.extend(_missed_space(w))      # "sandwich inthe front", "a personholding a kite"
+        out.extend(spelling.missed_space(w))      # "sandwich inthe front", "a personholding a kite"
         if len(out) >= _MAX_WORDS:
             break
-    return _hyphenated_adjectives(out)
-
-
-def _hyphenated_adjectives(words: list[str]) -> list[str]:
-    """Two words WordNet knows hyphenated as an adjective only ("an upside - down wine glass",
-    "a hand made rug"): one word, an adjective; colours keep their own reading ("light blue")."""
-    from . import wordnet
-
-    wn = wordnet.get()
-    if wn is None or len(words) < 2:
-        return words
-    out: list[str] = []
-    i = 0
-    while i < len(words):
-        if i + 1 < len(words) and words[i].isalpha() and words[i + 1].isalpha() \
-                and not canonical_colour(words[i]) and not canonical_colour(words[i + 1]):
-            for joined in (f"{words[i]}-{words[i + 1]}", f"{words[i]}{words[i + 1]}"):
-                if wn.parts_of_speech(joined) == "a" and words[i] not in _NOT_HYPHENATED \
-                        and (words[i + 1] not in _NOT_HYPHENATED or words[i + 1] in ("up", "down")):
-                    out.append(joined)
-                    i += 2
-                    break
-            else:
-                out.append(words[i])
-                i += 1
-            continue
-        out.append(words[i])
-        i += 1
-    return out
-
-
-# words typed before another without a space ("inthe", "ablue") and after one ("fromit")
-_FUNCTION_WORDS = frozenset("a an the this that these those in on of at to from by for with into onto "
-                            "it its his her their and or".split())
-_FUNCTION_AFTER = frozenset("the it its his her their".split())
-
-
-def _missed_space(w: str) -> tuple[str, ...]:
-    """Two words typed without the space between them, when the word is unknown (no list, no
-    WordNet, no misspelling of a known noun or colour) and exactly one cut gives a function word
-    and a known word: "inthe" -> in the, "ablue" -> a blue, "personholding" -> person holding."""
-    from . import wordnet
-
-    if len(w) < 4 or not w.isalpha() or w in _WORD_LISTS or w in _FUNCTION_WORDS or w.endswith(("self", "selves")):
-        return (w,)
-    wn = wordnet.get()
-    if wn is None or wn.parts_of_speech(w) or _inflection(w, wn) or closest_colour(w) \
-            or closest_object_noun(w) or _run_together(w, wn):
-        return (w,)
-
-    def known(part: str) -> bool:
-        return part in _FUNCTION_WORDS or part in _WORD_LISTS or (
-            len(part) >= 3 and (bool(wn.parts_of_speech(part)) or bool(_inflection(part, wn))))
-    cuts = [(w[:i], w[i:]) for i in range(1, len(w))
-            if known(w[:i]) and known(w[i:]) and (w[:i] in _FUNCTION_WORDS or w[i:] in _FUNCTION_AFTER
-                                                  or w[i:].endswith("ing"))]
-    return cuts[0] if len(cuts) == 1 else (w,)
-
-
-def _inflection(w: str, wn) -> str:
-    """The WordNet verb or adjective a form of it stands for ("follows" -> follow, "hopping" ->
-    hop, "circled" -> circle), "" when there is none: such a form is no misspelt noun."""
-    for suffix in ("ing", "ed", "es", "s", "en", "d"):
-        if w.endswith(suffix) and len(w) > len(suffix) + 2:
-            stem = w[: -len(suffix)]
-            for cand in (stem, stem + "e", stem[:-1] if stem[-1] == stem[-2] else ""):
-                if cand and ("v" in wn.parts_of_speech(cand) or "a" in wn.parts_of_speech(cand)):
-                    return cand
-    return ""
+    return spelling.hyphenated_adjectives(out)
 
 
 def _match(words: list[str], i: int, table: dict, longest: int = 6):
@@ -536,8 +470,9 @@ _WORD_LISTS = frozenset()    # filled below, once every list exists
 def _open_class(w: str) -> Tok:
     """A word no list knows: an adjective when WordNet lists it only as one ("solid" is also a
     noun, "matte" is not), a misspelt colour or object noun when WordNet does not know it at all
-    ("lavendar") or only as a proper name ("peron": Juan Peron), else a noun (unknown nouns stay nouns: the scene may use them)."""
-    from . import wordnet
+    ("lavendar") or only as a proper name ("peron": Juan Peron), else a noun (unknown nouns stay
+    nouns: the scene may use them)."""
+    from . import spelling, wordnet
 
     wn = wordnet.get()
     if wn is None:
@@ -547,7 +482,7 @@ def _open_class(w: str) -> Tok:
         return Tok("ADJ", w)
     if not pos and _comparative(w, wn):
         return Tok("ADJ", w)            # "the taller white vase"
-    if not pos and _inflection(w, wn) and not wn.is_noun(_inflection(w, wn)):
+    if not pos and (verb := spelling.inflection(w, wn)) and not wn.is_noun(verb):
         return Tok("VERBS" if w.endswith("s") else "ING" if w.endswith("ing") else "ED", w)   # "follows"
     if not pos and (ordinal := closest_word(w, _LONG_ORDINALS)):
         return Tok("ORD", ordinal, rank=ORDINALS[ordinal])     # "the seond from the right"
@@ -683,8 +618,6 @@ def tag(words: list[str]) -> list[Tok]:
 
 _WORD_LISTS = frozenset(DETERMINERS | NUMBERS | AUXILIARIES | RELATIVES | CONJUNCTIONS | NEGATIONS | PRONOUNS
                         | SPEAKER | ADVERBS | ADJECTIVES | HARD_VERBS | PLAIN_VERBS | PREPOSITIONS_TEXT)
-# words that keep their own reading next to another ("far right", "one person", "a tie on")
-_NOT_HYPHENATED = frozenset((_WORD_LISTS - ADJECTIVES) | set(POSITION_WORDS) | SIDE_WORDS | {"one", "ones", "far"})
 # plain verb forms that also end a noun compound ("tv stand", "coat hang"): not -s, -ing, -ed, irregular past
 _PLAIN_HARD_VERBS = frozenset(w for w in HARD_VERBS if not w.endswith(("s", "ing", "ed")) and w not in
                               "made held worn hung laid shown grown seen drawn written thrown stuck sold kept left sat "

@@ -1,0 +1,78 @@
+"""Spelling that hides words from the parser: two words typed without their space ("inthe"), two
+words WordNet hyphenates as one adjective ("upside - down"), and forms of verbs that must not be
+read as misspelt nouns ("follows" is no "fellow"). Pure functions over words; WordNet optional."""
+from __future__ import annotations
+
+from . import parser_words as W
+from . import wordnet
+from .lexicon import canonical_colour, closest_colour, closest_object_noun
+
+__all__ = ["hyphenated_adjectives", "missed_space", "inflection"]
+
+# words that keep their own reading next to another ("far right", "one person", "a tie on")
+_NOT_HYPHENATED = frozenset((W._WORD_LISTS - W.ADJECTIVES) | set(W.POSITION_WORDS) | W.SIDE_WORDS
+                            | {"one", "ones", "far"})
+
+
+def hyphenated_adjectives(words: list[str]) -> list[str]:
+    """Two words WordNet knows hyphenated as an adjective only ("an upside - down wine glass",
+    "a hand made rug"): one word, an adjective; colours keep their own reading ("light blue")."""
+    wn = wordnet.get()
+    if wn is None or len(words) < 2:
+        return words
+    out: list[str] = []
+    i = 0
+    while i < len(words):
+        if i + 1 < len(words) and words[i].isalpha() and words[i + 1].isalpha() \
+                and not canonical_colour(words[i]) and not canonical_colour(words[i + 1]):
+            for joined in (f"{words[i]}-{words[i + 1]}", f"{words[i]}{words[i + 1]}"):
+                if wn.parts_of_speech(joined) == "a" and words[i] not in _NOT_HYPHENATED \
+                        and (words[i + 1] not in _NOT_HYPHENATED or words[i + 1] in ("up", "down")):
+                    out.append(joined)
+                    i += 2
+                    break
+            else:
+                out.append(words[i])
+                i += 1
+            continue
+        out.append(words[i])
+        i += 1
+    return out
+
+
+# words typed before another without a space ("inthe", "ablue") and after one ("fromit")
+_FUNCTION_WORDS = frozenset("a an the this that these those in on of at to from by for with into onto "
+                            "it its his her their and or".split())
+_FUNCTION_AFTER = frozenset("the it its his her their".split())
+
+
+def missed_space(w: str) -> tuple[str, ...]:
+    """Two words typed without the space between them, when the word is unknown (no list, no
+    WordNet, no misspelling of a known noun or colour) and exactly one cut gives a function word
+    and a known word: "inthe" -> in the, "ablue" -> a blue, "personholding" -> person holding."""
+    if len(w) < 4 or not w.isalpha() or w in W._WORD_LISTS or w in _FUNCTION_WORDS or w.endswith(("self", "selves")):
+        return (w,)
+    wn = wordnet.get()
+    if wn is None or wn.parts_of_speech(w) or inflection(w, wn) or closest_colour(w) \
+            or closest_object_noun(w) or W._run_together(w, wn):
+        return (w,)
+
+    def known(part: str) -> bool:
+        return part in _FUNCTION_WORDS or part in W._WORD_LISTS or (
+            len(part) >= 3 and (bool(wn.parts_of_speech(part)) or bool(inflection(part, wn))))
+    cuts = [(w[:i], w[i:]) for i in range(1, len(w))
+            if known(w[:i]) and known(w[i:]) and (w[:i] in _FUNCTION_WORDS or w[i:] in _FUNCTION_AFTER
+                                                  or w[i:].endswith("ing"))]
+    return cuts[0] if len(cuts) == 1 else (w,)
+
+
+def inflection(w: str, wn) -> str:
+    """The WordNet verb or adjective a form of it stands for ("follows" -> follow, "hopping" ->
+    hop, "circled" -> circle), "" when there is none: such a form is no misspelt noun."""
+    for suffix in ("ing", "ed", "es", "s", "en", "d"):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2:
+            stem = w[: -len(suffix)]
+            for cand in (stem, stem + "e", stem[:-1] if stem[-1] == stem[-2] else ""):
+                if cand and ("v" in wn.parts_of_speech(cand) or "a" in wn.parts_of_speech(cand)):
+                    return cand
+    return ""
