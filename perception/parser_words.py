@@ -323,7 +323,7 @@ def split_words(text: str) -> list[str]:
         out.extend(spelling.missed_space(w))      # "sandwich inthe front", "a personholding a kite"
         if len(out) >= _MAX_WORDS:
             break
-    return spelling.hyphenated_adjectives(out)
+    return spelling.phrasal_participles(spelling.hyphenated_adjectives(out))
 
 
 def _match(words: list[str], i: int, table: dict, longest: int = 6):

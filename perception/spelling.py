@@ -7,7 +7,7 @@ from . import parser_words as W
 from . import wordnet
 from .lexicon import canonical_colour, closest_colour, closest_object_noun
 
-__all__ = ["hyphenated_adjectives", "missed_space", "inflection"]
+__all__ = ["hyphenated_adjectives", "phrasal_participles", "missed_space", "inflection"]
 
 # words that keep their own reading next to another ("far right", "one person", "a tie on")
 _NOT_HYPHENATED = frozenset((W._WORD_LISTS - W.ADJECTIVES) | set(W.POSITION_WORDS) | W.SIDE_WORDS
@@ -38,6 +38,32 @@ def hyphenated_adjectives(words: list[str]) -> list[str]:
         out.append(words[i])
         i += 1
     return out
+
+
+_PARTICLES = frozenset("out off up down in over".split())
+
+
+def phrasal_participles(words: list[str]) -> list[str]:
+    """A participle with its particle before the noun it describes ("the blurred out man", "a
+    zoomed in picture", "the folded up napkin"): the particle goes, so that the participle
+    describes the noun instead of starting a relation ("blurred" out of the man). Only where the
+    participle opens the phrase (first, or after a determiner or an adjective) and a word that is
+    no function word follows; "the man dressed up in red" keeps its particle."""
+    wn = wordnet.get()
+    if wn is None or len(words) < 3:
+        return words
+    out: list[str] = []
+    for i, w in enumerate(words):
+        if w in _PARTICLES and 1 <= i < len(words) - 1 and _opens_phrase(words, i - 1) \
+                and words[i - 1].endswith(("ed", "en")) and "v" in wn.parts_of_speech(inflection(words[i - 1], wn)) \
+                and words[i + 1].isalpha() and words[i + 1] not in W._WORD_LISTS - W.ADJECTIVES:
+            continue
+        out.append(w)
+    return out
+
+
+def _opens_phrase(words: list[str], i: int) -> bool:
+    return i == 0 or words[i - 1] in W.DETERMINERS or words[i - 1] in W.ADJECTIVES or bool(canonical_colour(words[i - 1]))
 
 
 # words typed before another without a space ("inthe", "ablue") and after one ("fromit")

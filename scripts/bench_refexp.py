@@ -212,9 +212,9 @@ def main(argv: list[str] | None = None) -> int:
     print("| expressions | head maps to the target's category | accuracy | through | or its whole (\"the arm of the man\") | accuracy with wholes | or offered as the closest (\"goat\" for a sheep) | accuracy with offers | WordNet | parse + match per expression |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     how = ", ".join(f"{k} {v}" for k, v in sorted(r["how"].items(), key=lambda kv: -kv[1]))
-    print(f"| {r['expressions']} | {r['head_matches_category']} | **{r['accuracy']:.3f}** | {how} | "
-          f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.3f} | {r['offered_as_closest']} | "
-          f"{r['accuracy_with_offers']:.3f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
+    print(f"| {r['expressions']} | {r['head_matches_category']} | **{r['accuracy']:.4f}** | {how} | "
+          f"{r['whole_matches_category']} | {r['accuracy_with_wholes']:.4f} | {r['offered_as_closest']} | "
+          f"{r['accuracy_with_offers']:.4f} | {'yes' if r['wordnet'] else 'no'} | {1000 * r['seconds'] / max(1, r['expressions']):.2f} ms |")
     h, f = r["halves"], r["false_matches"]
     print(f"\nHalves: first {h['first']['n']} {h['first']['accuracy']:.3f} (with wholes {h['first']['accuracy_with_wholes']:.3f}), "
           f"second {h['second']['n']} {h['second']['accuracy']:.3f} (with wholes {h['second']['accuracy_with_wholes']:.3f})")

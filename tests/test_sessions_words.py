@@ -215,3 +215,27 @@ def test_a_class_name_grounds_its_class_without_asking_about_another(run_session
 def test_an_upside_down_glass_is_the_glass(run_session):
     r = run_session(scene(("wine glass", (), 100), ("bottle", (), 400)), ["an upside - down wine glass"])
     assert flow(r) == STRAIGHT and result(r) == ("grounded", 1, 0), said(r)
+
+
+# --- a participle with its particle before the noun ("the blurred out man") ------------------------
+@pytest.mark.parametrize("objects, command, target", [
+    ((("dog", (), 100), ("person", (), 400), ("chair", (), 700)), "the blurred out man", 2),
+    ((("cup", (), 100), ("chair", ("brown",), 400)), "the pulled out brown chair", 2),
+    ((("bowl", (), 100), ("wine glass", (), 400)), "a knocked over glass", 2),
+])
+def test_a_participle_and_its_particle_describe_the_noun(run_session, objects, command, target):
+    grounds_at_once(run_session, objects, command, target)
+
+
+@pytest.mark.parametrize("text, head, attrs, edges", [
+    ("the zoomed in picture", "picture", ("zoomed",), []),
+    ("the folded up napkin", "napkin", ("folded",), []),
+    ("the man blurred out", "man", ("blurred",), []),           # after its noun: nothing to drop
+    ("the cup filled up with tea", "cup", (), ["filled up with"]),  # a relation after the noun stays
+])
+def test_a_particle_goes_only_before_the_noun(text, head, attrs, edges):
+    from perception.parser import parse
+
+    g = parse(text)
+    node = g.target_node()
+    assert (node.name, node.attributes, [e.predicate for e in g.edges]) == (head, attrs, edges)
