@@ -604,9 +604,9 @@ def tag(words: list[str]) -> list[Tok]:
         elif k == "NOUN" and prev == "NOUN" and nxt == "DET" and t.text.endswith("s") \
                 and not t.text.endswith("ss") and not _plural(out[-1].text):
             k = "VERB"
-        elif k == "ADJ" and prev in ("", "DET") and nxt in ("PREP", "") and t.text not in ADJECTIVES \
+        elif k == "ADJ" and prev in ("", "DET") and nxt in ("PREP", "POS", "") and t.text not in ADJECTIVES \
                 and not canonical_colour(t.text) and _wordnet_noun(t.text):
-            k = "NOUN"                                  # "husky with lighter coloring": guessed by its -y
+            k = "NOUN"                          # "husky with lighter coloring", "the husky on the right"
         elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
                                                                 and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
                                                                        "VERBC", "CONJ", "SIDE") \

@@ -239,3 +239,10 @@ def test_a_particle_goes_only_before_the_noun(text, head, attrs, edges):
     g = parse(text)
     node = g.target_node()
     assert (node.name, node.attributes, [e.predicate for e in g.edges]) == (head, attrs, edges)
+
+
+def test_a_noun_that_is_also_an_adjective_before_a_position_is_a_command(run_session):
+    # "husky" is a WordNet adjective and noun: before "on the right" it names the dog, so the line
+    # is a command, not an answer with no open question
+    objects = (("dog", ("white",), 100), ("cat", (), 400), ("dog", ("black",), 700))
+    grounds_at_once(run_session, objects, "husky on the right", 3)
