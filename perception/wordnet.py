@@ -203,8 +203,7 @@ class WordNet:
 
     def _name_senses(self, name: str, own: str | None, usual: bool, others: tuple[str, ...]) -> tuple[int, ...]:
         if own and own != name:
-            like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
-            mine = self.name_senses(like, others=others)
+            mine = self._own_senses(own, others)
             files = {self.lexname(i) for i in mine}
 
             def kin(i: int) -> bool:     # a kind of the own name, or the own name a kind of it
@@ -230,11 +229,14 @@ class WordNet:
         """Whether some of ``senses`` (another name's of an object) are a kind of a usual sense of
         the object's own name, or it a kind of them, rather than only filed with it ("controller"
         of a remote read as the mechanism is filed with the remote control, no kin of it)."""
-        like = own if self.is_noun(own) else own.rsplit(" ", 1)[-1]
-        mine = self.name_senses(like, others=others)
+        mine = self._own_senses(own, others)
         if not mine:
             return True
         return any(j in self.ancestors(i) or i in self.ancestors(j) or i == j for i in senses for j in mine)
+
+    def _own_senses(self, own: str, others: tuple[str, ...]) -> tuple[int, ...]:
+        """The senses of an object's own name, by its head when WordNet lacks the whole name."""
+        return self.name_senses(own if self.is_noun(own) else own.rsplit(" ", 1)[-1], others=others)
 
     def is_proper_name(self, word: str) -> bool:
         """Whether every noun sense of the word is a proper name ("peron": Juan Peron; "dell" is
@@ -435,12 +437,12 @@ def _read_json(path: Path) -> dict:
     """The cached tables; the cyclic garbage collector is paused meanwhile (it would walk the
     hundreds of thousands of new lists again and again: 2-3x the time of the parse)."""
     text = path.read_text(encoding="utf-8")
-    paused = gc.isenabled()
+    was_enabled = gc.isenabled()
     gc.disable()
     try:
         return json.loads(text)
     finally:
-        if paused:
+        if was_enabled:
             gc.enable()
 
 
