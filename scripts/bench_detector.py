@@ -108,6 +108,7 @@ def main(argv=None) -> int:
         print()
         print_detector(detector_part(args.data, None))
     if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"thresholds": results, "timing": timing}, indent=1) + "\n")
     return 0
 

@@ -259,6 +259,7 @@ def main(argv=None) -> int:
         out["latency"] = lat = latency_part(args.suite, 8 if args.quick else args.commands)
         print_latency(lat)
     if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=1) + "\n")
     return 0
 
