@@ -229,7 +229,8 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
             if isinstance(scene, str):
                 results.append(_skip(case, policy, scene))
             else:
-                results.append(run_case(case, scene, options, sim, seed=seed + i, channel_factory=channel_factory,
+                results.append(run_case(case, scene, options, sim, seed=seed + (i if case.position is None else case.position),
+                                        channel_factory=channel_factory,
                                         looker_factory=scenes.looker if look is not None else None))
             done += 1
             if progress:

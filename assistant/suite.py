@@ -7,7 +7,7 @@ Paths are relative to the suite file (or to ``--scenes DIR``) unless absolute.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 __all__ = ["Case", "SuiteError", "load_suite", "CATEGORIES"]
@@ -30,6 +30,8 @@ class Case:
     target: int | str | None = None
     target_box: tuple[float, float, float, float] | None = None
     note: str = ""
+    position: int | None = None   # the case's place in its suite file (0-based): the simulated user's
+                                  # wording is seeded by it, so a case reads the same alone or with others
 
     @property
     def kind(self) -> str:
@@ -68,7 +70,7 @@ def load_suite(path: str | Path, scenes_dir: str | Path | None = None) -> list[C
         if case.id in seen:
             raise SuiteError(f"{where}: duplicate case id {case.id!r}")
         seen.add(case.id)
-        cases.append(case)
+        cases.append(replace(case, position=len(cases)))
     return cases
 
 

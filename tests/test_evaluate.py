@@ -191,3 +191,18 @@ def test_case_id_zero_is_kept(tmp_path):
     p.write_text('{"id": 0, "scene": "s.json", "command": "a cup", "target": 1}\n'
                  '{"id": "1", "scene": "s.json", "command": "a cup", "target": 1}\n')
     assert [c.id for c in load_suite(p)] == ["0", "1"]
+
+
+def test_a_case_reads_the_same_alone_or_after_other_suites():
+    """The simulated user's wording is seeded by a case's place in its own suite file, so running
+    suites together (``eval suites/*.jsonl``) gives each case the dialogue it has alone."""
+    from pathlib import Path
+
+    suites = Path(__file__).resolve().parents[1] / "suites"
+    dev, human = load_suite(suites / "dev.jsonl"), load_suite(suites / "human.jsonl")
+    assert [c.position for c in human] == list(range(len(human)))
+    vague = [c for c in human if c.category == "vague"][:4]
+    alone = evaluate(vague, ["default"])
+    after = evaluate(dev[:7] + vague, ["default"])
+    by_id = {r.case_id: r.transcript for r in after.results}
+    assert all(r.transcript == by_id[r.case_id] for r in alone.results)
