@@ -145,8 +145,10 @@ class _Scenes:
 
 
 def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed: int = 0,
-             channel_factory: Callable[[ScriptedChannel], Channel] | None = None,
+             channel_factory: Callable[..., Channel] | None = None,
              looker_factory: Callable | None = None) -> CaseResult:
+    """One case under one policy. ``channel_factory(scripted, seed=seed)`` wraps the simulated
+    user's channel (``--spoken``: the seed picks the voice, so a case is heard the same under every policy)."""
     from dialogue.engine import DialogueEngine
     from dialogue.session import Session
 
@@ -161,7 +163,7 @@ def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed:
 
     looker = looker_factory(case, scene, on_scene) if looker_factory else None
     scripted = ScriptedChannel([case.command], replier=user)
-    channel = channel_factory(scripted) if channel_factory else scripted
+    channel = channel_factory(scripted, seed=seed) if channel_factory else scripted
     engine = DialogueEngine(scene, options, sim=sim, looker=looker)
     report = Session(scene, channel, engine=engine).run(max_commands=1)
     scene = engine.scene
@@ -208,7 +210,7 @@ def _skip(case: Case, policy: str, reason: str) -> CaseResult:
 
 def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | None = None, seed: int = 0,
              progress: Callable[[str], None] | None = None,
-             channel_factory: Callable[[ScriptedChannel], Channel] | None = None, detector=None,
+             channel_factory: Callable[..., Channel] | None = None, detector=None,
              look=None) -> Evaluation:
     """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one);
     ``look`` (:class:`~perception.second_look.LookOptions`) gives photo cases a second look."""

@@ -1,4 +1,4 @@
-"""``assistant eval --spoken``: every command and reply is spoken with espeak-ng (voices rotate)
+"""``assistant eval --spoken``: every command and reply is spoken with espeak-ng (four voices, one per case)
 and passed through the recogniser, so the evaluation shows the cost of speech."""
 from __future__ import annotations
 
@@ -58,8 +58,10 @@ def spoken_channel_factory(options=None) -> Callable[[Channel], Channel]:
     work = Path(tempfile.mkdtemp(prefix="igsg-spoken-"))
     state = {"n": 0}
 
-    def factory(inner: Channel) -> Channel:
+    def factory(inner: Channel, seed: int | None = None) -> Channel:
+        """``seed`` (the case's, from the evaluation) picks the voice, so that every policy hears a
+        case in the same voice; without it the voices rotate case by case."""
         state["n"] += 1
-        return SpokenChannel(inner, recognisers, work / f"case_{state['n']:04d}", VOICES[state["n"] % len(VOICES)],
-                             repair=opts.repair)
+        voice = VOICES[(state["n"] if seed is None else seed + 1) % len(VOICES)]
+        return SpokenChannel(inner, recognisers, work / f"case_{state['n']:04d}", voice, repair=opts.repair)
     return factory

@@ -206,3 +206,33 @@ def test_a_case_reads_the_same_alone_or_after_other_suites():
     after = evaluate(dev[:7] + vague, ["default"])
     by_id = {r.case_id: r.transcript for r in after.results}
     assert all(r.transcript == by_id[r.case_id] for r in alone.results)
+
+
+def test_spoken_evaluation_hears_a_case_in_one_voice_under_every_policy():
+    """``eval --spoken``: each command is synthesised and recognised; the voice is picked by the
+    case, so the default and paper policies hear the same command the same way."""
+    import shutil
+    from pathlib import Path
+
+    from audio_fixtures import whisper_or_skip
+
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng is not installed (sudo apt-get install espeak-ng)")
+    whisper_or_skip()
+    from assistant.spoken import spoken_channel_factory
+
+    cases = load_suite(Path(__file__).resolve().parents[1] / "suites" / "dev.jsonl")[:3]
+    spoken, voices = spoken_channel_factory(), []
+
+    def factory(inner, seed=None):
+        channel = spoken(inner, seed=seed)
+        voices.append((seed, channel.voice))
+        return channel
+    ev = evaluate(cases, ["default", "paper"], channel_factory=factory)
+    assert len(voices) == 6 and len(set(voices)) == 3          # three cases, one voice each
+    assert len({v for _, v in voices}) == 3                    # ... and the voices rotate between cases
+    heard = {}
+    for r in ev.results:
+        assert r.transcript and r.transcript[0][0] == "user"
+        heard.setdefault(r.case_id, set()).add(r.transcript[0][1])
+    assert len(heard) == 3 and all(len(v) == 1 for v in heard.values()), heard
