@@ -56,6 +56,7 @@ class _NP:
     pronoun: str = ""
     quant: bool = False
     listed: bool = False
+    counted: bool = False           # a number above one came before the words ("two story")
 
     @property
     def headless(self) -> bool:
@@ -102,7 +103,7 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
             np.attrs.append(toks[i + 1].text)     # "a slightly eaten pizza", "a nicely dressed man"
             i += 1
         elif k == "NUM" and not np.words:
-            pass
+            np.counted = t.text not in ("one", "1")
         elif k == "ORD" and not np.words:
             np.ordinal = t.rank
         elif k == "POSW" and not np.words:
@@ -111,11 +112,13 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
             np.attrs.append(t.text)
         elif k in ("ADJ", "NUM") and np.words and _noun_follows(toks, i) and (
                 all(map(_adjectival, np.words)) or (k == "ADJ" and t.text.endswith(("ed", "ing")))
+                or (np.counted and len(np.words) == 1 and not W._plural(np.words[0]))
                 or (k == "ADJ" and canonical_colour(t.text) and len(np.words) == 1 and _no_thing(np.words[0]))):
             # "a dapple grey horse": a noun that names no thing, before a colour, shades the colour
             # ("a girl gray dress" keeps the girl)
             # "heart shaped purse", "gray haired man": a noun and a participle make one adjective
             # "the solid white mouse", "silver 4 slice toaster": the nouns so far were modifiers
+            # "the two story gray bus": a singular noun after a number above one
             for w in np.words:
                 (np.attrs if canonical_colour(w) or w in W.ADJECTIVES else np.mods).append(w)
             np.words = []

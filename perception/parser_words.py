@@ -202,7 +202,7 @@ Y_NOUNS = frozenset(
 PLACE_NOUNS = frozenset(
     "base edge end side top bottom front back middle center centre corner rear foot tip surface "
     "inside outside rim head".split())
-COLOUR_SHADES = frozenset("light dark bright pale deep pastel neon dull".split())
+COLOUR_SHADES = frozenset("light dark bright pale deep pastel neon dull off".split())
 # "green color chair", "white coloured mug": after a colour these say nothing more
 COLOUR_FILLERS = frozenset("color colour colored coloured".split())
 # the second half of a compound adjective after a noun: "heart shaped purse", "gray haired man"
@@ -382,6 +382,15 @@ def _first_pass(words: list[str]) -> list[Tok]:
         if w == "in" and words[i + 1:i + 2] in (["color"], ["colour"]):
             i += 2
             continue
+        if w in COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in COLOURS:
+            toks.append(Tok("ADJ", f"{w} {words[i + 1]}"))
+            i += 2
+            continue                        # "light blue", "off white" ("off" is no preposition here)
+        focus = next((n for n in (3, 2) if words[i:i + n] in (["out", "of", "focus"], ["in", "focus"])), 0)
+        if focus:                           # "out of focus broccoli": how it looks, not where it is
+            toks.append(Tok("ADJ", " ".join(words[i:i + focus])))
+            i += focus
+            continue
         for table, kind in ((REFERENCE_PHRASES, "REF"), (FROM_PHRASES, "DIR")):
             n, val = _match(words, i, table)
             if n:
@@ -416,10 +425,6 @@ def _first_pass(words: list[str]) -> list[Tok]:
                 toks[-1].kind == "ADJ" and canonical_colour(toks[-1].text.split()[-1]))):
             toks[-1] = Tok("ADJ", toks[-1].text)
             i += 1
-            continue
-        if w in COLOUR_SHADES and i + 1 < len(words) and words[i + 1] in COLOURS:
-            toks.append(Tok("ADJ", f"{w} {words[i + 1]}"))
-            i += 2
             continue
         toks.append(_tag_word(w))
         i += 1
@@ -480,6 +485,8 @@ def _open_class(w: str) -> Tok:
     pos = wn.parts_of_speech(w)
     if pos and "n" not in pos and "a" in pos:
         return Tok("ADJ", w)
+    if pos == "r":
+        return Tok("ADV", w)            # "a beautifully restored truck", "an unusually straight banana"
     if not pos and _comparative(w, wn):
         return Tok("ADJ", w)            # "the taller white vase"
     if not pos and (verb := spelling.inflection(w, wn)) and not wn.is_noun(verb):
@@ -555,7 +562,8 @@ def tag(words: list[str]) -> list[Tok]:
         nxt = raw[i + 1].kind if i + 1 < len(raw) else ""
         k = t.kind
         # inside a noun phrase, also after "ADJ and" ("a gray and faded bag")
-        inside = prev in NP_INSIDE or prev == "" or (prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ")
+        inside = prev in NP_INSIDE or prev == "" or (prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ") \
+            or (prev == "ADV" and (len(out) < 2 or out[-2].kind in NP_INSIDE))     # "a fully grown sheep"
         if k == "THAT":
             k = "REL" if prev in ("NOUN", "ONE", "PRON") else ("DET" if t.text == "that" or nxt in _NOUNISH
                                                                else "REL")
@@ -569,8 +577,11 @@ def tag(words: list[str]) -> list[Tok]:
             else:
                 k = "POSW"
         elif k in ("ING", "ED", "VERBS"):
-            if inside and nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC"):
-                k = "ADJ"
+            if inside and (nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC")
+                           or (nxt == "ADV" and i + 2 < len(raw) and raw[i + 2].kind == "ADJ")):
+                k = "ADJ"                               # "an oddly shaped, slightly green vase"
+            elif prev == "PREP" and len(out) > 1 and nxt in ("NOUN", "ADJ") and k != "VERBS":
+                k = "ADJ"                               # "in boiling water", "a pair of racing skis"
             elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and t.text in COMPOUND_PARTICIPLES \
                     and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
                 k = "ADJ"                               # "heart shaped purse", "gray haired man"

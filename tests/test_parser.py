@@ -400,6 +400,20 @@ def test_one_folding_for_every_normaliser():
     ("a gray and camoflaged bag with a hook", "bag", ("gray", "camoflaged")),
     ("the dark brown and / or black cat", "cat", ("dark brown", "black")),
     ("the very big cup", "cup", ("big",)),
+    # an adverb WordNet knows only as one, before a participle or adjective, is never the head
+    ("a beautifully carved wooden bench", "bench", ("carved", "wooden")),
+    ("a fully grown brown horse next to the fence", "horse", ("grown", "brown")),
+    ("an oddly shaped , slightly green vase", "vase", ("shaped", "green")),
+    ("a neatly folded blue towel", "towel", ("folded", "blue")),
+    # a participle after a preposition describes the noun after it
+    ("a pair of matching shoes", "shoe", ("matching",)),
+    # a singular noun after a number above one is part of a compound adjective
+    ("the three story white building", "building", ("white",)),
+    ("the two door red car", "car", ("red",)),
+    # how a thing looks in the picture, not a place
+    ("out of focus dog behind the fence", "dog", ("out of focus",)),
+    ("the cat in focus", "cat", ("in focus",)),
+    ("an off white bowl", "bowl", ("off white",)),
 ])
 def test_the_head_of_real_peoples_descriptions(text, head, attrs):
     g = parse(text)
@@ -410,3 +424,16 @@ def test_a_side_of_a_thing_is_the_thing_on_that_side():
     g = parse("the left side of a parking meter")
     assert g.target_node().name == "parking meter"
     assert [(p.kind, p.node) for p in g.positionals] == [("leftmost", g.target)]
+
+
+def test_a_participle_after_a_preposition_describes_the_noun_it_precedes():
+    g = parse("the knife in boiling water")
+    assert g.target_node().name == "knife"
+    assert [(g.nodes[e.subject].name, e.predicate, g.nodes[e.object].name) for e in g.edges] == [("knife", "in", "water")]
+    assert g.nodes[g.edges[0].object].attributes == ("boiling",)
+
+
+def test_off_is_still_a_preposition_before_a_noun():
+    g = parse("the cup off the white table")
+    assert g.target_node().name == "cup"
+    assert [e.predicate for e in g.edges] == ["off"]

@@ -130,9 +130,21 @@ def test_a_part_named_with_its_whole_offers_the_whole_the_command_names(run_sess
     ((("person", (), 100), ("cake", (), 400)), "a nicely dressed man", 1),
     ((("tv", ("black",), 100), ("chair", (), 400)), "tv screen thats black", 1),
     ((("cat", ("black",), 100), ("dog", ("black",), 400)), "the dark brown and / or black cat", 1),
+    ((("truck", ("white",), 100), ("truck", ("red",), 400), ("car", ("red",), 700)),
+     "a lovingly restored old red truck", 2),
+    ((("horse", ("white",), 100), ("horse", ("brown",), 400)), "a fully grown brown horse", 2),
+    ((("bus", ("red",), 100), ("bus", ("gray",), 400)), "the two story gray bus", 2),
+    ((("bowl", ("white",), 100), ("bowl", ("blue",), 400)), "an off white bowl", 1),
 ])
 def test_the_head_of_a_long_description_is_found(run_session, objects, command, target):
     grounds_at_once(run_session, objects, command, target)
+
+
+def test_out_of_focus_is_how_a_thing_looks_not_where_it_is(run_session):
+    objects = (("dog", (), 100), ("sheep", (), 400), ("sheep", (), 700))
+    r = run_session(scene(*objects, relations=((2, "behind", 1),)), ["out of focus sheep behind the dog"])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", 2, 0)
 
 
 def test_one_of_the_cups_is_the_cups(run_session):
