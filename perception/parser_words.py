@@ -542,6 +542,15 @@ def _also_adjective(w: str) -> bool:
     return wn is not None and "a" in wn.parts_of_speech(w)
 
 
+def _colour_food(w: str) -> bool:
+    """A colour word whose usual thing is a food ("orange", "lemon", "lime", "olive")."""
+    from . import wordnet
+
+    wn = wordnet.get()
+    return wn is not None and bool(canonical_colour(w)) and any(
+        wn.lexname(i) == "noun.food" for i in wn.senses(w, dominant=True))
+
+
 def _wordnet_noun(w: str) -> bool:
     from . import wordnet
 
@@ -591,6 +600,10 @@ def tag(words: list[str]) -> list[Tok]:
             elif prev == "ADJ" and out[-1].text in NOUNY_ADJECTIVES and not canonical_colour(out[-1].text) \
                     and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
                 out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
+                k = "VERB"
+            elif prev == "ADJ" and nxt in ("PREP", "DET", "POS") and (len(out) < 2 or out[-2].kind == "DET") \
+                    and k != "VERBS" and _colour_food(out[-1].text):
+                out[-1] = Tok("NOUN", out[-1].text)     # "the orange sitting in a bowl": the fruit
                 k = "VERB"
             elif (prev in ("DET", "ADJ", "POSS") or (prev == "POSW" and i + 1 < len(raw)
                                                       and raw[i + 1].text == "of")) and k != "VERBS":

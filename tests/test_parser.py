@@ -414,6 +414,10 @@ def test_one_folding_for_every_normaliser():
     ("out of focus dog behind the fence", "dog", ("out of focus",)),
     ("the cat in focus", "cat", ("in focus",)),
     ("an off white bowl", "bowl", ("off white",)),
+    # a colour word whose usual thing is a food, before a participle that starts a relation
+    ("the orange sitting in a bowl", "orange", ()),
+    ("a lemon placed on the table", "lemon", ()),
+    ("the orange cup sitting on the table", "cup", ("orange",)),
 ])
 def test_the_head_of_real_peoples_descriptions(text, head, attrs):
     g = parse(text)

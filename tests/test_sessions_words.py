@@ -140,6 +140,13 @@ def test_the_head_of_a_long_description_is_found(run_session, objects, command, 
     grounds_at_once(run_session, objects, command, target)
 
 
+def test_an_orange_sitting_in_a_bowl_is_the_fruit(run_session):
+    objects = (("orange", (), 100), ("bowl", ("white",), 100), ("cup", ("orange",), 700))
+    r = run_session(scene(*objects, relations=((1, "in", 2),)), ["the orange sitting in the bowl"])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", 1, 0)
+
+
 def test_out_of_focus_is_how_a_thing_looks_not_where_it_is(run_session):
     objects = (("dog", (), 100), ("sheep", (), 400), ("sheep", (), 700))
     r = run_session(scene(*objects, relations=((2, "behind", 1),)), ["out of focus sheep behind the dog"])
