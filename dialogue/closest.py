@@ -24,6 +24,7 @@ CLOSE_WORDNET = 0.85     # Wu-Palmer: goat/sheep 0.94, dog/cat 0.86; keyboard/mi
 CLOSE_EMBEDDING = 0.6    # cosine alone: planter/potted plant 0.61, lamb/sheep 0.74; purse/backpack 0.59
 AGREE_EMBEDDING = 0.4    # cosine that must back a WordNet closeness: dog/cat 0.66, spoon/fork 0.45; purse/cup 0.38
 _NAMED_BY_WORD = 0.9     # "clock radio" for a clock, "tv cabinet" for a tv stand
+_NAMED_WHOLE = 1.0       # "the arm of the man", "the hood of the car": the whole named
 
 
 def _name_words(obj: SceneObject) -> set[str]:
@@ -39,7 +40,9 @@ def name_closeness(node: Node, obj: SceneObject, sim: Similarity, wholes: tuple[
     if said_words & _name_words(obj):
         best, how = _NAMED_BY_WORD, "word"
     if any(sim.name(w, obj.names).ok for w in wholes):
-        best, how = _NAMED_BY_WORD, "whole"
+        # the command names the whole ("the hood of the car"): nothing is closer than it, however
+        # near another sense of the part's word comes to another object (a hood is also a hoodlum)
+        return _NAMED_WHOLE, "whole"
     wn = sim.wordnet()
     for n in obj.names:
         cos = sim.cosine(node.name, n) if sim.use_embeddings else 0.0

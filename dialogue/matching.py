@@ -20,7 +20,8 @@ from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positi
 from .closest import modifier_fit, name_closeness
 from .similarity import Similarity, WordMatch
 
-__all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among", "wholes_of"]
+__all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among", "wholes_of",
+           "reads_as_part", "STRONG_NAMES"]
 
 _SYMMETRIC = {"next to", "against"}
 
@@ -131,7 +132,7 @@ def _feature(edge: Edge, graph: LanguageGraph, obj: SceneObject, scene: SceneGra
 
 
 _MODIFIER_WEIGHT = 0.02
-_STRONG_NAMES = frozenset({"exact", "alias", "synonym", "hypernym", "generic"})
+STRONG_NAMES = frozenset({"exact", "alias", "synonym", "hypernym", "generic"})
 
 
 def _prefer_named(kept: list[Candidate], graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> list[Candidate]:
@@ -140,7 +141,7 @@ def _prefer_named(kept: list[Candidate], graph: LanguageGraph, scene: SceneGraph
     ("the tv stand" before another stand)."""
     if len(kept) < 2:
         return kept
-    strong = [c for c in kept if c.name_how in _STRONG_NAMES]
+    strong = [c for c in kept if c.name_how in STRONG_NAMES]
     if strong and len(strong) < len(kept):
         kept = strong
     node = graph.target_node()
@@ -158,7 +159,13 @@ def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: lis
     what of the rest of the command they fit. Scored by closeness."""
     node = graph.target_node()
     fit_ids = {c.object_id for c in fits}
-    near = {o.id: name_closeness(node, o, sim, _named_wholes(graph))[0] for o in scene.objects}
+    wholes = _named_wholes(graph)
+    near = {o.id: name_closeness(node, o, sim, wholes)[0] for o in scene.objects}
+    if wholes:      # "the hood of the red car": a whole whose attributes the command contradicts is less near
+        said = [graph.nodes[e.subject] for e in graph.edges if e.object == graph.target and e.predicate == "has"]
+        fitting = {o.id for n in said for o in matching_objects(n, scene, sim)}
+        near = {i: c - 2 * _CLOSE_MARGIN if c > 0 and i not in fitting and any(
+            sim.name(n.name, scene.object(i).names).ok for n in said) else c for i, c in near.items()}
     top = max(near.values(), default=0.0)
     out = []
     for o in scene.objects:
@@ -182,6 +189,14 @@ def wholes_of(graph: LanguageGraph, sim: Similarity) -> tuple[str, ...]:
         return named
     wn = sim.wordnet()
     return wn.wholes(graph.target_node().name) if wn is not None else ()
+
+
+def reads_as_part(graph: LanguageGraph, sim: Similarity) -> bool:
+    """Whether the command names the whole its target is a part of, and WordNet has the target's
+    word as a part of it ("the hood of the car"): then the word is read as that part only."""
+    wn = sim.wordnet()
+    name = graph.target_node().name
+    return wn is not None and any(wn.is_part_of(name, w) for w in _named_wholes(graph))
 
 
 def _named_wholes(graph: LanguageGraph) -> tuple[str, ...]:
@@ -216,6 +231,10 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
     trace: list[str] = []
     pool = [(o, sim.name(node.name, o.names)) for o in scene.objects]
     named = [(o, m) for o, m in pool if m.ok]
+    if named and reads_as_part(graph, sim):
+        # "the hood of the car": the word is read as the part, so another sense of it names no
+        # object as a kind (a hood is also a hoodlum, a kind of person)
+        named = [(o, m) for o, m in named if m.how in STRONG_NAMES]
     trace.append(f"name '{node.name}': {len(named)} objects")
     missing = None
     if named:

@@ -334,20 +334,22 @@ def predicates_opposite(a: str, b: str) -> bool:
 
 # --- what people call a detector's classes -------------------------------------------------------
 # COCO class -> the everyday names a person uses for it; a detector's objects carry them as aliases
+# (what COCO's annotators put under the class where WordNet files it elsewhere: a scooter or a
+# urinal is labelled motorcycle or toilet, a ship boat; product names: a macbook is a laptop)
 _EVERYDAY: dict[str, tuple[str, ...]] = {
     "person": ("man", "woman", "boy", "girl", "guy", "lady", "kid", "child", "people", "baby", "gentleman",
                "player", "someone", "human"),
     "couch": ("sofa", "settee"), "dining table": ("table", "desk", "kitchen table", "counter"),
     "tv": ("monitor", "screen", "television", "display"), "cup": ("mug", "glass", "coffee cup", "teacup"),
-    "wine glass": ("glass", "goblet"), "cell phone": ("phone", "mobile", "smartphone", "telephone"),
-    "laptop": ("computer", "notebook"), "remote": ("remote control", "controller", "clicker"),
-    "potted plant": ("plant", "flower pot", "houseplant"), "oven": ("stove", "cooker", "range"),
+    "wine glass": ("glass", "goblet"), "cell phone": ("phone", "mobile", "smartphone", "telephone", "iphone"),
+    "laptop": ("computer", "notebook", "macbook"), "remote": ("remote control", "controller", "clicker", "wiimote"),
+    "potted plant": ("plant", "flower pot", "houseplant", "planter"), "oven": ("stove", "cooker", "range"),
     "refrigerator": ("fridge",), "bottle": ("water bottle", "jar"), "bowl": ("dish",),
-    "motorcycle": ("motorbike",), "bicycle": ("bike",), "teddy bear": ("teddy", "bear", "stuffed animal", "toy"),
+    "motorcycle": ("motorbike", "scooter"), "bicycle": ("bike",), "teddy bear": ("teddy", "bear", "stuffed animal", "toy"),
     "handbag": ("bag", "purse"), "backpack": ("bag", "rucksack"), "suitcase": ("bag", "luggage"),
-    "chair": ("seat", "stool"), "bed": ("mattress",), "toilet": ("loo",), "sink": ("basin",),
+    "chair": ("seat", "stool"), "bed": ("mattress",), "toilet": ("loo", "urinal"), "sink": ("basin",),
     "book": ("notebook",), "clock": ("watch",), "vase": ("pot",), "donut": ("doughnut",), "sports ball": ("ball",),
-    "hot dog": ("hotdog", "sausage"), "car": ("automobile",), "truck": ("lorry",), "airplane": ("plane",),
+    "hot dog": ("hotdog", "sausage"), "car": ("automobile",), "truck": ("lorry",), "airplane": ("plane",), "boat": ("ship", "sailboat"),
     "mouse": ("computer mouse",), "keyboard": ("computer keyboard",), "knife": ("blade",), "spoon": ("teaspoon",),
     "dog": ("puppy",), "cat": ("kitten", "kitty"), "cake": ("pastry",), "scissors": ("scissor",),
 }

@@ -283,6 +283,32 @@ class WordNet:
         out.pop(self.noun_lemma(noun) or noun, None)
         return tuple(out)
 
+    def is_part_of(self, part: str, whole: str, max_steps: int = 3) -> bool:
+        """Whether some thing sense of ``part``, usual or not, is (within ``max_steps`` part
+        holonyms) a part of a usual sense of ``whole`` or of something it is a kind of: the
+        "hood" of a car is its bonnet (and no hoodlum), a bike's "wheel" the wheeled vehicle's; a
+        part of the body is a person's (as in :meth:`wholes`)."""
+        usual = self.senses(whole, dominant=True)
+        wholes = {a for i in usual for a in self.ancestors(i)}
+        if not wholes:
+            return False
+        frontier = list(self.senses(part, limit=16))
+        if any(self.lexname(i) == "noun.body" for i in frontier) and any(self.lexname(i) == "noun.person" for i in usual):
+            return True
+        seen = set(frontier)
+        for _ in range(max_steps):
+            nxt = []
+            for i in frontier:
+                row = self._rows[i]
+                for h in (row[4] if len(row) > 4 else ()):
+                    if h in wholes:
+                        return True
+                    if h not in seen:
+                        seen.add(h)
+                        nxt.append(h)
+            frontier = nxt
+        return False
+
     def ancestors(self, index: int) -> dict[int, int]:
         """Every hypernym (instance hypernyms too) of a synset with its distance; itself at 0."""
         hit = self._ancestors.get(index)

@@ -79,14 +79,20 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
     whole = near = 0
     rows = []               # per expression: (strict, resolved, with offers, false strict, false resolved, false in image)
     offered = _offer_check(use_wordnet)
+    try:
+        from dialogue.matching import STRONG_NAMES as strong
+        from dialogue.matching import reads_as_part as as_part
+    except ImportError:     # the code before the part reading (for a "before" figure)
+        strong, as_part = frozenset(), (lambda g, sim: False)
     t0 = time.perf_counter()
     for item in items:
         text, cat = item["refexp"], item["target_category"]
         g = parse(text)
         head = "" if g.is_empty else g.target_node().name
         m = mapped.match(head, cat) if head else None
-        ok = m is not None and m.ok and m.how != "generic"
-        heads = mapped.categories(head)
+        part = bool(head) and as_part(g, sim)      # "the hood of the car": only the part's names count
+        ok = m is not None and m.ok and m.how != "generic" and not (part and m.how not in strong)
+        heads = mapped.categories(head, strong if part else None)
         # the names the matcher falls back to when no object has the head's name: the whole it is part of
         names = [head] if heads or not head else wholes(g, sim)
         reached = set().union(*(mapped.categories(n) for n in names)) if names else set()
@@ -147,12 +153,13 @@ class _Mapper:
             names = self.names[cat] = (cat, normalise_name(cat), *everyday_names(cat))
         return self.sim.name(said, names)
 
-    def categories(self, said: str) -> frozenset[str]:
+    def categories(self, said: str, only: frozenset[str] | None = None) -> frozenset[str]:
+        """``only``: the ways of matching that count (the matcher's strong names for a part)."""
         hit = self._cache.get(said)
         if hit is None:
-            hit = frozenset(c for c in self.names if _good(self.match(said, c))) if said else frozenset()
+            hit = {c: self.match(said, c).how for c in self.names if _good(self.match(said, c))} if said else {}
             self._cache[said] = hit
-        return hit
+        return frozenset(c for c, how in hit.items() if only is None or how in only)
 
 
 def _good(m) -> bool:

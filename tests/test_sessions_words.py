@@ -121,6 +121,29 @@ def test_a_part_named_with_its_whole_offers_the_whole_the_command_names(run_sess
     assert result(r) == ("grounded", 1, 1)
 
 
+def test_a_part_of_a_named_whole_is_read_as_the_part_not_as_another_sense(run_session):
+    # "hood" is usually a hoodlum (a kind of person); of a car it is the bonnet: the whole is offered,
+    # the one whose colour the command gives
+    r = run_session(scene(("person", (), 100), ("car", ("blue",), 400), ("car", ("red",), 700)),
+                    ["the hood of the red car", "yes"])
+    assert flow(r) == ASKED_YES, said(r)
+    assert said(r)[0] == "I can't see a hood. Do you mean the red car?"
+    assert result(r) == ("grounded", 3, 1)
+
+
+# --- what a detector's class covers that WordNet files elsewhere, and product names ----------------
+@pytest.mark.parametrize("objects, command, target", [
+    ((("person", (), 100), ("boat", (), 400), ("motorcycle", (), 700)), "the scooter", 3),
+    ((("book", (), 100), ("laptop", (), 400)), "the macbook", 2),
+    ((("car", (), 100), ("boat", (), 400)), "the ship", 2),
+    ((("sink", (), 100), ("toilet", (), 400)), "the urinal", 2),
+    ((("cell phone", (), 100), ("remote", (), 400)), "the wiimote", 2),
+    ((("person", (), 100), ("potted plant", (), 400), ("vase", (), 700)), "the planter", 2),
+])
+def test_what_a_detector_class_covers_grounds_it_at_once(run_session, objects, command, target):
+    grounds_at_once(run_session, objects, command, target)
+
+
 # --- the head of a long description ---------------------------------------------------------------
 @pytest.mark.parametrize("objects, command, target", [
     ((("pizza", (), 100), ("dining table", (), 400), ("cup", (), 700)), "a slightly eaten pizza", 1),

@@ -94,6 +94,15 @@ def test_wholes_come_from_part_holonyms_and_body_parts_and_clothing_are_a_person
     assert "tabletop" not in wn.wholes("tabletop")
 
 
+def test_a_part_is_found_in_any_of_its_senses_and_of_the_wholes_kinds():
+    wn = need_wordnet()
+    assert wn.is_part_of("hood", "car")             # the bonnet, though "hood" is usually a hoodlum
+    assert wn.is_part_of("wheel", "bicycle")        # a part of a wheeled vehicle, which a bicycle is
+    assert wn.is_part_of("leg", "table") and wn.is_part_of("arm", "man")
+    assert not wn.is_part_of("tie", "man") and not wn.is_part_of("cup", "table")
+    assert not wn.is_part_of("hood", "blorft") and not wn.is_part_of("blorft", "car")
+
+
 def test_young_animals_are_kinds_of_their_animal_from_the_glosses():
     wn = need_wordnet()
     for young, animal in (("lamb", "sheep"), ("foal", "horse"), ("kitten", "cat"), ("puppy", "dog")):
