@@ -489,6 +489,9 @@ def _open_class(w: str) -> Tok:
         return Tok("ADV", w)            # "a beautifully restored truck", "an unusually straight banana"
     if not pos and _comparative(w, wn):
         return Tok("ADJ", w)            # "the taller white vase"
+    if not pos and w.startswith("un") and len(w) >= 6 and (
+            "a" in wn.parts_of_speech(w[2:]) or spelling.inflection(w[2:], wn)):
+        return Tok("ADJ", w)            # "the uneaten slice", "an unpeeled banana": not and a participle
     if not pos and (verb := spelling.inflection(w, wn)) and not wn.is_noun(verb):
         return Tok("VERBS" if w.endswith("s") else "ING" if w.endswith("ing") else "ED", w)   # "follows"
     if not pos and (ordinal := closest_word(w, _LONG_ORDINALS)):

@@ -418,6 +418,9 @@ def test_one_folding_for_every_normaliser():
     ("the orange sitting in a bowl", "orange", ()),
     ("a lemon placed on the table", "lemon", ()),
     ("the orange cup sitting on the table", "cup", ("orange",)),
+    # "un" before a participle or adjective WordNet lacks as a whole word
+    ("an unpeeled banana on the plate", "banana", ("unpeeled",)),
+    ("the uneaten half of the sandwich", "sandwich", ("uneaten", "half")),
 ])
 def test_the_head_of_real_peoples_descriptions(text, head, attrs):
     g = parse(text)
