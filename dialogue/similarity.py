@@ -178,6 +178,8 @@ class Similarity:
             return WordMatch(1.0, "exact")
         if lexicon.is_generic(said):
             return WordMatch(0.5, "generic")
+        if _other_class(said, own or name):
+            return NONE     # "book" names no laptop through its "notebook": the classes exclude each other
         if name in lexicon.synonyms_of(said):
             return WordMatch(0.95, "synonym")
         if lexicon.hypernym_covers(said, name):

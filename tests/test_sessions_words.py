@@ -131,6 +131,16 @@ def test_a_part_of_a_named_whole_is_read_as_the_part_not_as_another_sense(run_se
     assert result(r) == ("grounded", 3, 1)
 
 
+def test_a_class_name_never_names_another_class_through_a_synonym_of_its_alias(run_session):
+    # "book" and the laptop's alias "notebook" are lexicon synonyms (a paper notebook), but a book
+    # is a detector class of its own: the laptop is no book
+    r = run_session(scene(("laptop", (), 100), ("book", (), 400)), ["the book"])
+    assert flow(r) == STRAIGHT, said(r)
+    assert result(r) == ("grounded", 2, 0)
+    r = run_session(scene(("laptop", (), 100), ("cup", (), 400)), ["the book"])
+    assert said(r)[0] == "I can't see a book. I can see: a laptop, a cup.", said(r)
+
+
 # --- what a detector's class covers that WordNet files elsewhere, and product names ----------------
 @pytest.mark.parametrize("objects, command, target", [
     ((("person", (), 100), ("boat", (), 400), ("motorcycle", (), 700)), "the scooter", 3),
