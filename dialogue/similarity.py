@@ -178,12 +178,12 @@ class Similarity:
             return WordMatch(1.0, "exact")
         if lexicon.is_generic(said):
             return WordMatch(0.5, "generic")
+        if lexicon.hypernym_covers(said, name):
+            return WordMatch(0.9, "hypernym")
         if _other_class(said, own or name):
             return NONE     # "book" names no laptop through its "notebook": the classes exclude each other
         if name in lexicon.synonyms_of(said):
             return WordMatch(0.95, "synonym")
-        if lexicon.hypernym_covers(said, name):
-            return WordMatch(0.9, "hypernym")
         wn = self.wordnet()
         if wn is not None:
             m = wordnet_match(wn, said, name, own, others)
@@ -323,10 +323,13 @@ def _any_depth(name: str) -> bool:
 
 
 def _other_class(said: str, own: str) -> bool:
-    """Whether the said word is one detector class's name and the object's own name another's."""
-    classes = lexicon.detector_classes()
-    said = lexicon.normalise_name(said)
-    return said in classes and own in classes and said != own
+    """Whether the said word names detector classes (as their class name or an everyday name) and
+    the object's own name is another class: "vase" names no bottle, nor "controller" (a remote's)
+    a person, nor "scooter" (a motorcycle's) a boat, whatever WordNet's other senses say."""
+    if own not in lexicon.detector_classes():
+        return False
+    named = lexicon.classes_named(said)
+    return bool(named) and own not in named
 
 
 def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None,

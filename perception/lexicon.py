@@ -14,7 +14,7 @@ from .predicates import inverse_groups, predicate_group, predicates_opposite  # 
 from .vocabulary import fold_text
 
 __all__ = [
-    "everyday_names", "detector_classes", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
+    "everyday_names", "detector_classes", "classes_named", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
     "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite", "inverse_groups",
     "COLOURS", "GENERIC_NOUNS",
 ]
@@ -290,7 +290,7 @@ _EVERYDAY: dict[str, tuple[str, ...]] = {
     "laptop": ("computer", "notebook", "macbook"), "remote": ("remote control", "controller", "clicker", "wiimote"),
     "potted plant": ("plant", "flower pot", "houseplant", "planter"), "oven": ("stove", "cooker", "range"),
     "refrigerator": ("fridge",), "bottle": ("water bottle", "jar"), "bowl": ("dish",),
-    "motorcycle": ("motorbike", "scooter"), "bicycle": ("bike",), "teddy bear": ("teddy", "bear", "stuffed animal", "toy"),
+    "motorcycle": ("motorbike", "scooter", "bike"), "bicycle": ("bike",), "teddy bear": ("teddy", "bear", "stuffed animal", "toy"),
     "handbag": ("bag", "purse"), "backpack": ("bag", "rucksack"), "suitcase": ("bag", "luggage"),
     "chair": ("seat", "stool"), "bed": ("mattress",), "toilet": ("loo", "urinal"), "sink": ("basin",),
     "book": ("notebook",), "clock": ("watch",), "vase": ("pot",), "donut": ("doughnut",), "sports ball": ("ball",),
@@ -346,6 +346,13 @@ def object_nouns() -> frozenset[str]:
 
 def _detector_class_words() -> set[str]:
     return {w for name in detector_classes() for w in name.split()}
+
+
+@functools.lru_cache(maxsize=4096)
+def classes_named(word: str) -> frozenset[str]:
+    """The detector classes a word is the name or an everyday name of ("bear": bear and teddy bear)."""
+    w = normalise_name(word)
+    return frozenset(c for c in detector_classes() if w == c or w in _EVERYDAY.get(c, ()))
 
 
 @functools.lru_cache(maxsize=1)

@@ -107,9 +107,16 @@ _A_DESPITE_VOWEL = ("uni", "use", "usu", "uten", "eu", "one", "once", "ewe", "uk
 _AN_DESPITE_CONSONANT = ("hour", "honest", "honour", "honor", "heir")
 
 
+_INDEFINITE = {"someone": "anyone", "somebody": "anyone", "anyone": "anyone", "anybody": "anyone",
+               "something": "anything", "anything": "anything"}
+
+
 def with_article(noun: str) -> str:
-    """'unicorn' -> 'a unicorn', 'apple' -> 'an apple', 'hour glass' -> 'an hour glass'."""
+    """'unicorn' -> 'a unicorn', 'apple' -> 'an apple', 'hour glass' -> 'an hour glass';
+    'someone' -> 'anyone' (as in "I can't see anyone")."""
     low = noun.lower()
+    if low in _INDEFINITE:
+        return _INDEFINITE[low]
     vowel = low[:1] in ("a", "e", "i", "o", "u")
     if vowel and low.startswith(_A_DESPITE_VOWEL):
         vowel = False

@@ -188,6 +188,7 @@ def test_understand_with_no_question_open_parses_a_command_once(demo, sim):
 @pytest.mark.parametrize("noun, said", [
     ("unicorn", "a unicorn"), ("apple", "an apple"), ("umbrella", "an umbrella"), ("hour glass", "an hour glass"),
     ("European plug", "a European plug"), ("cup", "a cup"), ("one-way sign", "a one-way sign"),
+    ("someone", "anyone"), ("something", "anything"),
 ])
 def test_the_article_follows_the_sound(noun, said):
     from perception.vocabulary import with_article

@@ -141,6 +141,25 @@ def test_a_class_name_never_names_another_class_through_a_synonym_of_its_alias(r
     assert said(r)[0] == "I can't see a book. I can see: a laptop, a cup.", said(r)
 
 
+@pytest.mark.parametrize("objects, command", [
+    ((("person", (), 100), ("cup", (), 400)), "the controller"),    # a remote's; also an accountant
+    ((("person", (), 100), ("cup", (), 400)), "the blade"),         # a knife's; also a dashing young man
+    ((("boat", (), 100), ("cup", (), 400)), "the scooter"),         # a motorcycle's; also a water scooter
+    ((("bench", (), 100), ("cup", (), 400)), "the settee"),         # a couch's
+    ((("dog", (), 100), ("cup", (), 400)), "the stuffed animal"),   # a teddy bear's
+])
+def test_an_everyday_name_of_one_class_never_grounds_another_class(run_session, objects, command):
+    r = run_session(scene(*objects), [command])
+    assert said(r)[0].startswith(f"I can't see a {command.split(' ', 1)[1]}."), said(r)
+    assert "grounded" not in flow(r)
+
+
+def test_a_bike_is_a_bicycle_or_a_motorcycle(run_session):
+    r = run_session(scene(("bicycle", (), 100), ("motorcycle", (), 400)), ["the bike", "the second one"])
+    assert said(r)[0] == "Do you mean the bicycle or the motorcycle?"
+    assert result(r) == ("grounded", 2, 1)
+
+
 # --- what a detector's class covers that WordNet files elsewhere, and product names ----------------
 @pytest.mark.parametrize("objects, command, target", [
     ((("person", (), 100), ("boat", (), 400), ("motorcycle", (), 700)), "the scooter", 3),
