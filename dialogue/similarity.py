@@ -374,9 +374,27 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
         # steering wheel, two links under the controls)
         steps = 1 if own and own != n and not wn.kin_senses(senses, own, others) else (
             None if _any_depth(n) or _any_depth(name) else KIND_STEPS)
-        if wn.is_kind_of(said, n, max_steps=steps, other_senses=senses):
+        # WordNet's file of people holds some that its hypernyms do not make persons ("driver":
+        # an operator, a causal agent): for a name that is a person itself, the file decides
+        filed_person = n in _ANY_DEPTH and any(wn.lexname(i) == "noun.person" for i in usual)
+        if filed_person or wn.is_kind_of(said, n, max_steps=steps, other_senses=senses):
+            if (n in _ANY_DEPTH or _person(wn, senses)) and _made_thing_too(wn, said):
+                return None     # "the fan", "the speaker", "the pitcher": no person is taken for a thing
             return WordMatch(0.86, "kind")
     return None
+
+
+def _person(wn: "wordnet.WordNet", senses: tuple[int, ...]) -> bool:
+    """Whether every one of the senses is a person (a kind of WordNet's person, or it)."""
+    person = wn.senses("person", limit=1)
+    return bool(senses) and bool(person) and all(person[0] in wn.ancestors(i) for i in senses)
+
+
+def _made_thing_too(wn: "wordnet.WordNet", said: str) -> bool:
+    """Whether the word also names a made thing among its three first senses ("fan", "speaker",
+    "pitcher", "hood"; not "driver", whose golf club comes fourth): a robot asked for one must
+    not reach for a person."""
+    return any(wn.lexname(i) == "noun.artifact" for i in wn.senses(said, limit=3))
 
 
 def cache_size() -> int:

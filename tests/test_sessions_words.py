@@ -154,6 +154,18 @@ def test_an_everyday_name_of_one_class_never_grounds_another_class(run_session, 
     assert "grounded" not in flow(r)
 
 
+@pytest.mark.parametrize("command", ["the fan", "the speaker", "the pitcher", "the guard", "the ruler"])
+def test_a_word_that_also_names_a_made_thing_never_grounds_a_person_at_once(run_session, command):
+    # a fan, a loudspeaker, a jug, a safety guard, a rule: a robot asked for one must not reach for a person
+    r = run_session(scene(("person", (), 100), ("cup", (), 400)), [command, "no"])
+    assert said(r)[0].startswith(f"I can't see a {command.split(' ', 1)[1]}."), said(r)
+    assert "grounded" not in flow(r)
+
+
+def test_a_driver_is_a_person_though_wordnet_files_it_under_operators(run_session):
+    grounds_at_once(run_session, (("car", (), 100), ("person", (), 400)), "the driver", 2)
+
+
 def test_a_bike_is_a_bicycle_or_a_motorcycle(run_session):
     r = run_session(scene(("bicycle", (), 100), ("motorcycle", (), 400)), ["the bike", "the second one"])
     assert said(r)[0] == "Do you mean the bicycle or the motorcycle?"
