@@ -159,13 +159,13 @@ def _closest(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, fits: lis
     what of the rest of the command they fit. Scored by closeness."""
     node = graph.target_node()
     fit_ids = {c.object_id for c in fits}
-    wholes = _named_wholes(graph)
-    near = {o.id: name_closeness(node, o, sim, wholes)[0] for o in scene.objects}
-    if wholes:      # "the hood of the red car": a whole whose attributes the command contradicts is less near
-        said = [graph.nodes[e.subject] for e in graph.edges if e.object == graph.target and e.predicate == "has"]
-        fitting = {o.id for n in said for o in matching_objects(n, scene, sim)}
-        near = {i: c - 2 * _CLOSE_MARGIN if c > 0 and i not in fitting and any(
-            sim.name(n.name, scene.object(i).names).ok for n in said) else c for i, c in near.items()}
+    near = {o.id: name_closeness(node, o, sim, _named_wholes(graph))[0] for o in scene.objects}
+    for whole in _whole_nodes(graph):
+        # "the hood of the red car": a whole whose attributes the command contradicts is less near
+        fitting = {o.id for o in matching_objects(whole, scene, sim)}
+        for o in scene.objects:
+            if near[o.id] > 0 and o.id not in fitting and sim.name(whole.name, o.names).ok:
+                near[o.id] -= 2 * _CLOSE_MARGIN
     top = max(near.values(), default=0.0)
     out = []
     for o in scene.objects:
@@ -199,8 +199,13 @@ def reads_as_part(graph: LanguageGraph, sim: Similarity) -> bool:
     return wn is not None and any(wn.is_part_of(name, w) for w in _named_wholes(graph))
 
 
+def _whole_nodes(graph: LanguageGraph) -> list[Node]:
+    """The wholes the command names for its target ("the arm of the man", "the man's arm")."""
+    return [graph.nodes[e.subject] for e in graph.edges if e.object == graph.target and e.predicate == "has"]
+
+
 def _named_wholes(graph: LanguageGraph) -> tuple[str, ...]:
-    return tuple(graph.nodes[e.subject].name for e in graph.edges if e.object == graph.target and e.predicate == "has")
+    return tuple(n.name for n in _whole_nodes(graph))
 
 
 def fold_regions(graph: LanguageGraph, scene: SceneGraph, sim: Similarity) -> LanguageGraph:
