@@ -13,18 +13,18 @@ __all__ = ["TextChannel", "ScriptedChannel", "demo_scene_path", "main"]
 
 def __getattr__(name: str):
     if name in ("TextChannel", "ScriptedChannel"):
-        from . import channels
+        from assistant import channels
 
         return getattr(channels, name)
     if name == "demo_scene_path":
-        from .paths import demo_scene_path
+        from assistant.paths import demo_scene_path
 
         return demo_scene_path
     raise AttributeError(f"module 'assistant' has no attribute {name!r}")
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .cli import main as cli_main
+    from assistant.cli import main as cli_main
 
     return cli_main(argv)
 

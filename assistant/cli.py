@@ -13,7 +13,7 @@ import os
 import sys
 from pathlib import Path
 
-from .argtypes import OneLineParser, finite_float, nonneg_int, positive_float, positive_int, unit_float
+from assistant.argtypes import OneLineParser, finite_float, nonneg_int, positive_float, positive_int, unit_float
 
 __all__ = ["main", "build_parser"]
 
@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
     src.add_argument("--frames", type=int, default=3,
                      help="--camera: detections voted over this many consecutive frames per command (default 3)")
-    from .evaluate import add_look_arguments
+    from assistant.evaluate import add_look_arguments
 
     add_look_arguments(p)
     g = p.add_argument_group("grounding")
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; every way it ends is a line and an exit status, never a traceback:
     2 for a start-up problem, 128 + the signal for SIGINT/SIGTERM/SIGHUP before a session runs
     (during one they end it like Ctrl-C: the open command gets its result line)."""
-    from .signals import Stop, stop_on_signals
+    from assistant.signals import Stop, stop_on_signals
 
     if sys.stderr is None:  # 2>&- : say nothing rather than fail on every message
         sys.stderr = open(os.devnull, "w")
@@ -117,13 +117,13 @@ def _signal_name(exc: BaseException) -> str:
 def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "eval":
-        from .evaluate import main as eval_main
+        from assistant.evaluate import main as eval_main
         return eval_main(argv[1:])
     if argv and argv[0] == "serve":
-        from .serve import main as serve_main
+        from assistant.serve import main as serve_main
         return serve_main(argv[1:])
     if argv and argv[0] == "scene":
-        from .scene_cmd import main as scene_main
+        from assistant.scene_cmd import main as scene_main
         return scene_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
@@ -171,7 +171,7 @@ def _options(args: argparse.Namespace):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .wiring import SceneSource, WiringError
+    from assistant.wiring import SceneSource, WiringError
 
     chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x) is not None]
     if len(chosen) > 1:
@@ -194,11 +194,11 @@ def _run(args: argparse.Namespace) -> int:
 def _run_with(args: argparse.Namespace, source, options) -> int:
     from dialogue.engine import DialogueEngine
     from dialogue.session import SessionLog
-    from dialogue.similarity import Similarity, SimilarityError
-    from perception import wordnet
+    from dialogue.grounding.similarity import Similarity, SimilarityError
+    from perception.language import wordnet
 
-    from .paths import default_log_path
-    from .wiring import AnnotatingChannel, WiringError, make_channel
+    from assistant.paths import default_log_path
+    from assistant.wiring import AnnotatingChannel, WiringError, make_channel
 
     try:
         scene, image = source.next()
@@ -267,7 +267,7 @@ def _sessions(source, scene, image, engine, channel, annotate, log, options, sim
     from dialogue.engine import DialogueEngine
     from dialogue.session import Session
 
-    from .wiring import WiringError
+    from assistant.wiring import WiringError
 
     if not source.live:
         Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting).run()

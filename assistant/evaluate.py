@@ -17,9 +17,9 @@ from dialogue.channel import Channel
 from dialogue.options import POLICIES, DialogueOptions
 from perception.scene import BoxXYWH, SceneGraph, iou
 
-from .channels import ScriptedChannel
-from .simuser import SimulatedUser
-from .suite import CATEGORIES, Case, SuiteError, load_suite
+from assistant.channels import ScriptedChannel
+from assistant.simuser import SimulatedUser
+from assistant.suite import CATEGORIES, Case, SuiteError, load_suite
 
 __all__ = ["CaseResult", "Evaluation", "evaluate", "main"]
 
@@ -96,7 +96,7 @@ def _histogram(rows: list[CaseResult]) -> dict[str, int]:
 
 class _Scenes:
     """Scene graphs per source, built once (photos go through the detector once per image; their
-    :class:`~perception.second_look.FrameEvidence` is kept for the second look of every case)."""
+    :class:`~perception.vision.second_look.FrameEvidence` is kept for the second look of every case)."""
 
     def __init__(self, detector=None, look=None) -> None:
         self._cache: dict[tuple[str, str], SceneGraph | str] = {}
@@ -109,7 +109,7 @@ class _Scenes:
         ev = self.evidence.get((str(case.source), str(case.image_id)))
         if ev is None:
             return None
-        from perception.second_look import SecondLook
+        from perception.vision.second_look import SecondLook
 
         return SecondLook(ev, scene, on_scene=on_scene)
 
@@ -124,15 +124,15 @@ class _Scenes:
             return f"missing {case.kind} file {case.source}"
         try:
             if case.image is not None:
-                from perception.image_graph import scene_from_image
+                from perception.vision.image_graph import scene_from_image
 
                 if self.look is None:
                     return scene_from_image(str(case.image), self.detector)
                 from dataclasses import replace
 
-                from perception.camera import read_image
-                from perception.image_graph import default_detector
-                from perception.second_look import FrameEvidence
+                from perception.vision.camera import read_image
+                from perception.vision.image_graph import default_detector
+                from perception.vision.second_look import FrameEvidence
 
                 ev = FrameEvidence([read_image(case.image)], self.detector or default_detector(), options=self.look)
                 self.evidence[(str(case.source), str(case.image_id))] = ev
@@ -213,10 +213,10 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
              channel_factory: Callable[..., Channel] | None = None, detector=None,
              look=None) -> Evaluation:
     """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one);
-    ``look`` (:class:`~perception.second_look.LookOptions`) gives photo cases a second look."""
+    ``look`` (:class:`~perception.vision.second_look.LookOptions`) gives photo cases a second look."""
     from dataclasses import replace
 
-    from dialogue.similarity import Similarity
+    from dialogue.grounding.similarity import Similarity
 
     base = base or DialogueOptions()
     sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
@@ -267,7 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .report import failures_text, markdown_table, write_histogram, write_json
+    from assistant.report import failures_text, markdown_table, write_histogram, write_json
 
     args = build_parser().parse_args(argv)
     policies = [p.strip() for p in args.policy.split(",") if p.strip()]
@@ -288,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
     factory = None
     if args.spoken:
         try:
-            from .spoken import spoken_channel_factory
+            from assistant.spoken import spoken_channel_factory
 
             factory = spoken_channel_factory()
         except Exception as exc:
@@ -302,7 +302,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     t0 = time.monotonic()
     progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
-    from dialogue.similarity import SimilarityError
+    from dialogue.grounding.similarity import SimilarityError
 
     try:
         ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory,
@@ -346,7 +346,7 @@ def look_options(args):
     """LookOptions from the arguments (None with --second-look off); ValueError for bad values."""
     if getattr(args, "second_look", "on") == "off":
         return None
-    from perception.second_look import LookOptions
+    from perception.vision.second_look import LookOptions
 
     base = LookOptions()
     return LookOptions(classifier=bool(args.classifier), verify=not getattr(args, "no_verify", False),
@@ -358,7 +358,7 @@ def look_options(args):
 def _detector(score_min: float | None, class_items: list[str]):
     if score_min is None and not class_items:
         return None
-    from perception.detector import CenterNetDetector, DetectorOptions, parse_class_thresholds
+    from perception.vision.detector import CenterNetDetector, DetectorOptions, parse_class_thresholds
 
     base = DetectorOptions()
     return CenterNetDetector(options=DetectorOptions(score_min=base.score_min if score_min is None else score_min,

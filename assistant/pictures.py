@@ -8,7 +8,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from perception.annotate import draw_options, draw_result
+from perception.vision.annotate import draw_options, draw_result
 from perception.scene import ObjectId, SceneGraph
 
 __all__ = ["annotated_frame", "canvas_for"]

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .evaluate import Evaluation
-from .suite import CATEGORIES
+from assistant.evaluate import Evaluation
+from assistant.suite import CATEGORIES
 
 __all__ = ["markdown_table", "failures_text", "write_json", "write_histogram"]
 

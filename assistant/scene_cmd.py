@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .argtypes import OneLineParser, unit_float
+from assistant.argtypes import OneLineParser, unit_float
 
 __all__ = ["main"]
 
@@ -24,7 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     if (args.image is None) == (args.scene is None):
         print("assistant scene: expected --image FILE or --scene FILE", file=sys.stderr)
         return 2
-    from .wiring import SceneSource, WiringError
+    from assistant.wiring import SceneSource, WiringError
 
     args.camera = None
     try:
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     except WiringError as exc:
         print(f"assistant scene: {exc}", file=sys.stderr)
         return 2
-    from perception.annotate import AnnotateError, draw_scene_graph, write_png, write_scene_json
+    from perception.vision.annotate import AnnotateError, draw_scene_graph, write_png, write_scene_json
 
     if args.png and image is None:
         print("assistant scene: --png needs --image", file=sys.stderr)

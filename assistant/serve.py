@@ -16,7 +16,7 @@ import threading
 import time
 from pathlib import Path
 
-from .protocol import Limits
+from assistant.protocol import Limits
 
 __all__ = ["main", "build_serve_parser", "ServerThread", "build_app", "ServeError", "LOOPBACK", "TOKEN_ENV"]
 
@@ -30,7 +30,7 @@ class ServeError(Exception):
 
 
 def build_serve_parser() -> argparse.ArgumentParser:
-    from .cli import build_parser
+    from assistant.cli import build_parser
 
     p = build_parser()
     p.prog = "assistant serve"
@@ -70,13 +70,13 @@ def _limits(args: argparse.Namespace) -> Limits:
 
 def build_app(args: argparse.Namespace):
     """(Starlette app, Service, Limits) from parsed ``assistant serve`` arguments."""
-    from perception.detector import DetectorOptions, parse_class_thresholds
+    from perception.vision.detector import DetectorOptions, parse_class_thresholds
 
-    from .cli import CliError, _options
-    from .paths import default_log_path
-    from .service import Service, ServiceError
-    from .web_app import AccessPolicy, create_app
-    from .wiring import SceneSource, WiringError, speech_options
+    from assistant.cli import CliError, _options
+    from assistant.paths import default_log_path
+    from assistant.service import Service, ServiceError
+    from assistant.web_app import AccessPolicy, create_app
+    from assistant.wiring import SceneSource, WiringError, speech_options
 
     for name in _NOT_FOR_SERVE:
         if getattr(args, name, None):

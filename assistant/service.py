@@ -1,7 +1,7 @@
 """The shared side of ``assistant serve``: one set of models, the current frame and scene graph,
 and the sessions that talk about it.
 
-Models are shared by every session (one :class:`~dialogue.similarity.Similarity`, one pair of
+Models are shared by every session (one :class:`~dialogue.grounding.similarity.Similarity`, one pair of
 recognisers, one detector); each session has its own :class:`~dialogue.engine.DialogueEngine`
 over the view (frame + scene graph) that was current when its command began. Every method here is
 blocking and thread-safe: the web layer runs them in worker threads, off the event loop.
@@ -24,10 +24,10 @@ from dialogue.channel import Expectation, Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.options import DialogueOptions
 from dialogue.session import SessionLog
-from dialogue.similarity import Similarity
+from dialogue.grounding.similarity import Similarity
 from perception.scene import ObjectId, SceneGraph
 
-from .protocol import Limits, ProtocolError
+from assistant.protocol import Limits, ProtocolError
 
 __all__ = ["View", "ServeSession", "Service", "ServiceError"]
 
@@ -101,7 +101,7 @@ class Service:
     def _warm(self, scene: SceneGraph) -> None:
         """Load the sentence model and the WordNet tables and embed the first scene's labels in the background."""
         try:
-            from perception import wordnet
+            from perception.language import wordnet
 
             wordnet.get()
             DialogueEngine(scene, self.options, sim=self.sim, warm_now=True)
@@ -123,7 +123,7 @@ class Service:
         """With a camera, a fresh frame per command (as in the CLI); otherwise the current view."""
         if not getattr(self.source, "live", False):
             return self._view
-        from .wiring import WiringError
+        from assistant.wiring import WiringError
 
         with self._detect_lock:
             try:
@@ -134,15 +134,15 @@ class Service:
 
     def detector(self):
         if self._detector is None:
-            from perception.detector import CenterNetDetector, DetectorOptions
+            from perception.vision.detector import CenterNetDetector, DetectorOptions
 
             self._detector = CenterNetDetector(options=self.detector_options or DetectorOptions())
         return self._detector
 
     def set_frame(self, data: bytes, source: str = "client frame") -> View:
         """Decode JPEG/PNG bytes, detect, build the scene graph and make it the current view."""
-        from perception.detector import DetectorError
-        from perception.image_graph import build_scene_graph
+        from perception.vision.detector import DetectorError
+        from perception.vision.image_graph import build_scene_graph
 
         try:
             self.limits.check_bytes("frame", len(data))
@@ -268,7 +268,7 @@ class Service:
     def frame_png(self, sid: str | None = None) -> bytes:
         """The frame annotated: every detection, the open question's numbered options, or the
         grounded box highlighted (a plain canvas of the image size for a scene file)."""
-        from .pictures import annotated_frame
+        from assistant.pictures import annotated_frame
 
         view, sess = self.session_for_picture(sid)
         picture = annotated_frame(view.scene, view.image, sess.option_ids if sess else (),

@@ -10,7 +10,7 @@ import random
 
 from dialogue.channel import Expectation, Prompt
 from perception.scene import BoxXYWH, SceneGraph, iou
-from perception.vocabulary import NUMBER_WORDS, ORDINAL_WORDS
+from perception.language.vocabulary import NUMBER_WORDS, ORDINAL_WORDS
 
 __all__ = ["SimulatedUser"]
 

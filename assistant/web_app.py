@@ -23,11 +23,11 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from dialogue.channel import Prompt, Utterance
-from perception.annotate import scene_to_json
+from perception.vision.annotate import scene_to_json
 
-from .protocol import (ClientMessage, Limits, ProtocolError, error_message, heard_message, message,
+from assistant.protocol import (ClientMessage, Limits, ProtocolError, error_message, heard_message, message,
                        parse_binary_message, parse_text_message, prompt_message, result_message, scene_summary)
-from .service import ServeSession, Service, ServiceError
+from assistant.service import ServeSession, Service, ServiceError
 
 __all__ = ["AccessPolicy", "create_app", "GREETING"]
 

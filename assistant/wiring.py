@@ -33,12 +33,12 @@ class SceneSource:
         if not isinstance(frames, int) or frames < 1:
             raise WiringError(f"--frames: expected at least 1, got {frames}")
         try:
-            from .evaluate import look_options
+            from assistant.evaluate import look_options
 
             pixels = args.image is not None or self.live  # a scene file has no use for them (nor for cv2's import)
             self.look = look_options(args) if pixels and hasattr(args, "second_look") else None
             if self.look is not None and (self.look.classifier or self.look.verify):  # a missing model is a start-up line, not a fault later
-                from perception.classifier import ClassifierError, imagenet_wnids, locate_classifier_weights
+                from perception.vision.classifier import ClassifierError, imagenet_wnids, locate_classifier_weights
 
                 try:
                     locate_classifier_weights()
@@ -55,7 +55,7 @@ class SceneSource:
         except RuntimeError as exc:  # ClassifierError
             raise WiringError(str(exc)) from None
         if self.live:
-            from perception.camera import CameraError, ImageError, open_camera
+            from perception.vision.camera import CameraError, ImageError, open_camera
 
             try:
                 self.camera = open_camera(args.camera)
@@ -88,7 +88,7 @@ class SceneSource:
                 raise WiringError(str(exc)) from None
         from perception.loaders import SceneError, load_scene, parse_image_id
 
-        from .paths import demo_scene_path
+        from assistant.paths import demo_scene_path
 
         try:
             image_id = parse_image_id(args.image_id)
@@ -99,10 +99,10 @@ class SceneSource:
     def _from_pixels(self) -> tuple[SceneGraph, Any]:
         from dataclasses import replace
 
-        from perception.camera import CameraError, ImageError, read_image
-        from perception.classifier import ClassifierError
-        from perception.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
-        from perception.second_look import FrameEvidence, LookOptions, SecondLook
+        from perception.vision.camera import CameraError, ImageError, read_image
+        from perception.vision.classifier import ClassifierError
+        from perception.vision.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
+        from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
 
         try:
             detector = self._detector
@@ -159,7 +159,7 @@ class AnnotatingChannel:
 
     def say(self, prompt: Prompt) -> None:
         if self.image is not None and self.scene is not None and prompt.option_ids and not self.broken:
-            from perception.annotate import draw_options
+            from perception.vision.annotate import draw_options
 
             self.count += 1
             if prompt.option_groups:  # every member of a group option carries that option's number
@@ -174,13 +174,13 @@ class AnnotatingChannel:
     def result(self, object_id) -> None:
         if self.image is None or self.scene is None or self.broken:
             return
-        from perception.annotate import draw_result
+        from perception.vision.annotate import draw_result
 
         self.count += 1
         self._write(f"result_{self.count:03d}.png", draw_result(self.image, self.scene, object_id))
 
     def _write(self, name: str, picture) -> None:
-        from perception.annotate import AnnotateError, write_png
+        from perception.vision.annotate import AnnotateError, write_png
 
         try:
             self.written.append(write_png(self.out_dir / name, picture))
@@ -205,7 +205,7 @@ def speech_options(args: Any):
 
 
 def make_channel(args: Any) -> Channel:
-    from .channels import TextChannel
+    from assistant.channels import TextChannel
 
     if args.recorded:
         from audio import RecogniserError, RecordedChannel, ScriptError, make_recognisers

@@ -3,13 +3,13 @@ vocabulary repair, TTS, and the recorded and live speech channels.
 
 Nothing heavy loads at import: models load on first use and are cached per process.
 """
-from .channels import LiveChannel, RecordedChannel, ScriptError, open_live_channel, read_script
-from .options import SpeechOptions, make_recognisers
-from .recognition import (BACKENDS, Hypothesis, Recogniser, RecogniserError, Transcript, locate_model,
+from audio.channels import LiveChannel, RecordedChannel, ScriptError, open_live_channel, read_script
+from audio.options import SpeechOptions, make_recognisers
+from audio.recognition import (BACKENDS, Hypothesis, Recogniser, RecogniserError, Transcript, locate_model,
                           make_recogniser)
-from .repair import Repair, repair_for, repair_text
-from .tts import Speaker, TTSError, synthesise
-from .wav import AudioError, load_wav, to_mono_16k
+from audio.repair import Repair, repair_for, repair_text
+from audio.tts import Speaker, TTSError, synthesise
+from audio.wav import AudioError, load_wav, to_mono_16k
 
 __all__ = [
     "AudioError", "load_wav", "to_mono_16k",

@@ -14,10 +14,10 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import Hypothesis, RecogniserError, Transcript, merged_hypotheses, reply_phrases
-from .text import normalise_transcript
-from .vad import speech_spans_s
-from .wav import pad_silence
+from audio.recognition import Hypothesis, RecogniserError, Transcript, merged_hypotheses, reply_phrases
+from audio.text import normalise_transcript
+from audio.vad import speech_spans_s
+from audio.wav import pad_silence
 
 __all__ = ["VoskRecogniser", "vosk_grammar", "vosk_hypotheses"]
 

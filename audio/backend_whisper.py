@@ -23,12 +23,12 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from .recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
+from audio.recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
                           reply_phrases, shares)
-from .rescoring import rescored
-from .text import HALLUCINATIONS, normalise_transcript
-from .vad import GATE_THRESHOLD, speech_spans_s
-from .wav import pad_silence
+from audio.rescoring import rescored
+from audio.text import HALLUCINATIONS, normalise_transcript
+from audio.vad import GATE_THRESHOLD, speech_spans_s
+from audio.wav import pad_silence
 
 __all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses", "words_first"]
 
@@ -117,7 +117,7 @@ class WhisperRecogniser:
 
     def decoder(self):
         if self._decoder is None:
-            from .whisper_decode import WhisperDecoder
+            from audio.whisper_decode import WhisperDecoder
             self._decoder = WhisperDecoder(self.load())
         return self._decoder
 
@@ -237,7 +237,7 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open transcription is itself an answer; OFF_TOPIC_MARGIN when it is short and shares no word
     with any answer); otherwise the open transcription stands. Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
-    from .whisper_decode import surface_form
+    from audio.whisper_decode import surface_form
 
     first = dec.first_token_logprobs(enc)
     tokens = {a: dec.tok.encode(surface_form(a)) for a in answers}

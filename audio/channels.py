@@ -18,11 +18,11 @@ import numpy as np
 
 from dialogue.channel import Channel, Expectation, Prompt, Utterance
 
-from .options import SpeechOptions, make_recognisers
-from .recognition import Recogniser, RecogniserError, Transcript
-from .repair import repair_for, repair_options_for
-from .tts import Speaker
-from .wav import AudioError, load_wav
+from audio.options import SpeechOptions, make_recognisers
+from audio.recognition import Recogniser, RecogniserError, Transcript
+from audio.repair import repair_for, repair_options_for
+from audio.tts import Speaker
+from audio.wav import AudioError, load_wav
 
 __all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError", "transcript_utterance",
            "readings"]
@@ -252,12 +252,12 @@ class LiveChannel:
     def _endpointer(self):
         if self._endpointer_factory is not None:
             return self._endpointer_factory()
-        from .vad import Endpointer
+        from audio.vad import Endpointer
         return Endpointer(silence_s=self.options.silence_s)
 
     def record(self) -> tuple[np.ndarray | None, bool]:
         """(16 kHz samples of one utterance, timed_out); (None, False) on Ctrl-C."""
-        from .wav import to_mono_16k
+        from audio.wav import to_mono_16k
 
         rate = self.options.sample_rate_hz
         ep = self._endpointer()

@@ -4,7 +4,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from .recognition import BACKENDS, VOSK_MODEL_ENV, Recogniser, RecogniserError, make_recogniser
+from audio.recognition import BACKENDS, VOSK_MODEL_ENV, Recogniser, RecogniserError, make_recogniser
 
 __all__ = ["SpeechOptions", "make_recognisers"]
 

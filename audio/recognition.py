@@ -15,9 +15,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from dialogue.channel import Expectation
-from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
+from perception.language.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 
-from .text import normalise_transcript
+from audio.text import normalise_transcript
 
 __all__ = [
     "Transcript", "Hypothesis", "Recogniser", "RecogniserError", "BACKENDS", "make_recogniser",
@@ -219,10 +219,10 @@ def make_recogniser(name: str, model_path: str | Path | None = None, *,
     name = name.strip().lower()
     path = locate_model(name, model_path)
     if name == "whisper":
-        from .backend_whisper import WhisperRecogniser
+        from audio.backend_whisper import WhisperRecogniser
         return WhisperRecogniser(path, cpu_threads=cpu_threads)
     if name == "pocketsphinx":
-        from .backend_pocketsphinx import PocketsphinxRecogniser
+        from audio.backend_pocketsphinx import PocketsphinxRecogniser
         return PocketsphinxRecogniser(path)
-    from .backend_vosk import VoskRecogniser
+    from audio.backend_vosk import VoskRecogniser
     return VoskRecogniser(path)

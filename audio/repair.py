@@ -11,9 +11,9 @@ import re
 from dataclasses import dataclass
 
 from dialogue.channel import Expectation
-from perception.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
+from perception.language.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_WORDS
 
-from .text import normalise_transcript
+from audio.text import normalise_transcript
 
 __all__ = ["Repair", "repair_text", "repair_for", "repair_options", "repair_options_for", "phonetic_key", "edit_distance", "PROTECTED_WORDS"]
 
@@ -51,7 +51,7 @@ _EXTRA_TARGETS = frozenset({"leftmost", "rightmost", "topmost", "bottommost", "c
                             "furthest", "biggest", "smallest", "largest"})
 
 try:  # the project's colours and object nouns: a recogniser that heard "the couch" heard it right
-    from perception.lexicon import COLOURS as _COLOURS, object_nouns
+    from perception.language.lexicon import COLOURS as _COLOURS, object_nouns
     _COLOUR_WORDS = frozenset(w for w in _COLOURS if " " not in w)
     PROTECTED_WORDS = PROTECTED_WORDS | _COLOUR_WORDS
     OBJECT_NOUNS = object_nouns()

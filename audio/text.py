@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import re
 
-from perception.vocabulary import fold_text
+from perception.language.vocabulary import fold_text
 
 __all__ = ["normalise_transcript", "number_words", "is_hallucination", "HALLUCINATIONS"]
 

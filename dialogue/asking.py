@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 
-from perception.lexicon import canonical_colour
+from perception.language.lexicon import canonical_colour
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, describe_scene, plural
-from perception.vocabulary import with_article
+from perception.language.vocabulary import with_article
 
 __all__ = ["Option", "find_relation", "describe", "phrase_options", "choice_question", "validation_question",
            "not_found_message", "join_or", "group_options", "group_question"]

@@ -17,25 +17,25 @@ from typing import Callable
 
 from transitions import Machine
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
-from perception.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
+from perception.language.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
 
-from .asking import describe
-from .candidates import drop, narrow_to
-from .channel import Expectation, Prompt, Utterance
-from .events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
+from dialogue.asking import describe
+from dialogue.grounding.candidates import drop, narrow_to
+from dialogue.channel import Expectation, Prompt, Utterance
+from dialogue.events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
-from .flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
-from .hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of,
+from dialogue.flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
+from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of,
                       still_believed)
-from .honest import unknown_noun_text
-from .lines import log_text, valid_text
-from .options import DialogueOptions
-from .policy import Move, Progress, make_policy
-from .result import GroundingResult
-from .similarity import Similarity, SimilarityError
-from .understanding import Reading, understand
+from dialogue.honest import unknown_noun_text
+from dialogue.lines import log_text, valid_text
+from dialogue.options import DialogueOptions
+from dialogue.policy import Move, Progress, make_policy
+from dialogue.result import GroundingResult
+from dialogue.grounding.similarity import Similarity, SimilarityError
+from dialogue.understanding import Reading, understand
 
 __all__ = ["State", "TRANSITIONS", "ON_READING", "Event", "Turn", "DialogueEngine"]
 
@@ -46,14 +46,14 @@ _STILL_UNSURE = "I'm sorry, I still don't know which one you mean."
 class DialogueEngine:
     """Pure dialogue core over one scene. ``parse`` is the language parser; ``warm_now=False``
     embeds the scene's labels on the first command instead of now (while the model loads).
-    ``looker`` (a :class:`perception.second_look.SceneLooker`) is asked to look again for what each
+    ``looker`` (a :class:`perception.vision.second_look.SceneLooker`) is asked to look again for what each
     command names before it is matched; what it adds is logged as a ``looked_again`` event."""
 
     def __init__(self, scene: SceneGraph, options: DialogueOptions | None = None, sim: Similarity | None = None,
                  parse: Callable[[str], LanguageGraph] | None = None, warm_now: bool = True,
                  looker=None) -> None:
         if parse is None:
-            from perception.parser import parse as default_parse
+            from perception.language.parser import parse as default_parse
             parse = default_parse
         self.scene = scene
         self.options = options or DialogueOptions()

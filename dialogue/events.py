@@ -203,7 +203,7 @@ class Said(Event):
 @dataclass(frozen=True)
 class LookedAgain(Event):
     """The second look at a photo or camera frame for what the command names
-    (:mod:`perception.second_look`): its requests, what it added and how, the nouns it cannot
+    (:mod:`perception.vision.second_look`): its requests, what it added and how, the nouns it cannot
     recognise, its options and time, as the looker reported them."""
 
     kind: ClassVar[str] = "looked_again"

@@ -6,15 +6,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 
-from .belief import Belief
-from .candidates import Candidate, MatchResult
-from .channel import Expectation, Prompt, PromptKind
-from .events import Event
-from .policy import Move
-from .result import GroundingResult
-from .understanding import ReadingKind
+from dialogue.grounding.belief import Belief
+from dialogue.grounding.candidates import Candidate, MatchResult
+from dialogue.channel import Expectation, Prompt, PromptKind
+from dialogue.events import Event
+from dialogue.policy import Move
+from dialogue.result import GroundingResult
+from dialogue.understanding import ReadingKind
 
 __all__ = ["State", "TRANSITIONS", "ON_READING", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
 

@@ -8,15 +8,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import Option, choice_question, phrase_options, validation_question
-from .belief import Belief, BeliefOptions, command_belief
-from .candidates import Candidate, MatchResult
-from .channel import Utterance
-from .events import Event
-from .policy import Move
+from dialogue.asking import Option, choice_question, phrase_options, validation_question
+from dialogue.grounding.belief import Belief, BeliefOptions, command_belief
+from dialogue.grounding.candidates import Candidate, MatchResult
+from dialogue.channel import Utterance
+from dialogue.events import Event
+from dialogue.policy import Move
 
 __all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods",
            "still_believed"]

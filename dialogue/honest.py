@@ -3,7 +3,7 @@ class, nothing in the lexicon): say so instead of "I can't see a heater", which 
 looked for one. Kept apart from the question wording so the dialogue can change around it."""
 from __future__ import annotations
 
-from perception.vocabulary import with_article as _a
+from perception.language.vocabulary import with_article as _a
 
 __all__ = ["unknown_noun_text"]
 

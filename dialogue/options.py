@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import get_args
 
-from .policy import PolicyName, policy_names
+from dialogue.policy import PolicyName, policy_names
 
 __all__ = ["DialogueOptions", "POLICIES"]
 

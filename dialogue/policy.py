@@ -11,15 +11,15 @@ from dataclasses import dataclass
 from importlib import import_module
 from typing import TYPE_CHECKING, Callable, Literal, Protocol, get_args, runtime_checkable
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
-from .asking import Option
-from .candidates import Candidate, MatchResult
+from dialogue.asking import Option
+from dialogue.grounding.candidates import Candidate, MatchResult
 
 if TYPE_CHECKING:  # pragma: no cover - typing only (options imports this module)
-    from .options import DialogueOptions
-    from .similarity import Similarity
+    from dialogue.options import DialogueOptions
+    from dialogue.grounding.similarity import Similarity
 
 __all__ = ["PolicyName", "Move", "Progress", "Policy", "register_policy", "make_policy", "policy_names"]
 

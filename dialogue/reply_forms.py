@@ -11,9 +11,9 @@ import unicodedata
 from dataclasses import dataclass, replace
 from typing import Literal
 
-from perception.language import LanguageGraph
-from perception.lexicon import is_generic
-from perception.vocabulary import (CANCEL_PHRASES, COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS,
+from perception.language_graph import LanguageGraph
+from perception.language.lexicon import is_generic
+from perception.language.vocabulary import (CANCEL_PHRASES, COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS,
                                    ORDINALS, QUIT_PHRASES, REPEAT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES,
                                    fold_text, normalise_utterance)
 
@@ -66,7 +66,7 @@ def _strip_fillers(words: list[str]) -> list[str]:
 
 def reply_form(text: str, question: Literal["choice", "validation"], n_options: int, parse,
                option_nouns: frozenset[str] = frozenset(), spoken: bool = False) -> ReplyForm:
-    """The form of an answer. ``parse`` is the language parser (``perception.parser.parse``).
+    """The form of an answer. ``parse`` is the language parser (``perception.language.parser.parse``).
 
     ``option_nouns``: the names of the objects offered ("the first cup" is then the first option);
     ``spoken``: the text came from a recogniser, so "to" may be "two" and "for" "four"."""

@@ -10,12 +10,12 @@ from typing import Callable
 
 from perception.scene import SceneGraph
 
-from .channel import Channel, Prompt
-from .engine import DialogueEngine
-from .events import Event, Said
-from .lines import LineWriter
-from .options import DialogueOptions
-from .result import GroundingResult
+from dialogue.channel import Channel, Prompt
+from dialogue.engine import DialogueEngine
+from dialogue.events import Event, Said
+from dialogue.lines import LineWriter
+from dialogue.options import DialogueOptions
+from dialogue.result import GroundingResult
 
 __all__ = ["Session", "SessionReport", "SessionLog"]
 

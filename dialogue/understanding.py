@@ -14,15 +14,15 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Callable, Literal
 
-from perception.language import LanguageGraph
-from perception.lexicon import is_generic
+from perception.language_graph import LanguageGraph
+from perception.language.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
-from perception.vocabulary import normalise_utterance
+from perception.language.vocabulary import normalise_utterance
 
-from .asking import Option
-from .policy import Move, Policy
-from .reply_forms import ReplyForm, is_quit, reply_form
-from .similarity import Similarity
+from dialogue.asking import Option
+from dialogue.policy import Move, Policy
+from dialogue.reply_forms import ReplyForm, is_quit, reply_form
+from dialogue.grounding.similarity import Similarity
 
 __all__ = ["Reading", "ReadingKind", "Pick", "understand", "pick", "is_new_command", "quoted_option"]
 

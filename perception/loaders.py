@@ -21,8 +21,8 @@ import stat
 from pathlib import Path
 from typing import Any
 
-from .lexicon import normalise_name, normalise_predicate
-from .scene import ObjectId, Relation, SceneGraph, SceneObject
+from perception.language.lexicon import normalise_name, normalise_predicate
+from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 __all__ = ["SceneError", "load_scene", "load_json_file", "scene_from_dict", "scene_to_dict", "parse_image_id",
            "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX"]

@@ -118,7 +118,7 @@ def merge_overlapping(items: Sequence[_T], box_of: Callable[[_T], BoxXYWH], same
     """Greedy merge in the given order (best first): an item whose box overlaps a kept item's by
     IoU >= ``iou_min`` and that is ``same(item, kept)`` joins the first such kept item.
     Returns each kept item with the items merged into it. Duplicate annotations of one object
-    (``dialogue``) and duplicate detections of one class (``perception.detector``) both use it."""
+    (``dialogue``) and duplicate detections of one class (``perception.vision.detector``) both use it."""
     kept: list[tuple[_T, list[_T]]] = []
     for item in items:
         box = box_of(item)

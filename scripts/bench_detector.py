@@ -31,7 +31,7 @@ FOCUS = ("cup", "bowl", "bottle", "wine glass", "book", "person", "remote", "spo
 
 def match(objects, dets, iou_min=0.5):
     """Greedy by score: (set of matched GT indices, number of true-positive detections per class)."""
-    from perception.detector import match_detections
+    from perception.vision.detector import match_detections
 
     pairs = match_detections(dets, [(o["category"], o["bbox_xywh"]) for o in objects], iou_min)
     tp_by_class: dict[str, int] = {}
@@ -54,8 +54,8 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     import cv2
-    from perception.detector import CenterNetDetector, DetectorOptions
-    from perception.image_graph import build_scene_graph
+    from perception.vision.detector import CenterNetDetector, DetectorOptions
+    from perception.vision.image_graph import build_scene_graph
 
     entries = json.loads(boxes.read_text())
     det = CenterNetDetector(options=DetectorOptions(score_min=min(THRESHOLDS), max_detections=100))

@@ -140,7 +140,7 @@ def ask_and_reply(engine, text: str) -> tuple[float, float | None]:
 def bench_warm(n: int, policy: str, sim, commands: int, seed: int) -> dict:
     from dialogue.engine import DialogueEngine
     from dialogue.options import DialogueOptions
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     scene = make_scene(n, seed)
     opts = DialogueOptions(policy=policy)
@@ -172,7 +172,7 @@ def bench_warm(n: int, policy: str, sim, commands: int, seed: int) -> dict:
 def bench_cold(n: int, policy: str, sim, repeats: int, seed: int) -> dict:
     from dialogue.engine import DialogueEngine
     from dialogue.options import DialogueOptions
-    from dialogue.similarity import cache_size
+    from dialogue.grounding.similarity import cache_size
 
     builds, firsts, new_labels = [], [], []
     for k in range(repeats):
@@ -243,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
         print("bench_grounding: expected sizes >= 2 and --commands >= 1", file=sys.stderr)
         return 2
 
-    from dialogue.similarity import Similarity, SimilarityError, cache_size
+    from dialogue.grounding.similarity import Similarity, SimilarityError, cache_size
     try:
         sim = Similarity(use_embeddings=not args.lexical)
         t0 = time.perf_counter()

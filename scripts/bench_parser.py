@@ -4,7 +4,7 @@ Usage::
 
     .venv/bin/python scripts/bench_parser.py [--split test|dev] [--json PATH] [--repeats 5] [--errors N]
 
-For every caption, ``perception.parser.parse`` gives a graph; its triplets
+For every caption, ``perception.language.parser.parse`` gives a graph; its triplets
 (``LanguageGraph.triplets()``: edges plus ``(node, "is", attribute)``) are compared with the gold
 scene graph (``"( girl , on , bed ) , ( girl , is , young )"``). Both sides get the same
 normalisation before comparison:
@@ -40,8 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT / ".." / "shared"
 sys.path.insert(0, str(ROOT))
 
-from perception.lexicon import normalise_name  # noqa: E402
-from perception.parser import parse  # noqa: E402
+from perception.language.lexicon import normalise_name  # noqa: E402
+from perception.language.parser import parse  # noqa: E402
 
 _AUX = {"is", "are", "was", "were", "be", "been", "being", "am"}
 _IRREGULAR = {
@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     with path.open(newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     res = run(rows, args.repeats, args.errors)
-    print(f"\nFACTUAL {args.split} ({res['captions']} captions), rule-based parser (perception.parser)\n")
+    print(f"\nFACTUAL {args.split} ({res['captions']} captions), rule-based parser (perception.language.parser)\n")
     print("| precision | recall | F1 | set match | ms / caption |")
     print("|---:|---:|---:|---:|---:|")
     print(f"| {res['precision']:.2f} | {res['recall']:.2f} | {res['f1']:.2f} | {res['set_match']:.2f} "

@@ -6,7 +6,7 @@ Usage::
     .venv/bin/python scripts/bench_refexp.py [--data DIR] [--limit N] [--quick] [--no-wordnet]
         [--errors 40] [--json PATH]
 
-Every expression is parsed by ``perception.parser.parse``; the target node's name (the head noun)
+Every expression is parsed by ``perception.language.parser.parse``; the target node's name (the head noun)
 is compared with the target's COCO category the way the matcher compares a said name with an
 object's names, through the lexicon and WordNet only (no embeddings): the category and the
 everyday names a detector class carries (``lexicon.everyday_names``: "couch" -> sofa, "person" ->
@@ -58,8 +58,8 @@ def load(data: Path) -> list[dict]:
 
 
 def run(items: list[dict], use_wordnet: bool) -> dict:
-    from dialogue.similarity import Similarity
-    from perception.parser import parse
+    from dialogue.grounding.similarity import Similarity
+    from perception.language.parser import parse
 
     try:
         sim = Similarity(use_embeddings=False, use_wordnet=use_wordnet)
@@ -80,8 +80,8 @@ def run(items: list[dict], use_wordnet: bool) -> dict:
     rows = []               # per expression: (strict, resolved, with offers, false strict, false resolved, false in image)
     offered = _offer_check(use_wordnet)
     try:
-        from dialogue.matching import STRONG_NAMES as strong
-        from dialogue.matching import reads_as_part as as_part
+        from dialogue.grounding.matching import STRONG_NAMES as strong
+        from dialogue.grounding.matching import reads_as_part as as_part
     except ImportError:     # the code before the part reading (for a "before" figure)
         strong, as_part = frozenset(), (lambda g, sim: False)
     t0 = time.perf_counter()
@@ -140,7 +140,7 @@ class _Mapper:
     the set of categories whose name or everyday names the word matches (not generically)."""
 
     def __init__(self, sim, categories: list[str]) -> None:
-        from perception.lexicon import everyday_names, normalise_name
+        from perception.language.lexicon import everyday_names, normalise_name
 
         self.sim = sim
         self.names = {c: (c, normalise_name(c), *everyday_names(c)) for c in categories}
@@ -149,7 +149,7 @@ class _Mapper:
     def match(self, said: str, cat: str):
         names = self.names.get(cat)
         if names is None:
-            from perception.lexicon import everyday_names, normalise_name
+            from perception.language.lexicon import everyday_names, normalise_name
             names = self.names[cat] = (cat, normalise_name(cat), *everyday_names(cat))
         return self.sim.name(said, names)
 
@@ -170,17 +170,17 @@ def _offer_check(use_wordnet: bool):
     """Whether the matcher, finding no object of the head's name in a scene that holds the target,
     would offer the target as the closest object (WordNet backed by embeddings, or embeddings):
     the category stands in for the target object (the sentence model is loaded for this)."""
-    from dialogue.similarity import Similarity
+    from dialogue.grounding.similarity import Similarity
     from perception.scene import SceneObject
 
     try:
-        from dialogue.closest import name_closeness
+        from dialogue.grounding.closest import name_closeness
         sim = Similarity(use_wordnet=use_wordnet)
     except (ImportError, TypeError):      # the code before closest offers (a "before" figure)
         return lambda g, cat: False
 
     def check(g, cat: str) -> bool:
-        from perception.lexicon import everyday_names
+        from perception.language.lexicon import everyday_names
 
         obj = SceneObject(0, cat, (0.0, 0.0, 1.0, 1.0), (), tuple(everyday_names(cat)))
         return name_closeness(g.target_node(), obj, sim)[0] > 0.0
@@ -188,13 +188,13 @@ def _offer_check(use_wordnet: bool):
 
 
 def wholes(g, sim) -> list[str]:
-    """What the target is a part of, as the matcher reads it (:func:`dialogue.matching.wholes_of`):
+    """What the target is a part of, as the matcher reads it (:func:`dialogue.grounding.matching.wholes_of`):
     the holder of a "has" edge ("the arm of the man", "the man's arm", "the reflection of a cat"),
     noun modifiers ("the chair leg"), else WordNet's wholes of the head ("a hand holding a corn
     dog": a person's)."""
     node = g.target_node()
     try:
-        from dialogue.matching import wholes_of
+        from dialogue.grounding.matching import wholes_of
         found = list(wholes_of(g, sim))
     except ImportError:   # the code before WordNet's wholes (for a "before" figure)
         found = [g.nodes[e.subject].name for e in g.edges if e.object == g.target and e.predicate == "has"]

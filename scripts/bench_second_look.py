@@ -47,10 +47,10 @@ def detector_part(data: Path, limit: int | None) -> dict:
     import cv2
     from dataclasses import replace
 
-    from perception.detector import DetectorOptions, match_detections, merge_detections
-    from perception.image_graph import default_detector
-    from perception.proposals import tile_peaks
-    from perception.second_look import FrameEvidence, LookOptions
+    from perception.vision.detector import DetectorOptions, match_detections, merge_detections
+    from perception.vision.image_graph import default_detector
+    from perception.vision.proposals import tile_peaks
+    from perception.vision.second_look import FrameEvidence, LookOptions
 
     entries = json.loads((data / "boxes_compact.json").read_text())[:limit]
     det = default_detector()
@@ -101,12 +101,12 @@ def _suite_cases(suite: Path):
 
 
 def classifier_part(suite: Path, limit: int | None) -> dict:
-    from perception.camera import read_image
-    from perception.detector import coco_class_names
-    from perception.image_graph import default_detector
-    from perception.parser import parse
+    from perception.vision.camera import read_image
+    from perception.vision.detector import coco_class_names
+    from perception.vision.image_graph import default_detector
+    from perception.language.parser import parse
     from perception.scene import iou
-    from perception.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
+    from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
 
     cases = [c for c in _suite_cases(suite) if c.target_box is not None]
     cases = [c for c in cases if not detector_classes_for(parse(c.command).target_node().name, coco_class_names())]
@@ -140,14 +140,14 @@ def vg_part(vg: Path, max_crops_all: int = 200) -> dict:
     boxes on some VG object of the name. Default proposals (``max_crops``) and every proposal."""
     from dataclasses import replace
 
-    from perception.camera import read_image
-    from perception.classifier import imagenet_kin
-    from perception.detector import coco_class_names
-    from perception.image_graph import default_detector
-    from perception.language import LanguageGraph, Node
-    from perception.lexicon import normalise_name
+    from perception.vision.camera import read_image
+    from perception.vision.classifier import imagenet_kin
+    from perception.vision.detector import coco_class_names
+    from perception.vision.image_graph import default_detector
+    from perception.language_graph import LanguageGraph, Node
+    from perception.language.lexicon import normalise_name
     from perception.scene import iou
-    from perception.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
+    from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
 
     graphs = json.loads((vg / "scene_graphs.json").read_text())
     det = default_detector()
@@ -190,12 +190,12 @@ def latency_part(suite: Path, limit: int | None) -> dict:
 
     from dialogue.channel import Utterance
     from dialogue.engine import DialogueEngine
-    from dialogue.similarity import Similarity
-    from perception.camera import read_image
-    from perception.detector import coco_class_names
-    from perception.image_graph import default_detector
-    from perception.parser import parse
-    from perception.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
+    from dialogue.grounding.similarity import Similarity
+    from perception.vision.camera import read_image
+    from perception.vision.detector import coco_class_names
+    from perception.vision.image_graph import default_detector
+    from perception.language.parser import parse
+    from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook, detector_classes_for
 
     cases = _suite_cases(suite)
     step = max(1, len(cases) // limit) if limit else 1

@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     from assistant.paths import demo_scene_path
     from dialogue.options import DialogueOptions
-    from dialogue.similarity import Similarity, SimilarityError
+    from dialogue.grounding.similarity import Similarity, SimilarityError
     from perception.loaders import load_scene
 
     try:

@@ -104,7 +104,7 @@ def reply_sets(data: Path, limit: int | None, seed: int) -> dict[str, list[tuple
 def understood(text: str, kind: str, n_options: int) -> str:
     """What an answer means: "yes", "no", "" (nothing), a 0-based choice index, or "?"."""
     from dialogue.reply_forms import reply_form
-    from perception.language import LanguageGraph
+    from perception.language_graph import LanguageGraph
     if not text:
         return ""
     r = reply_form(text, kind, n_options, lambda t: LanguageGraph(t, ()))
@@ -114,7 +114,7 @@ def understood(text: str, kind: str, n_options: int) -> str:
 
 
 def expectation(name: str) -> tuple[Expectation, str, int]:
-    from perception.vocabulary import choice_words
+    from perception.language.vocabulary import choice_words
     if name in ("yes/no", "silence/noise"):
         return Expectation("reply", replies=("yes", "no")), "validation", 2
     n = 4 if name == "fsdd 1-4" else 3

@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 READY_TEXT = "What should I get"
 FIRST_COMMAND = "the cup"          # on the demo scene: asks "Do you mean the green cup ...?"
-PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.parser"
+PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.language.parser"
 
 STEPS_CODE = r"""
 import json, resource, sys, time
@@ -45,7 +45,7 @@ import numpy; mark("import numpy")
 import torch; mark("import torch")
 import sentence_transformers; mark("import sentence_transformers")
 import %s; mark("import project modules")
-from dialogue.similarity import Similarity
+from dialogue.grounding.similarity import Similarity
 sim = Similarity(); sim._model(); mark("load sentence model")
 from assistant.paths import demo_scene_path
 from perception.loaders import load_scene

@@ -12,7 +12,7 @@ LDCONFIG="$(command -v ldconfig || echo /sbin/ldconfig)"   # not on a normal use
 command -v espeak-ng >/dev/null 2>&1 || need_deb+=(espeak-ng)
 "$LDCONFIG" -p 2>/dev/null | grep libportaudio.so.2 >/dev/null || need_deb+=(libportaudio2)
 "$LDCONFIG" -p 2>/dev/null | grep libespeak-ng.so.1 >/dev/null || need_deb+=(libespeak-ng1)
-# WordNet 3.0 for object names (perception/wordnet.py reads /usr/share/wordnet)
+# WordNet 3.0 for object names (perception/language/wordnet.py reads /usr/share/wordnet)
 [ -f /usr/share/wordnet/data.noun ] || need_deb+=(wordnet-base)
 [ -f /usr/share/wordnet/index.sense ] || need_deb+=(wordnet-sense-index)
 if [ "$EXTRAS" = test ]; then  # the web view's browser test: headless Chromium driven by selenium

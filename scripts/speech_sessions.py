@@ -208,7 +208,7 @@ class _Sessions:
 
 def run_sessions(data: Path, recognisers, limit: int | None, seed: int, parts=("choices", "yesno", "commands")) -> dict:
     """Every session set; ``limit`` caps the human clips per set."""
-    from dialogue.similarity import Similarity
+    from dialogue.grounding.similarity import Similarity
 
     rng = random.Random(seed)
     s = _Sessions(recognisers, Similarity())

@@ -38,7 +38,7 @@ def need_shared(path: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def sim():
-    from dialogue.similarity import Similarity
+    from dialogue.grounding.similarity import Similarity
 
     return Similarity(0.8)
 

@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from perception.annotate import (HIGHLIGHT_BGR, OPTION_COLOURS_BGR, AnnotateError, draw_options, draw_result,
+from perception.vision.annotate import (HIGHLIGHT_BGR, OPTION_COLOURS_BGR, AnnotateError, draw_options, draw_result,
                                  draw_scene_graph, scene_to_json, write_png, write_scene_json)
 from perception.loaders import load_scene
 from perception.scene import Relation, SceneGraph, SceneObject
@@ -83,8 +83,8 @@ def test_scene_json_round_trip(tmp_path):
 
 @pytest.mark.skipif(not COCO_164.is_file(), reason=f"COCO photo not found at {COCO_164}")
 def test_real_photo_pictures(tmp_path):
-    from perception.camera import read_image
-    from perception.image_graph import scene_from_image
+    from perception.vision.camera import read_image
+    from perception.vision.image_graph import scene_from_image
 
     sg = scene_from_image(COCO_164)
     image = read_image(COCO_164)

@@ -11,7 +11,7 @@ from audio.channels import RecordedChannel, readings, transcript_utterance
 from audio.recognition import make_recogniser
 from audio.repair import repair_options
 from dialogue.channel import Expectation
-from perception.vocabulary import choice_words
+from perception.language.vocabulary import choice_words
 
 from audio_fixtures import needs_espeak, synth, whisper  # noqa: F401
 

@@ -14,8 +14,8 @@ from audio.options import SpeechOptions
 from audio.repair import repair_for
 from dialogue.channel import Expectation, Prompt
 from dialogue.reply_forms import reply_form
-from perception.vocabulary import choice_words
-from perception.language import LanguageGraph
+from perception.language.vocabulary import choice_words
+from perception.language_graph import LanguageGraph
 
 from audio_fixtures import SHARED_SPEECH, VOICES, needs_shared, synth, whisper  # noqa: F401
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from dialogue.belief import Belief, BeliefOptions, ReadingFit
+from dialogue.grounding.belief import Belief, BeliefOptions, ReadingFit
 from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 

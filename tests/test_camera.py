@@ -5,7 +5,7 @@ import cv2
 import numpy as np
 import pytest
 
-from perception.camera import (CameraError, CaptureOptions, CaptureSource, ImageError, ImageFileSource,
+from perception.vision.camera import (CameraError, CaptureOptions, CaptureSource, ImageError, ImageFileSource,
                                open_camera, open_source, read_image)
 
 N_FRAMES = 20

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import SHARED, need_shared
-from perception.classifier import (ClassifierError, RegionClassifier, crop_for_classifier, imagenet_kin,
+from perception.vision.classifier import (ClassifierError, RegionClassifier, crop_for_classifier, imagenet_kin,
                                    imagenet_lemmas, imagenet_wnids, locate_classifier_weights)
 
 TABLE_LAMP = "n04380533"

@@ -122,7 +122,7 @@ def test_the_greeting_waits_for_no_heavy_import():
     without numpy, cv2 or torch: those load in the background once the greeting is due."""
     code = (
         "import io, json, sys\n"
-        "import dialogue.similarity as s\n"
+        "import dialogue.grounding.similarity as s\n"
         "seen = {}\n"
         "orig = s.Similarity.preload\n"
         "def preload(self):\n"

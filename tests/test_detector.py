@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 import pytest
 
-from perception.detector import (CenterNetDetector, Detection, Detector, DetectorError, DetectorOptions,
+from perception.vision.detector import (CenterNetDetector, Detection, Detector, DetectorError, DetectorOptions,
                                  YoloV8OnnxDetector, coco_class_names, decode_centernet,
                                  decode_yolov8, locate_model, match_detections, merge_detections)
 from perception.scene import iou

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dialogue.embedding_cache import FORMAT, DiskEmbeddingCache
+from dialogue.grounding.embedding_cache import FORMAT, DiskEmbeddingCache
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -85,7 +85,7 @@ import sys
 from assistant.paths import demo_scene_path
 from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
-from dialogue.similarity import Similarity
+from dialogue.grounding.similarity import Similarity
 from perception.loaders import load_scene
 engine = DialogueEngine(load_scene(demo_scene_path()), sim=Similarity(), warm_now=False)
 turn = engine.handle(Utterance(sys.argv[1]))

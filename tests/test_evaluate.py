@@ -15,7 +15,7 @@ from conftest import SHARED, make_scene, need_shared
 from dialogue.channel import Expectation, Prompt
 from dialogue.options import DialogueOptions
 from dialogue.reply_forms import reply_form
-from perception.parser import parse
+from perception.language.parser import parse
 
 
 def test_user_answers_only_what_was_asked(demo):

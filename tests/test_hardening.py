@@ -146,7 +146,7 @@ def png_header(width: int, height: int, body: bytes = b"") -> bytes:
 
 
 def test_png_claiming_40000_square_is_refused_from_its_header(tmp_path):
-    from perception.camera import ImageError, read_image
+    from perception.vision.camera import ImageError, read_image
 
     f = tmp_path / "huge.png"
     f.write_bytes(png_header(40000, 40000, b"\0" * 85))
@@ -167,7 +167,7 @@ def test_header_only_png_prints_no_opencv_warning(tmp_path):
 def test_image_header_sizes_of_common_formats(tmp_path):
     import cv2
 
-    from perception.camera import image_size_from_header
+    from perception.vision.camera import image_size_from_header
 
     img = np.zeros((30, 50, 3), np.uint8)
     for ext in (".png", ".jpg", ".bmp", ".ppm", ".webp"):

@@ -10,9 +10,9 @@ import cv2
 import numpy as np
 import pytest
 
-from perception.camera import ImageError
-from perception.detector import Detection
-from perception.image_graph import (ImageGraphOptions, build_scene_graph, colour_names, geometric_relations,
+from perception.vision.camera import ImageError
+from perception.vision.detector import Detection
+from perception.vision.image_graph import (ImageGraphOptions, build_scene_graph, colour_names, geometric_relations,
                                     scene_from_image, size_attributes)
 from perception.scene import SceneObject
 

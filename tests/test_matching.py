@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from conftest import make_scene
 from dialogue.asking import find_relation, phrase_options
-from dialogue.matching import match_default
+from dialogue.grounding.matching import match_default
 from dialogue.options import DialogueOptions
 from dialogue.policies.paper import match_object, match_paper
 from dialogue.policy import Progress, make_policy
-from perception.parser import parse
+from perception.language.parser import parse
 
 
 def test_match_object_returns_edges_on_the_table(paper_scene, sim):
@@ -119,7 +119,7 @@ def test_options_are_distinct_even_without_relations(sim):
 
 
 def test_labels_are_embedded_once(sim, demo):
-    from dialogue import similarity
+    from dialogue.grounding import similarity
 
     sim.warm({"sofa", "cup"})
     before = similarity.cache_size()

@@ -1,11 +1,11 @@
-"""Unit tests of the rule-based language scene graph parser (perception.parser)."""
+"""Unit tests of the rule-based language scene graph parser (perception.language.parser)."""
 from __future__ import annotations
 
 
 import pytest
 
-from perception.language import POSITIONAL_KINDS, Edge, LanguageGraph, Node, Positional
-from perception.parser import parse
+from perception.language_graph import POSITIONAL_KINDS, Edge, LanguageGraph, Node, Positional
+from perception.language.parser import parse
 
 
 def names(g: LanguageGraph) -> list[str]:
@@ -353,7 +353,7 @@ def test_no_word_sits_in_two_tag_lists_whose_order_decides():
     """``_tag_word`` consults the lists in order: a word in two of them is read by the first only."""
     from itertools import combinations
 
-    from perception.parser_words import TAG_PRECEDENCE
+    from perception.language.tagger import TAG_PRECEDENCE
     clashes = {f"{a}/{b}": sorted(x & y) for (a, x), (b, y) in combinations(TAG_PRECEDENCE, 2) if x & y}
     assert clashes == {}
 
@@ -361,7 +361,7 @@ def test_no_word_sits_in_two_tag_lists_whose_order_decides():
 @pytest.mark.parametrize("verb", ["grab", "pick", "take", "bring", "give", "get", "show", "find", "fetch", "locate",
                                   "select", "choose"])
 def test_every_command_verb_is_stripped(verb):
-    from perception.vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS
+    from perception.language.vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS
 
     assert verb in COMMAND_VERBS and verb not in NOUN_LIKE_VERBS
     assert parse(f"{verb} the red cup").nodes == (Node("cup", ("red",)),)
@@ -374,9 +374,9 @@ def test_noun_like_verbs_are_stripped_with_what_follows(text):
 
 def test_one_folding_for_every_normaliser():
     from audio.text import normalise_transcript
-    from perception.lexicon import normalise_name
-    from perception.parser_words import split_words
-    from perception.vocabulary import fold_text, normalise_utterance
+    from perception.language.lexicon import normalise_name
+    from perception.language.tagger import split_words
+    from perception.language.vocabulary import fold_text, normalise_utterance
 
     assert fold_text("ｔｈｅ Cüp") == "the cup"
     assert normalise_utterance("ｔｈｅ Cüp!") == "the cup"

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from perception.parser import parse
+from perception.language.parser import parse
 
 
 @pytest.mark.parametrize("text, described", [

@@ -4,8 +4,8 @@ from __future__ import annotations
 import pytest
 
 from dialogue.reply_forms import reply_form
-from perception.vocabulary import normalise_utterance
-from perception.parser import parse
+from perception.language.vocabulary import normalise_utterance
+from perception.language.parser import parse
 
 
 HOMOPHONES = {"won", "to", "too", "tree", "for"}
@@ -124,7 +124,7 @@ def test_negation_and_alternatives():
 
 
 def test_unicode_is_folded():
-    from perception.vocabulary import normalise_utterance
+    from perception.language.vocabulary import normalise_utterance
 
     assert normalise_utterance("the cüp ☕") == "the cup"
     assert normalise_utterance("ｔｈｅ ｓｅｃｏｎｄ") == "the second"
@@ -191,7 +191,7 @@ def test_understand_with_no_question_open_parses_a_command_once(demo, sim):
     ("someone", "anyone"), ("something", "anything"),
 ])
 def test_the_article_follows_the_sound(noun, said):
-    from perception.vocabulary import with_article
+    from perception.language.vocabulary import with_article
     assert with_article(noun) == said
 
 

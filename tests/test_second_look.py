@@ -14,12 +14,12 @@ from conftest import SHARED, need_shared, write_video
 from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.honest import unknown_noun_text
-from perception.detector import Detection, DetectorOptions
-from perception.image_graph import default_detector
-from perception.parser import parse
-from perception.proposals import class_agnostic, peaks, select, tile_boxes, tile_peaks, vote
+from perception.vision.detector import Detection, DetectorOptions
+from perception.vision.image_graph import default_detector
+from perception.language.parser import parse
+from perception.vision.proposals import class_agnostic, peaks, select, tile_boxes, tile_peaks, vote
 from perception.scene import iou
-from perception.second_look import (FrameEvidence, LookOptions, SecondLook, SceneLooker, detector_classes_for,
+from perception.vision.second_look import (FrameEvidence, LookOptions, SecondLook, SceneLooker, detector_classes_for,
                                     requests_from)
 
 VG = SHARED / "data" / "vg" / "images"
@@ -148,7 +148,7 @@ def test_look_options_are_checked():
 
 def test_a_missing_classifier_leaves_weak_peaks_unconfirmed(tmp_path, monkeypatch, capsys):
     from assistant.cli import main
-    from perception import classifier
+    from perception.vision import classifier
 
     def missing(path=None):
         raise classifier.ClassifierError("the ImageNet classifier is not installed: pip install ...")
@@ -179,7 +179,7 @@ def test_cli_second_look_on_a_photo(monkeypatch, capsys):
 
 def test_camera_frames_option(tmp_path, monkeypatch, capsys):
     from assistant.cli import main
-    from perception.camera import open_camera
+    from perception.vision.camera import open_camera
 
     video = write_video(tmp_path / "cam.avi", [drawn()] * 20)
     cam = open_camera(str(video))
@@ -195,7 +195,7 @@ def test_camera_frames_option(tmp_path, monkeypatch, capsys):
 
 
 def test_views_are_fused_weighted_box_and_noisy_or():
-    from perception.proposals import fuse_views
+    from perception.vision.proposals import fuse_views
 
     full = [Detection("cup", 0.2, (100, 100, 40, 40)), Detection("cup", 0.25, (300, 300, 20, 20))]
     tiles = [Detection("cup", 0.3, (104, 100, 40, 44)), Detection("bowl", 0.5, (100, 100, 40, 40))]

@@ -205,7 +205,7 @@ def test_client_vanishing_mid_question_ends_its_command_and_frees_the_session(se
 
 
 def test_http_scene_health_and_annotated_frame(server):
-    from perception.annotate import OPTION_COLOURS_BGR
+    from perception.vision.annotate import OPTION_COLOURS_BGR
 
     srv, service = server
     h = httpx.get(srv.url + "/healthz", headers=AUTH).json()

@@ -363,7 +363,7 @@ def test_a_fault_inside_the_engine_is_logged_and_the_session_goes_on(engine_for,
     assert [e.kind for e in turn.events] == ["error"] and "boom" in turn.events[0].data["error"]
     assert turn.result is not None and turn.result.status == "error"
     assert turn.prompts[0].text.startswith("Sorry, something went wrong")
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     engine.parse = parse
     assert engine.handle(Utterance("the white cup next to the laptop")).result.object_id == 5
@@ -427,6 +427,6 @@ def test_every_reading_has_a_handler_and_every_event_one_shape(engine_for, demo)
 
 
 def test_the_result_names_the_sentence_model_it_used(run_session, demo):
-    from dialogue.similarity import locate_sentence_model
+    from dialogue.grounding.similarity import locate_sentence_model
     report = run_session(demo, ["the laptop"])
     assert report.results[0].to_json()["settings"]["sentence_model"] == str(locate_sentence_model())

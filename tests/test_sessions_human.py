@@ -24,7 +24,7 @@ def rooms():
 
 @pytest.fixture(scope="module")
 def need_wordnet():
-    from perception import wordnet
+    from perception.language import wordnet
 
     if wordnet.get() is None:
         pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
@@ -93,16 +93,16 @@ def test_wordnet_kinds_name_the_object(run_session, rooms, need_wordnet, room, c
 
 
 def test_without_wordnet_a_kind_is_not_a_name_and_nothing_crashes(run_session, rooms, monkeypatch, tmp_path, caplog):
-    from perception import wordnet
+    from perception.language import wordnet
 
     monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path / "no-wordnet"))
     wordnet.reset()
     try:
-        with caplog.at_level(logging.WARNING, logger="perception.wordnet"):
+        with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
             r = run_session(rooms["living"], ["a brown leather recliner", "no"])
         assert r.results[0].status in ("not_found", "no_reply")
         assert not any(res.object_id == 2 and res.questions == 0 for res in r.results)
-        lines = [rec for rec in caplog.records if rec.name == "perception.wordnet"]
+        lines = [rec for rec in caplog.records if rec.name == "perception.language.wordnet"]
         assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
     finally:
         monkeypatch.delenv("ASSISTANT_WORDNET")
@@ -205,7 +205,7 @@ def test_scenes_of_the_suite_are_shipped():
 def test_a_rare_synonym_does_not_hand_over_another_thing(run_session, need_wordnet):
     """WordNet lists "machine" among car's lemmas; a machine is not usually a car, so "the car" in
     an office with a fax machine must not ground the fax machine without asking (found on VG 5)."""
-    from perception import wordnet
+    from perception.language import wordnet
     from perception.loaders import scene_from_dict
 
     assert "machine" not in wordnet.synonyms("car") and "couch" in wordnet.synonyms("sofa")

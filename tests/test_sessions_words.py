@@ -14,13 +14,13 @@ import pytest
 from test_sessions_human import flow, said
 from test_sessions_human import grounded as result
 
-from perception.lexicon import everyday_names
+from perception.language.lexicon import everyday_names
 from perception.scene import Relation, SceneGraph, SceneObject
 
 
 @pytest.fixture(scope="module", autouse=True)
 def need_wordnet():
-    from perception import wordnet
+    from perception.language import wordnet
 
     if wordnet.get() is None:
         pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
@@ -97,7 +97,7 @@ def test_a_missing_body_part_or_garment_offers_the_person(run_session, command, 
 
 
 def test_without_wordnet_a_missing_part_lists_the_scene_as_before(run_session, monkeypatch):
-    from perception import wordnet
+    from perception.language import wordnet
 
     monkeypatch.setitem(wordnet._STATE, "wn", None)
     r = run_session(scene(("person", ("red",), 100), ("umbrella", ("blue",), 700)), ["a hand holding a corn dog"])
@@ -317,7 +317,7 @@ def test_a_participle_and_its_particle_describe_the_noun(run_session, objects, c
     ("the cup filled up with tea", "cup", (), ["filled up with"]),  # a relation after the noun stays
 ])
 def test_a_particle_goes_only_before_the_noun(text, head, attrs, edges):
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     g = parse(text)
     node = g.target_node()

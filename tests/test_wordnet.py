@@ -6,7 +6,7 @@ import logging
 
 import pytest
 
-from perception import wordnet
+from perception.language import wordnet
 
 
 def need_wordnet():
@@ -44,14 +44,14 @@ def test_missing_wordnet_logs_one_line_and_answers_dont_know(tmp_path, monkeypat
     monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path / "nowhere"))
     wordnet.reset()
     try:
-        with caplog.at_level(logging.WARNING, logger="perception.wordnet"):
+        with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
             assert wordnet.get() is None
             assert wordnet.synonyms("sofa") == frozenset()
             assert wordnet.is_kind_of("armchair", "chair") is False
             assert wordnet.closeness("cup", "mug") == 0.0
             assert wordnet.lemmas_of("n04074963") == ()
             assert wordnet.noun_lemma("remotes") is None
-        lines = [r for r in caplog.records if r.name == "perception.wordnet"]
+        lines = [r for r in caplog.records if r.name == "perception.language.wordnet"]
         assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
     finally:
         monkeypatch.delenv("ASSISTANT_WORDNET")
@@ -129,8 +129,8 @@ def test_another_name_of_an_object_is_read_in_the_sense_of_its_own():
 
 
 def test_the_matcher_reads_names_in_their_usual_sense():
-    from dialogue.similarity import Similarity
-    from perception.lexicon import everyday_names
+    from dialogue.grounding.similarity import Similarity
+    from perception.language.lexicon import everyday_names
 
     need_wordnet()
     sim = Similarity(use_embeddings=False)
@@ -166,7 +166,7 @@ def test_a_second_load_reads_the_cache_without_nltk(monkeypatch):
     root = wordnet.locate_wordnet()
     cached = wordnet._derived_path(root, wordnet.cache_dir())
     assert cached.is_file()
-    from perception import wordnet_derive
+    from perception.language import wordnet_derive
 
     monkeypatch.setattr(wordnet_derive, "derive", lambda *a: pytest.fail("derived again although cached"))
     assert wordnet.load().is_kind_of("urn", "vase")
@@ -186,7 +186,7 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
             "synsets": [[1, 3, ["entity"], []], [2, 6, ["vase"], [0]], [3, 6, ["urn"], [1]]],
             "nouns": {"entity": [0], "vase": [1], "urn": [2]}, "pos": {}, "noun_exc": {}}
     calls = []
-    from perception import wordnet_derive
+    from perception.language import wordnet_derive
 
     monkeypatch.setattr(wordnet_derive, "derive", lambda r, w: calls.append(r) or tiny)
     wn = wordnet.load(root, cache)
@@ -197,7 +197,7 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
 
 
 def test_the_head_word_of_a_compound_covers_it_unless_wordnet_knows_it_as_another_thing():
-    from perception.lexicon import hypernym_covers
+    from perception.language.lexicon import hypernym_covers
 
     need_wordnet()
     for general, specific in (("table", "coffee table"), ("cup", "coffee cup"), ("glass", "wine glass"),
@@ -211,7 +211,7 @@ def test_a_misspelt_noun_is_read_as_the_one_noun_it_is_close_to():
     typed twice ("skiis"), a word WordNet knows only as a proper name ("peron": Juan Peron); a
     short word or a tie between two nouns is left as it is ("cate": cat or cake, "boad": boat or road)."""
     need_wordnet()
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     def head(text):
         return parse(text).target_node().name
@@ -230,8 +230,8 @@ def test_a_name_read_in_a_sense_only_filed_with_the_own_takes_near_kinds_only():
     it): it names the remote, and a steering wheel (two links under the controls) does not; a cake's
     "pastry" still takes a pie, and a cup's "glass" a shot glass (one link)."""
     need_wordnet()
-    from dialogue.similarity import Similarity
-    from perception.lexicon import everyday_names
+    from dialogue.grounding.similarity import Similarity
+    from perception.language.lexicon import everyday_names
 
     sim = Similarity(use_embeddings=False)
 
@@ -253,7 +253,7 @@ def test_a_name_read_in_a_sense_only_filed_with_the_own_takes_near_kinds_only():
 ])
 def test_heads_the_words_around_them_hid(text, name):
     need_wordnet()
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     assert parse(text).target_node().name == name
 
@@ -271,7 +271,7 @@ def test_heads_the_words_around_them_hid(text, name):
 ])
 def test_two_words_typed_without_a_space_are_two_words(text, words):
     need_wordnet()
-    from perception.parser_words import split_words
+    from perception.language.tagger import split_words
 
     assert split_words(text) == words
 
@@ -279,7 +279,7 @@ def test_two_words_typed_without_a_space_are_two_words(text, words):
 def test_a_form_of_a_verb_is_no_misspelt_noun():
     # "follows" is not "fellow" (a person): the van follows, and is the head
     need_wordnet()
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     assert parse("a white commercial van follows right behind an orange sedan").target_node().name == "van"
 
@@ -292,7 +292,7 @@ def test_a_form_of_a_verb_is_no_misspelt_noun():
 ])
 def test_an_ordinal_or_side_before_the_noun(text, name, kind, rank):
     need_wordnet()
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     g = parse(text)
     assert g.target_node().name == name
@@ -307,7 +307,7 @@ def test_an_ordinal_or_side_before_the_noun(text, name, kind, rank):
 ])
 def test_words_before_an_adjective_or_colour(text, name):
     need_wordnet()
-    from perception.parser import parse
+    from perception.language.parser import parse
 
     assert parse(text).target_node().name == name
 
@@ -322,7 +322,7 @@ def test_words_before_an_adjective_or_colour(text, name):
 ])
 def test_words_wordnet_hyphenates_as_an_adjective_are_one(text, words):
     need_wordnet()
-    from perception.parser_words import split_words
+    from perception.language.tagger import split_words
 
     assert split_words(text) == words
 
@@ -332,8 +332,8 @@ def test_one_detector_class_never_names_another_as_a_kind():
     (a bottle's other name), nor "sandwich" a hot dog though WordNet files it under sandwiches; a
     word that is no class still names the class it is a kind of ("urn" for a vase)."""
     need_wordnet()
-    from dialogue.similarity import Similarity
-    from perception.lexicon import everyday_names
+    from dialogue.grounding.similarity import Similarity
+    from perception.language.lexicon import everyday_names
 
     sim = Similarity(use_embeddings=False)
 

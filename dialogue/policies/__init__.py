@@ -7,6 +7,6 @@ registry are in :mod:`dialogue.policy`.
   graph states them.
 * ``ingress`` (:mod:`.ingress`): an INGRESS/INVIGORATE-like baseline, one candidate at a time.
 """
-from .base import BasePolicy
+from dialogue.policies.base import BasePolicy
 
 __all__ = ["BasePolicy"]

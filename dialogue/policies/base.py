@@ -4,16 +4,16 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from perception.language import LanguageGraph
-from perception.lexicon import is_generic
+from perception.language_graph import LanguageGraph
+from perception.language.lexicon import is_generic
 from perception.scene import ObjectId, SceneGraph
 
-from ..asking import Option, not_found_message, phrase_options, validation_question
-from ..candidates import Candidate, MatchResult, drop, narrow_to
-from ..matching import describe_among, match_default
-from ..options import DialogueOptions
-from ..policy import Move, Progress
-from ..similarity import Similarity
+from dialogue.asking import Option, not_found_message, phrase_options, validation_question
+from dialogue.grounding.candidates import Candidate, MatchResult, drop, narrow_to
+from dialogue.grounding.matching import describe_among, match_default
+from dialogue.options import DialogueOptions
+from dialogue.policy import Move, Progress
+from dialogue.grounding.similarity import Similarity
 
 __all__ = ["BasePolicy", "cannot_see_lead"]
 

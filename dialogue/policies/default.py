@@ -1,18 +1,18 @@
-"""The project's policy: whole-command scoring (:func:`dialogue.matching.match_default`),
+"""The project's policy: whole-command scoring (:func:`dialogue.grounding.matching.match_default`),
 positional words resolved from boxes, options phrased by Algorithm 3, and many candidates
 narrowed by colour or position before a plain choice."""
 from __future__ import annotations
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import SceneGraph
 
-from ..asking import choice_question, group_options, group_question, phrase_options
-from ..candidates import MatchResult
-from ..matching import match_default
-from ..options import DialogueOptions
-from ..policy import Move, Progress
-from ..similarity import Similarity
-from .base import BasePolicy, cannot_see_lead
+from dialogue.asking import choice_question, group_options, group_question, phrase_options
+from dialogue.grounding.candidates import MatchResult
+from dialogue.grounding.matching import match_default
+from dialogue.options import DialogueOptions
+from dialogue.policy import Move, Progress
+from dialogue.grounding.similarity import Similarity
+from dialogue.policies.base import BasePolicy, cannot_see_lead
 
 __all__ = ["DefaultPolicy", "POLICY"]
 

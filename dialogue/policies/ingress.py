@@ -3,14 +3,14 @@ command their caption reads (Sentence-BERT cosine), grounded at once when alone,
 at a time ("Do you mean the red cup?"); a "no" removes one."""
 from __future__ import annotations
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
-from ..asking import Option, describe, validation_question
-from ..candidates import Candidate, MatchResult, merge_duplicates
-from ..policy import Move, Progress
-from ..similarity import Similarity
-from .base import BasePolicy
+from dialogue.asking import Option, describe, validation_question
+from dialogue.grounding.candidates import Candidate, MatchResult, merge_duplicates
+from dialogue.policy import Move, Progress
+from dialogue.grounding.similarity import Similarity
+from dialogue.policies.base import BasePolicy
 
 __all__ = ["IngressPolicy", "POLICY", "caption"]
 

@@ -13,15 +13,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from perception.language import Edge, LanguageGraph
+from perception.language_graph import Edge, LanguageGraph
 from perception.scene import ObjectId, Relation, SceneGraph
 
-from ..asking import Option, choice_question, describe, phrase_options
-from ..candidates import Candidate, MatchResult, merge_duplicates
-from ..matching import attributes_exact
-from ..policy import Move, Progress
-from ..similarity import Similarity
-from .base import BasePolicy, cannot_see_lead
+from dialogue.asking import Option, choice_question, describe, phrase_options
+from dialogue.grounding.candidates import Candidate, MatchResult, merge_duplicates
+from dialogue.grounding.matching import attributes_exact
+from dialogue.policy import Move, Progress
+from dialogue.grounding.similarity import Similarity
+from dialogue.policies.base import BasePolicy, cannot_see_lead
 
 __all__ = ["PaperPolicy", "POLICY", "match_paper", "match_object"]
 

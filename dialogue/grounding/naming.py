@@ -1,16 +1,16 @@
 """How a said noun meets an object's name beyond the lexicon: WordNet's synonyms, hypernyms and
 kinds, read in each word's usual sense, with the detector's classes excluding each other and no
 person taken for a thing. Pure functions over the WordNet tables; :class:`WordMatch` is the
-answer every name, attribute and predicate test gives (``dialogue.similarity``)."""
+answer every name, attribute and predicate test gives (``dialogue.grounding.similarity``)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from perception import lexicon
+from perception.language import lexicon
 
 if TYPE_CHECKING:
-    from perception import wordnet
+    from perception.language import wordnet
 
 __all__ = ["WordMatch", "NONE", "wordnet_match", "other_class", "KIND_STEPS"]
 

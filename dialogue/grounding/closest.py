@@ -13,10 +13,10 @@ and the parts of a long description weigh on a match.
 """
 from __future__ import annotations
 
-from perception.language import Node
+from perception.language_graph import Node
 from perception.scene import SceneObject
 
-from .similarity import Similarity
+from dialogue.grounding.similarity import Similarity
 
 __all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING", "AGREE_EMBEDDING"]
 

@@ -1,7 +1,7 @@
-"""Word tagging for the rule-based language scene graph parser (:mod:`perception.parser`).
+"""Word tagging for the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
 :func:`split_words`, :func:`strip_command` and :func:`tag` turn text into tagged tokens
-(:class:`Tok`), reading the word lists of :mod:`perception.parser_lists` (re-exported here, so
+(:class:`Tok`), reading the word lists of :mod:`perception.language.word_lists` (re-exported here, so
 ``parser_words.ADJECTIVES`` and the like still work). A word no list knows is read as a noun,
 unless WordNet or the lexicon says otherwise (:func:`_open_class`).
 """
@@ -10,9 +10,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word, object_nouns
-# every word list, re-exported (parser_words.ADJECTIVES, ...); perception.spelling reads W._WORD_LISTS
-from .parser_lists import (  # noqa: F401
+from perception.language.lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word, object_nouns
+# every word list, re-exported (parser_words.ADJECTIVES, ...); perception.language.spelling reads W._WORD_LISTS
+from perception.language.word_lists import (  # noqa: F401
     ADJECTIVES, ADJECTIVE_SUFFIXES, ADVERBS, AUXILIARIES, CLOSED_CLASSES, COLOUR_FILLERS,
     COLOUR_SHADES, COMMAND_PREFIXES, COMPOUND_NOUNS, COMPOUND_PARTICIPLES, CONJUNCTIONS,
     CONTAINER_NOUNS, DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, MATERIALS, NEGATIONS,
@@ -21,12 +21,12 @@ from .parser_lists import (  # noqa: F401
     REFERENCE_PHRASES, RELATIVES, SIDE_WORDS, SPEAKER, TAG_PRECEDENCE, TRAILING_WORDS, Y_NOUNS,
     _PLAIN_HARD_VERBS, _WORD_LISTS,
 )
-from .vocabulary import fold_text
+from perception.language.vocabulary import fold_text
 
 __all__ = ["Tok", "split_words", "strip_command", "tag"]
 
 
-# === tokenising and tagging (used by perception.parser) ========================================
+# === tokenising and tagging (used by perception.language.parser) ========================================
 
 _MAX_WORDS = 200
 _CLEAN = re.compile(r"[^a-z0-9' ]+")   # hyphens too: speech has none ("t-shirt" == "t shirt")
@@ -52,7 +52,7 @@ class Tok:
 
 # --- words -------------------------------------------------------------------------------------
 def split_words(text: str) -> list[str]:
-    from . import spelling
+    from perception.language import spelling
 
     t = fold_text(text).replace("\u2019", "'").replace("n't", " not")  # "ｃｕｐ", "cüp" -> "cup"
     t = _SPACED_S.sub("'s", t)            # "a person ' s hand" (tokenised text) -> "person's"
@@ -232,7 +232,7 @@ def _open_class(w: str) -> Tok:
     noun, "matte" is not), a misspelt colour or object noun when WordNet does not know it at all
     ("lavendar") or only as a proper name ("peron": Juan Peron), else a noun (unknown nouns stay
     nouns: the scene may use them)."""
-    from . import spelling, wordnet
+    from perception.language import spelling, wordnet
 
     wn = wordnet.get()
     if wn is None:
@@ -294,7 +294,7 @@ def _run_together(w: str, wn) -> str:
 
 def _also_adjective(w: str) -> bool:
     """A noun WordNet also lists as an adjective ("taupe")."""
-    from . import wordnet
+    from perception.language import wordnet
 
     wn = wordnet.get()
     return wn is not None and "a" in wn.parts_of_speech(w)
@@ -302,7 +302,7 @@ def _also_adjective(w: str) -> bool:
 
 def _colour_food(w: str) -> bool:
     """A colour word whose usual thing is a food ("orange", "lemon", "lime", "olive")."""
-    from . import wordnet
+    from perception.language import wordnet
 
     wn = wordnet.get()
     return wn is not None and bool(canonical_colour(w)) and any(
@@ -310,7 +310,7 @@ def _colour_food(w: str) -> bool:
 
 
 def _wordnet_noun(w: str) -> bool:
-    from . import wordnet
+    from perception.language import wordnet
 
     wn = wordnet.get()
     return wn is not None and wn.is_noun(w)

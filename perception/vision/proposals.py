@@ -19,8 +19,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .detector import Detection, DetectorOptions, as_bgr, merge_detections
-from .scene import iou, merge_overlapping
+from perception.vision.detector import Detection, DetectorOptions, as_bgr, merge_detections
+from perception.scene import iou, merge_overlapping
 
 __all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "fuse_views", "ALL_PEAKS"]
 

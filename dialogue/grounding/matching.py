@@ -11,14 +11,14 @@ from __future__ import annotations
 import functools
 from dataclasses import replace
 
-from perception.language import Edge, LanguageGraph, Node
-from perception.lexicon import REGION_NOUNS, canonical_colour, inverse_groups, kinds_alike, predicate_group, size_group
-from perception.parser_words import MATERIALS
+from perception.language_graph import Edge, LanguageGraph, Node
+from perception.language.lexicon import REGION_NOUNS, canonical_colour, inverse_groups, kinds_alike, predicate_group, size_group
+from perception.language.tagger import MATERIALS
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
-from .candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
-from .closest import modifier_fit, name_closeness
-from .similarity import Similarity, WordMatch
+from dialogue.grounding.candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
+from dialogue.grounding.closest import modifier_fit, name_closeness
+from dialogue.grounding.similarity import Similarity, WordMatch
 
 __all__ = ["match_default", "matching_objects", "attributes_exact", "fold_regions", "describe_among", "wholes_of",
            "reads_as_part", "STRONG_NAMES"]

@@ -3,7 +3,7 @@
 Command verbs, ordinal and number words, and the short answers to a question (yes, no, none of
 them, repeat, cancel, quit) are read by the language parser (command prefixes), reply
 understanding (``dialogue``), speech biasing and repair (``audio``). The parser's grammar lists
-(determiners, prepositions, adjectives, ...) stay in :mod:`perception.parser_lists`.
+(determiners, prepositions, adjectives, ...) stay in :mod:`perception.language.word_lists`.
 
 Normalisers: :func:`fold_text` (Unicode to plain lower-case letters) is the first step of every
 other one: :func:`normalise_utterance` here, the parser's ``split_words``, the lexicon's

@@ -6,8 +6,8 @@ politeness are stripped ("could you please pass me"), multiword phrases are read
 ("in front of", "on the left", "second from the right"), every word gets a coarse tag from word
 lists and its neighbours (a word no list knows is a noun), noun phrases are chunked, and the words
 between two noun phrases become the edge that joins them.
-The word lists are in :mod:`perception.parser_lists`, splitting and tagging in
-:mod:`perception.parser_words`, chunking in :mod:`perception.parser_chunks`; this module builds
+The word lists are in :mod:`perception.language.word_lists`, splitting and tagging in
+:mod:`perception.language.tagger`, chunking in :mod:`perception.language.chunker`; this module builds
 the graph.
 
 Readings (documented choices):
@@ -36,9 +36,9 @@ Readings (documented choices):
 """
 from __future__ import annotations
 
-from . import parser_words as W
-from .language import Edge, LanguageGraph, Node, Positional
-from .parser_chunks import _NP, _chunk, _headed_description, _ordinal_from_a_side
+from perception.language import tagger as W
+from perception.language_graph import Edge, LanguageGraph, Node, Positional
+from perception.language.chunker import _NP, _chunk, _headed_description, _ordinal_from_a_side
 
 __all__ = ["parse"]
 

@@ -1,6 +1,6 @@
 """The language scene graph: what a command says, as nodes, edges and positional words.
 
-Produced by :func:`perception.parser.parse`; consumed by the matcher.
+Produced by :func:`perception.language.parser.parse`; consumed by the matcher.
 """
 from __future__ import annotations
 

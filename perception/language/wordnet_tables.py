@@ -1,9 +1,9 @@
 """The derived WordNet 3.0 noun tables (:class:`WordNet`): senses, synonyms, kinds, part
 holonyms, closeness, parts of speech and ImageNet/WordNet synset ids to lemmas.
 
-The tables are derived by :mod:`perception.wordnet_derive` and located, cached and loaded by
-:mod:`perception.wordnet` (which re-exports :class:`WordNet` and holds the process-wide instance,
-:func:`perception.wordnet.get`). Pure lookups over the loaded data: no files, no nltk.
+The tables are derived by :mod:`perception.language.wordnet_derive` and located, cached and loaded by
+:mod:`perception.language.wordnet` (which re-exports :class:`WordNet` and holds the process-wide instance,
+:func:`perception.language.wordnet.get`). Pure lookups over the loaded data: no files, no nltk.
 """
 from __future__ import annotations
 

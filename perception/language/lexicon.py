@@ -1,6 +1,6 @@
 """Words the project knows: name normalisation, synonyms, hypernyms, colours, sizes, predicates.
 
-Everything here is lexical and instant; embeddings (``dialogue.similarity``) are only consulted
+Everything here is lexical and instant; embeddings (``dialogue.grounding.similarity``) are only consulted
 when the lexicon has no opinion. All lookups take normalised (lower-case, singular) text.
 """
 from __future__ import annotations
@@ -10,8 +10,8 @@ import re
 from pathlib import Path
 from typing import Iterable
 
-from .predicates import inverse_groups, predicate_group, predicates_opposite  # noqa: F401 (re-exported)
-from .vocabulary import fold_text
+from perception.language.predicates import inverse_groups, predicate_group, predicates_opposite  # noqa: F401 (re-exported)
+from perception.language.vocabulary import fold_text
 
 __all__ = [
     "everyday_names", "detector_classes", "classes_named", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
@@ -163,7 +163,7 @@ def hypernym_covers(general: str, specific: str) -> bool:
     # unless WordNet knows the compound as a thing of its own ("hot dog" is no dog)
     if " " not in specific or specific.rsplit(" ", 1)[1] != general:
         return False
-    from . import wordnet
+    from perception.language import wordnet
 
     wn = wordnet.get()
     if wn is None or not wn.is_noun(specific):
@@ -271,7 +271,7 @@ def size_group(word: str) -> str | None:
     return None
 
 
-# --- predicates (the groups live in perception/predicates.py) -----------------------------------
+# --- predicates (the groups live in perception/language/predicates.py) -----------------------------------
 def normalise_predicate(text: str) -> str:
     """Lower case, single spaces, no punctuation ("ON" -> "on", "Next_To" -> "next to")."""
     return _SPACE.sub(" ", _STRIP.sub(" ", fold_text(text).replace("_", " "))).strip()
@@ -358,7 +358,7 @@ def classes_named(word: str) -> frozenset[str]:
 @functools.lru_cache(maxsize=1)
 def detector_classes() -> frozenset[str]:
     """The detector's class names ("person", "potted plant", "bird"), from the shipped model's list."""
-    path = Path(__file__).resolve().parent / "models" / "coco_classes.txt"
+    path = Path(__file__).resolve().parents[1] / "models" / "coco_classes.txt"
     try:
         return frozenset(n for n in (line.strip().lower() for line in path.read_text(encoding="utf-8").splitlines()) if n)
     except OSError:

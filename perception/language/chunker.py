@@ -1,20 +1,20 @@
-"""Noun-phrase chunking for the rule-based language scene graph parser (:mod:`perception.parser`).
+"""Noun-phrase chunking for the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
-Tagged tokens (:mod:`perception.parser_words`) -> the links and noun phrases (:class:`_NP`) that
-:func:`perception.parser.parse` builds the graph from; :func:`_ordinal_from_a_side` and
+Tagged tokens (:mod:`perception.language.tagger`) -> the links and noun phrases (:class:`_NP`) that
+:func:`perception.language.parser.parse` builds the graph from; :func:`_ordinal_from_a_side` and
 :func:`_headed_description` first reorder two word orders. The head noun of each phrase is its
 name (the longest name the lexicon or WordNet knows); the readings are documented in
-:mod:`perception.parser`.
+:mod:`perception.language.parser`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from . import parser_words as W
-from . import wordnet
-from .lexicon import canonical_colour, is_known_name, normalise_name, singular
+from perception.language import tagger as W
+from perception.language import wordnet
+from perception.language.lexicon import canonical_colour, is_known_name, normalise_name, singular
 
-# internal to perception.parser, which reads _NP, _chunk, _ordinal_from_a_side and _headed_description
+# internal to perception.language.parser, which reads _NP, _chunk, _ordinal_from_a_side and _headed_description
 __all__: list[str] = []
 
 

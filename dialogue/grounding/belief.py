@@ -23,10 +23,10 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Literal
 
-from perception.language import LanguageGraph
+from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId
 
-from .candidates import MatchResult
+from dialogue.grounding.candidates import MatchResult
 
 __all__ = ["Belief", "BeliefOptions", "ReadingFit", "command_belief", "reading_fit"]
 

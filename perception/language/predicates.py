@@ -1,6 +1,6 @@
 """Spatial and other predicates: the groups a relation word belongs to ("beside" is "next to"),
 the same relation seen from the other object ("under" for "on"), and contradictions ("on" and
-"under"). Takes normalised predicates (:func:`perception.lexicon.normalise_predicate`)."""
+"under"). Takes normalised predicates (:func:`perception.language.lexicon.normalise_predicate`)."""
 from __future__ import annotations
 
 __all__ = ["predicate_group", "inverse_groups", "predicates_opposite"]

@@ -1,6 +1,6 @@
-"""Deriving the tables :class:`perception.wordnet.WordNet` reads from the WordNet 3.0 database,
+"""Deriving the tables :class:`perception.language.wordnet.WordNet` reads from the WordNet 3.0 database,
 through nltk's ``WordNetCorpusReader`` (seconds; done once, then cached by
-:func:`perception.wordnet.load`): noun senses with their lemmas, lexicographer files, hypernyms,
+:func:`perception.language.wordnet.load`): noun senses with their lemmas, lexicographer files, hypernyms,
 part holonyms and whether they are proper names; tagged-use counts; parts of speech; and the kinds
 WordNet's glosses give its young animals ("lamb: young sheep")."""
 from __future__ import annotations
@@ -10,7 +10,7 @@ import re
 import shutil
 from pathlib import Path
 
-from .wordnet import _FORMAT, _NEEDED, _OPTIONAL, LEXNAMES, WordNetError, _atomic_write, _source_key, lexnames_text
+from perception.language.wordnet import _FORMAT, _NEEDED, _OPTIONAL, LEXNAMES, WordNetError, _atomic_write, _source_key, lexnames_text
 
 __all__ = ["derive"]
 

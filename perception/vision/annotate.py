@@ -13,9 +13,9 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from .detector import as_bgr
-from .loaders import scene_to_dict
-from .scene import ObjectId, SceneGraph
+from perception.vision.detector import as_bgr
+from perception.loaders import scene_to_dict
+from perception.scene import ObjectId, SceneGraph
 
 __all__ = ["draw_options", "draw_result", "draw_scene_graph", "write_png", "scene_to_json", "write_scene_json",
            "AnnotateError", "OPTION_COLOURS_BGR", "HIGHLIGHT_BGR"]

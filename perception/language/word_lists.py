@@ -1,14 +1,14 @@
-"""Word lists of the rule-based language scene graph parser (:mod:`perception.parser`).
+"""Word lists of the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
 Hand-written closed classes (determiners, prepositions, auxiliaries), a list of common adjectives
 and verbs of scene descriptions, and the multiword phrases read as one token. Open classes are
 only hints: a word no list knows is read as a noun. The tagger that reads them is
-:mod:`perception.parser_words` (which also re-exports them).
+:mod:`perception.language.tagger` (which also re-exports them).
 """
 from __future__ import annotations
 
-from .lexicon import COLOURS
-from .vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS, ORDINALS as _ORDINALS
+from perception.language.lexicon import COLOURS
+from perception.language.vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS, ORDINALS as _ORDINALS
 
 __all__ = [
     "COMMAND_PREFIXES", "TRAILING_WORDS", "DETERMINERS", "NUMBERS", "ORDINALS", "AUXILIARIES",
@@ -276,7 +276,7 @@ TAG_PRECEDENCE: tuple[tuple[str, frozenset[str]], ...] = (
     ("ING_NOUNS", ING_NOUNS), ("ED_NOUNS", ED_NOUNS), ("Y_NOUNS", Y_NOUNS))
 
 
-# every word some list above knows (the tagger and perception.spelling read it)
+# every word some list above knows (the tagger and perception.language.spelling read it)
 _WORD_LISTS = frozenset(DETERMINERS | NUMBERS | AUXILIARIES | RELATIVES | CONJUNCTIONS | NEGATIONS | PRONOUNS
                         | SPEAKER | ADVERBS | ADJECTIVES | HARD_VERBS | PLAIN_VERBS | PREPOSITIONS_TEXT)
 # plain verb forms that also end a noun compound ("tv stand", "coat hang"): not -s, -ing, -ed, irregular past

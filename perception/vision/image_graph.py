@@ -39,9 +39,9 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from .detector import Detection, Detector, as_bgr
-from .lexicon import everyday_names, normalise_name
-from .scene import Relation, SceneGraph, SceneObject
+from perception.vision.detector import Detection, Detector, as_bgr
+from perception.language.lexicon import everyday_names, normalise_name
+from perception.scene import Relation, SceneGraph, SceneObject
 
 __all__ = ["ImageGraphOptions", "build_scene_graph", "scene_from_image", "geometric_relations",
            "colour_names", "size_attributes", "default_detector", "INVERSE_PREDICATES", "BASIC_COLOURS"]
@@ -132,7 +132,7 @@ def build_scene_graph(image_bgr: np.ndarray | None, detections: Sequence[Detecti
 def scene_from_image(path_or_array: str | Path | np.ndarray, detector: Detector | None = None,
                      options: ImageGraphOptions | None = None) -> SceneGraph:
     """Read (when a path), detect (the packaged CenterNet unless given) and build the scene graph."""
-    from .camera import read_image
+    from perception.vision.camera import read_image
 
     if isinstance(path_or_array, np.ndarray):
         image, source, image_id = path_or_array, "<array>", None
@@ -149,7 +149,7 @@ _DEFAULT: list = []
 def default_detector() -> Detector:
     """The packaged CenterNet, loaded once per process."""
     if not _DEFAULT:
-        from .detector import CenterNetDetector
+        from perception.vision.detector import CenterNetDetector
 
         _DEFAULT.append(CenterNetDetector())
     return _DEFAULT[0]

@@ -10,7 +10,7 @@ cup" implies two), :class:`SecondLook` looks again for that thing only:
   the named class gets the lower threshold, so the graph does not fill with junk.
 * **anything else** ("lamp", "pillow", "curtain"): class-agnostic proposals (the detector's raw
   boxes on the frame and the tiles, duplicates removed, best first, at most ``max_crops``) are
-  classified once per frame by the ImageNet classifier (:mod:`perception.classifier`); boxes whose
+  classified once per frame by the ImageNet classifier (:mod:`perception.vision.classifier`); boxes whose
   classes that are WordNet kin of the noun hold at least ``kin_prob_min`` of the probability are
   added, named as the person named them.
 * a noun neither can recognise is reported as **unknown**, so the dialogue can say so honestly.
@@ -27,13 +27,13 @@ from typing import Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from .detector import Detection, DetectorOptions, as_bgr, coco_class_names, merge_detections
-from .image_graph import ImageGraphOptions, build_scene_graph
-from .language import LanguageGraph
-from .lexicon import (GENERIC_NOUNS, REGION_NOUNS, canonical_colour, everyday_names, hypernym_covers,
+from perception.vision.detector import Detection, DetectorOptions, as_bgr, coco_class_names, merge_detections
+from perception.vision.image_graph import ImageGraphOptions, build_scene_graph
+from perception.language_graph import LanguageGraph
+from perception.language.lexicon import (GENERIC_NOUNS, REGION_NOUNS, canonical_colour, everyday_names, hypernym_covers,
                       normalise_name, synonyms_of)
-from .proposals import class_agnostic, fuse_views, peaks, select, tile_peaks, vote
-from .scene import SceneGraph, SceneObject, iou, merge_overlapping
+from perception.vision.proposals import class_agnostic, fuse_views, peaks, select, tile_peaks, vote
+from perception.scene import SceneGraph, SceneObject, iou, merge_overlapping
 
 __all__ = ["LookOptions", "LookResult", "SceneLooker", "FrameEvidence", "SecondLook", "Request",
            "requests_from", "detector_classes_for"]
@@ -210,7 +210,7 @@ class FrameEvidence:
         """Weak peaks of a class the frame lacks that the ImageNet classifier confirms (its classes
         that are kin of the class name hold at least ``verify_prob_min``): "the teddy bear" scored
         0.11 by the detector, "teddy" by the classifier."""
-        from .classifier import imagenet_kin
+        from perception.vision.classifier import imagenet_kin
 
         o = self.options
         kin = sorted(imagenet_kin(class_name))
@@ -257,7 +257,7 @@ _CLASSIFIER: list = []
 
 def _default_classifier():
     if not _CLASSIFIER:
-        from .classifier import RegionClassifier
+        from perception.vision.classifier import RegionClassifier
 
         _CLASSIFIER.append(RegionClassifier())
     return _CLASSIFIER[0]
@@ -347,7 +347,7 @@ class SecondLook:
         return out
 
     def _classify(self, req: Request) -> list[tuple[Detection, str]] | None:
-        from .classifier import imagenet_kin
+        from perception.vision.classifier import imagenet_kin
 
         kin = sorted(imagenet_kin(req.noun))
         if not kin:

@@ -21,7 +21,7 @@ from typing import Protocol, Sequence, runtime_checkable
 import cv2
 import numpy as np
 
-from .scene import iou, merge_overlapping
+from perception.scene import iou, merge_overlapping
 
 __all__ = [
     "match_detections",
@@ -30,7 +30,7 @@ __all__ = [
     "as_bgr", "MODEL_FILE_NAME", "MODELS_DIR",
 ]
 
-MODELS_DIR = Path(__file__).resolve().parent / "models"
+MODELS_DIR = Path(__file__).resolve().parents[1] / "models"  # perception/models: shared with the lexicon
 MODEL_FILE_NAME = "centernet_coco.onnx"
 _CENTERNET_INPUT_PX = 512
 _CENTERNET_OUTPUT = "tower_0/detections"

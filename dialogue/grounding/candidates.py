@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from perception.language import LanguageGraph, Positional
-from perception.lexicon import canonical_colour, hypernym_covers, synonyms_of
+from perception.language_graph import LanguageGraph, Positional
+from perception.language.lexicon import canonical_colour, hypernym_covers, synonyms_of
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, merge_overlapping
 
 __all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals", "drop", "narrow_to"]

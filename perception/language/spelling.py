@@ -3,9 +3,9 @@ words WordNet hyphenates as one adjective ("upside - down"), and forms of verbs 
 read as misspelt nouns ("follows" is no "fellow"). Pure functions over words; WordNet optional."""
 from __future__ import annotations
 
-from . import parser_words as W
-from . import wordnet
-from .lexicon import canonical_colour, closest_colour, closest_object_noun
+from perception.language import tagger as W
+from perception.language import wordnet
+from perception.language.lexicon import canonical_colour, closest_colour, closest_object_noun
 
 __all__ = ["hyphenated_adjectives", "phrasal_participles", "missed_space", "inflection"]
 

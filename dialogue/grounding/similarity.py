@@ -13,10 +13,10 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable
 
-from perception import lexicon, wordnet
+from perception.language import lexicon, wordnet
 
-from .naming import NONE, WordMatch, wordnet_match
-from .naming import other_class as _other_class
+from dialogue.grounding.naming import NONE, WordMatch, wordnet_match
+from dialogue.grounding.naming import other_class as _other_class
 
 if TYPE_CHECKING:  # numpy is imported on first use: the greeting does not wait for it
     import numpy as np
@@ -256,7 +256,7 @@ def _disk(model_path: str):
     if model_path not in _DISK:
         with _DISK_LOCK:  # opened by a background thread at start-up, or by the first command
             if model_path not in _DISK:
-                from .embedding_cache import DiskEmbeddingCache, cache_folder
+                from dialogue.grounding.embedding_cache import DiskEmbeddingCache, cache_folder
 
                 _DISK[model_path] = DiskEmbeddingCache(model_path) if cache_folder() is not None else None
     return _DISK[model_path]

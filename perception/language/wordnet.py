@@ -7,9 +7,9 @@ database is read once through nltk's ``WordNetCorpusReader`` from a copy in the 
 folder (nltk reads only from folders on ``nltk.data.path``, and wants the ``lexnames`` file that
 Debian leaves out; the project writes it from ``lexnames(5WN)``). What the assistant needs (noun
 senses, their lemmas, hypernyms, part holonyms and lexicographer files; which words are adjectives
-or verbs) is derived once (:mod:`perception.wordnet_derive`) and cached as JSON next to it, so a
+or verbs) is derived once (:mod:`perception.language.wordnet_derive`) and cached as JSON next to it, so a
 later start reads one file (about 0.3 s), in a background thread when :func:`preload` is called.
-The tables themselves (:class:`WordNet`, re-exported here) are in :mod:`perception.wordnet_tables`;
+The tables themselves (:class:`WordNet`, re-exported here) are in :mod:`perception.language.wordnet_tables`;
 this module locates, derives, caches and loads them and holds the process-wide instance (:func:`get`).
 
 Without WordNet (or nltk) every function answers "don't know" (empty sets, ``False``, ``0.0``)
@@ -26,7 +26,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-from .wordnet_tables import THING_FILES, WordNet  # noqa: F401  (the tables; re-exported)
+from perception.language.wordnet_tables import THING_FILES, WordNet  # noqa: F401  (the tables; re-exported)
 
 __all__ = [
     "WordNet", "WordNetError", "locate_wordnet", "cache_dir", "load", "get", "preload", "reset",
@@ -34,7 +34,7 @@ __all__ = [
     "noun_lemma", "lemmas_of", "wholes", "LEXNAMES",
 ]
 
-log = logging.getLogger("perception.wordnet")
+log = logging.getLogger("perception.language.wordnet")
 
 DEBIAN_DIR = Path("/usr/share/wordnet")
 _FORMAT = "igsg-wordnet/4"
@@ -123,7 +123,7 @@ def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None 
         except (OSError, ValueError, KeyError):
             pass  # a damaged cache is derived again
     folder.mkdir(parents=True, exist_ok=True)
-    from .wordnet_derive import derive    # nltk and the database: only when there is no cache
+    from perception.language.wordnet_derive import derive    # nltk and the database: only when there is no cache
 
     data = derive(root, folder)
     _atomic_write(derived, json.dumps(data, separators=(",", ":")))
