@@ -123,6 +123,8 @@ def nbest_hypotheses(decoder, accepted: tuple[str, ...] = (), n: int = 5, scan: 
     for i, h in enumerate(decoder.nbest()):
         if i >= scan or len(acc) >= n:
             break
+        if h is None or not h.hypstr:   # the n-best iterator yields None past its last path on some clips
+            continue
         t = normalise_transcript(h.hypstr)
         if not t or (accepted and t not in accepted):
             continue
