@@ -195,14 +195,16 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
     from dialogue.engine import DialogueEngine
     from dialogue.session import SessionLog
     from dialogue.grounding.similarity import Similarity, SimilarityError
-    from perception.language import wordnet
+    from perception.language.words import default_words
 
     from assistant.paths import default_log_path
     from assistant.wiring import AnnotatingChannel, WiringError, make_channel
 
     try:
         scene, image = source.next()
-        sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
+        words = default_words()
+        sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
+                         words=words)
         engine = DialogueEngine(scene, options, sim=sim, warm_now=False, looker=source.looker)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
@@ -250,7 +252,7 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
     # waits for none of the sentence model, the disk embedding cache (numpy) or the WordNet tables;
     # the first command waits for what it needs.
     sim.preload()
-    wordnet.preload()
+    words.preload()
     try:
         return _sessions(source, scene, image, engine, channel, annotate, log, options, sim, on_result, greeting)
     except SimilarityError as exc:  # the model failed to load in the background

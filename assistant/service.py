@@ -25,6 +25,7 @@ from dialogue.engine import DialogueEngine
 from dialogue.options import DialogueOptions
 from dialogue.session import SessionLog
 from dialogue.grounding.similarity import Similarity
+from perception.language.words import default_words
 from perception.scene import ObjectId, SceneGraph
 
 from assistant.protocol import Limits, ProtocolError
@@ -88,7 +89,9 @@ class Service:
         self.recogniser_error: str | None = None
         scene, image = source.next()
         self._view = View(1, scene, image)
-        self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings)
+        self.words = default_words()   # the parser's and the matcher's words (WordNet read in _warm)
+        self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
+                              words=self.words)
         self.sentence_ready = threading.Event()
         threading.Thread(target=self._warm, args=(scene,), name="serve-warm", daemon=True).start()
         try:
@@ -101,9 +104,7 @@ class Service:
     def _warm(self, scene: SceneGraph) -> None:
         """Load the sentence model and the WordNet tables and embed the first scene's labels in the background."""
         try:
-            from perception.language import wordnet
-
-            wordnet.get()
+            self.words.wordnet    # read here, in the background
             DialogueEngine(scene, self.options, sim=self.sim, warm_now=True)
         except Exception:  # noqa: BLE001 - the first command raises it again, in its session
             pass

@@ -98,3 +98,22 @@ def run_session(engine_for):
         return Session(scene, ScriptedChannel(lines), engine=engine_for(scene, **opts),
                        log=SessionLog(log) if log else None).run()
     return run
+
+
+@pytest.fixture()
+def run_session_with():
+    """Run a scripted session whose parser and matcher read the given ``Words``."""
+    from functools import partial
+
+    from assistant.channels import ScriptedChannel
+    from dialogue.engine import DialogueEngine
+    from dialogue.grounding.similarity import Similarity
+    from dialogue.options import DialogueOptions
+    from dialogue.session import Session
+    from perception.language.parser import parse
+
+    def run(words, scene, lines, **opts):
+        engine = DialogueEngine(scene, DialogueOptions(**opts), sim=Similarity(0.8, words=words),
+                                parse=partial(parse, words=words))
+        return Session(scene, ScriptedChannel(lines), engine=engine).run()
+    return run

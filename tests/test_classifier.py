@@ -24,11 +24,14 @@ def test_class_list_is_imagenet_1k_in_order():
 
 
 def test_kin_connects_spoken_nouns_to_imagenet_kinds():
-    lamp = {imagenet_wnids()[i] for i in imagenet_kin("lamp")}
+    from perception.language.words import default_words
+
+    wn = default_words().wordnet
+    lamp = {imagenet_wnids()[i] for i in imagenet_kin("lamp", wn)}
     assert TABLE_LAMP in lamp
-    assert {imagenet_lemmas()[i][0] for i in imagenet_kin("heater")} >= {"space heater"}
-    assert {imagenet_lemmas()[i][0] for i in imagenet_kin("cushion")} == {"pillow"}  # a synonym's kin
-    assert imagenet_kin("cork board") == frozenset() and imagenet_kin("") == frozenset()
+    assert {imagenet_lemmas()[i][0] for i in imagenet_kin("heater", wn)} >= {"space heater"}
+    assert {imagenet_lemmas()[i][0] for i in imagenet_kin("cushion", wn)} == {"pillow"}  # a synonym's kin
+    assert imagenet_kin("cork board", wn) == frozenset() and imagenet_kin("", wn) == frozenset()
 
 
 def test_crops_are_square_rgb_and_stay_inside(classifier):

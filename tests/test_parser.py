@@ -353,7 +353,7 @@ def test_no_word_sits_in_two_tag_lists_whose_order_decides():
     """``_tag_word`` consults the lists in order: a word in two of them is read by the first only."""
     from itertools import combinations
 
-    from perception.language.tagger import TAG_PRECEDENCE
+    from perception.language.word_lists import TAG_PRECEDENCE
     clashes = {f"{a}/{b}": sorted(x & y) for (a, x), (b, y) in combinations(TAG_PRECEDENCE, 2) if x & y}
     assert clashes == {}
 
@@ -377,10 +377,11 @@ def test_one_folding_for_every_normaliser():
     from perception.language.lexicon import normalise_name
     from perception.language.tagger import split_words
     from perception.language.vocabulary import fold_text, normalise_utterance
+    from perception.language.words import Words
 
     assert fold_text("ｔｈｅ Cüp") == "the cup"
     assert normalise_utterance("ｔｈｅ Cüp!") == "the cup"
-    assert split_words("ｔｈｅ Cüp") == ["the", "cup"]
+    assert split_words("ｔｈｅ Cüp", Words(None)) == ["the", "cup"]
     assert normalise_name("Cüps") == "cup"
     assert normalise_transcript("ｔｈｅ Cüp.") == "the cup"
 

@@ -24,9 +24,9 @@ def rooms():
 
 @pytest.fixture(scope="module")
 def need_wordnet():
-    from perception.language import wordnet
+    from perception.language.words import default_words
 
-    if wordnet.get() is None:
+    if default_words().wordnet is None:
         pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
 
 
@@ -92,21 +92,17 @@ def test_wordnet_kinds_name_the_object(run_session, rooms, need_wordnet, room, c
     assert grounded(r) == ("grounded", target, 0)
 
 
-def test_without_wordnet_a_kind_is_not_a_name_and_nothing_crashes(run_session, rooms, monkeypatch, tmp_path, caplog):
-    from perception.language import wordnet
+def test_without_wordnet_a_kind_is_not_a_name_and_nothing_crashes(run_session_with, rooms, monkeypatch, tmp_path,
+                                                                  caplog):
+    from perception.language.words import Words
 
     monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path / "no-wordnet"))
-    wordnet.reset()
-    try:
-        with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
-            r = run_session(rooms["living"], ["a brown leather recliner", "no"])
-        assert r.results[0].status in ("not_found", "no_reply")
-        assert not any(res.object_id == 2 and res.questions == 0 for res in r.results)
-        lines = [rec for rec in caplog.records if rec.name == "perception.language.wordnet"]
-        assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
-    finally:
-        monkeypatch.delenv("ASSISTANT_WORDNET")
-        wordnet.reset()
+    with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
+        r = run_session_with(Words.load(), rooms["living"], ["a brown leather recliner", "no"])
+    assert r.results[0].status in ("not_found", "no_reply")
+    assert not any(res.object_id == 2 and res.questions == 0 for res in r.results)
+    lines = [rec for rec in caplog.records if rec.name == "perception.language.wordnet"]
+    assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
 
 
 # --- a missing name offers the closest objects ------------------------------------------------------
@@ -205,10 +201,11 @@ def test_scenes_of_the_suite_are_shipped():
 def test_a_rare_synonym_does_not_hand_over_another_thing(run_session, need_wordnet):
     """WordNet lists "machine" among car's lemmas; a machine is not usually a car, so "the car" in
     an office with a fax machine must not ground the fax machine without asking (found on VG 5)."""
-    from perception.language import wordnet
+    from perception.language.words import default_words
     from perception.loaders import scene_from_dict
 
-    assert "machine" not in wordnet.synonyms("car") and "couch" in wordnet.synonyms("sofa")
+    wn = default_words().wordnet
+    assert "machine" not in wn.synonyms("car") and "couch" in wn.synonyms("sofa")
     office = scene_from_dict({"format": "igsg-scene/1", "image_id": "office", "image_size_wh": [800, 600], "objects": [
         {"id": 1, "name": "fax machine", "box_xywh": [300, 380, 90, 35]},
         {"id": 2, "name": "chair", "attributes": ["black"], "box_xywh": [500, 300, 120, 200]},

@@ -20,9 +20,9 @@ from perception.scene import Relation, SceneGraph, SceneObject
 
 @pytest.fixture(scope="module", autouse=True)
 def need_wordnet():
-    from perception.language import wordnet
+    from perception.language.words import default_words
 
-    if wordnet.get() is None:
+    if default_words().wordnet is None:
         pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
 
 
@@ -96,11 +96,10 @@ def test_a_missing_body_part_or_garment_offers_the_person(run_session, command, 
     assert result(r) == ("grounded", 1, 1)
 
 
-def test_without_wordnet_a_missing_part_lists_the_scene_as_before(run_session, monkeypatch):
-    from perception.language import wordnet
+def test_without_wordnet_a_missing_part_lists_the_scene_as_before(run_session_with):
+    from perception.language.words import Words
 
-    monkeypatch.setitem(wordnet._STATE, "wn", None)
-    r = run_session(scene(("person", ("red",), 100), ("umbrella", ("blue",), 700)), ["a hand holding a corn dog"])
+    r = run_session_with(Words(None), scene(("person", ("red",), 100), ("umbrella", ("blue",), 700)), ["a hand holding a corn dog"])
     assert flow(r) == ["heard", "parsed", "matched", "not_found", "ended"], said(r)
     assert "I can see:" in said(r)[0]
 

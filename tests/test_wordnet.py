@@ -6,22 +6,23 @@ import logging
 
 import pytest
 
-from perception.language import wordnet
+from perception.language import wordnet, wordnet_source
+from perception.language.words import Words, default_words
 
 
 def need_wordnet():
     try:
-        wordnet.locate_wordnet()
-    except wordnet.WordNetError as exc:
+        wordnet_source.locate_wordnet()
+    except wordnet_source.WordNetError as exc:
         pytest.skip(f"needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index): {exc}")
-    wn = wordnet.get()
+    wn = default_words().wordnet
     if wn is None:
         pytest.skip("WordNet is installed but nltk could not read it")
     return wn
 
 
 def test_lexnames_file_has_the_45_lexicographer_files():
-    lines = wordnet.lexnames_text().splitlines()
+    lines = wordnet_source.lexnames_text().splitlines()
     assert len(lines) == 45
     assert lines[0] == "00\tadj.all\t3"
     assert lines[6] == "06\tnoun.artifact\t1"
@@ -30,32 +31,50 @@ def test_lexnames_file_has_the_45_lexicographer_files():
 
 
 def test_an_explicit_folder_without_wordnet_is_refused_with_what_it_lacks(tmp_path):
-    with pytest.raises(wordnet.WordNetError, match="expected a WordNet 3.0 database folder.*lacks data.noun"):
-        wordnet.locate_wordnet(tmp_path)
+    with pytest.raises(wordnet_source.WordNetError, match="expected a WordNet 3.0 database folder.*lacks data.noun"):
+        wordnet_source.locate_wordnet(tmp_path)
 
 
 def test_the_environment_variable_comes_before_debian(tmp_path, monkeypatch):
     monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path))
-    with pytest.raises(wordnet.WordNetError, match=str(tmp_path)):
-        wordnet.locate_wordnet()
+    with pytest.raises(wordnet_source.WordNetError, match=str(tmp_path)):
+        wordnet_source.locate_wordnet()
 
 
 def test_missing_wordnet_logs_one_line_and_answers_dont_know(tmp_path, monkeypatch, caplog):
+    from dialogue.grounding.similarity import Similarity
+    from perception.language.lexicon import hypernym_covers
+    from perception.language.parser import parse
+
     monkeypatch.setenv("ASSISTANT_WORDNET", str(tmp_path / "nowhere"))
-    wordnet.reset()
-    try:
-        with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
-            assert wordnet.get() is None
-            assert wordnet.synonyms("sofa") == frozenset()
-            assert wordnet.is_kind_of("armchair", "chair") is False
-            assert wordnet.closeness("cup", "mug") == 0.0
-            assert wordnet.lemmas_of("n04074963") == ()
-            assert wordnet.noun_lemma("remotes") is None
-        lines = [r for r in caplog.records if r.name == "perception.language.wordnet"]
-        assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
-    finally:
-        monkeypatch.delenv("ASSISTANT_WORDNET")
-        wordnet.reset()
+    words = Words.load()
+    with caplog.at_level(logging.WARNING, logger="perception.language.wordnet"):
+        assert words.wordnet is None and words.wordnet is None      # looked for once
+        sim = Similarity(use_embeddings=False, words=words)
+        assert sim.wordnet() is None and sim.closeness("cup", "mug") == 0.0
+        assert not sim.name("armchair", ("chair",)).ok and sim.name("couch", ("sofa",)).ok   # the lexicon still knows
+        assert hypernym_covers("dog", "hot dog", words.wordnet)     # no WordNet to say a hot dog is no dog
+        assert parse("the umprella on the left", words).target_node().name == "umprella"   # no spelling repair
+    lines = [r for r in caplog.records if r.name == "perception.language.wordnet"]
+    assert len(lines) == 1 and "WordNet unavailable" in lines[0].getMessage()
+
+
+def test_words_read_wordnet_in_the_background_and_readers_wait_for_it(monkeypatch):
+    need_wordnet()
+    calls = []
+
+    def slow(path=None):
+        import time
+        time.sleep(0.2)
+        calls.append(path)
+        return default_words().wordnet
+    monkeypatch.setattr(wordnet, "load_or_none", slow)
+    words = Words.load("/somewhere")
+    words.preload()
+    assert words.wordnet is default_words().wordnet and calls == ["/somewhere"]
+    words.preload()                                                # nothing left to read
+    assert calls == ["/somewhere"]
+    assert Words(None).wordnet is None and Words(default_words().wordnet).wordnet is default_words().wordnet
 
 
 def test_kinds_synonyms_and_plurals():
@@ -163,8 +182,8 @@ def test_imagenet_ids_map_to_lemmas():
 
 def test_a_second_load_reads_the_cache_without_nltk(monkeypatch):
     need_wordnet()
-    root = wordnet.locate_wordnet()
-    cached = wordnet._derived_path(root, wordnet.cache_dir())
+    root = wordnet_source.locate_wordnet()
+    cached = wordnet.derived_path(root, wordnet.cache_dir())
     assert cached.is_file()
     from perception.language import wordnet_derive
 
@@ -180,9 +199,9 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
         (root / name).write_text("")
     cache = tmp_path / "cache"
     cache.mkdir()
-    derived = wordnet._derived_path(root, cache)
+    derived = wordnet.derived_path(root, cache)
     derived.write_text("{not json")
-    tiny = {"format": wordnet._FORMAT, "source": {}, "lexnames": list(wordnet.LEXNAMES),
+    tiny = {"format": wordnet_source.FORMAT, "source": {}, "lexnames": list(wordnet_source.LEXNAMES),
             "synsets": [[1, 3, ["entity"], []], [2, 6, ["vase"], [0]], [3, 6, ["urn"], [1]]],
             "nouns": {"entity": [0], "vase": [1], "urn": [2]}, "pos": {}, "noun_exc": {}}
     calls = []
@@ -199,11 +218,11 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
 def test_the_head_word_of_a_compound_covers_it_unless_wordnet_knows_it_as_another_thing():
     from perception.language.lexicon import hypernym_covers
 
-    need_wordnet()
+    wn = need_wordnet()
     for general, specific in (("table", "coffee table"), ("cup", "coffee cup"), ("glass", "wine glass"),
                               ("light", "traffic light"), ("bat", "baseball bat"), ("table", "glass table")):
-        assert hypernym_covers(general, specific), (general, specific)
-    assert not hypernym_covers("dog", "hot dog") and not hypernym_covers("bear", "teddy bear")
+        assert hypernym_covers(general, specific, wn), (general, specific)
+    assert not hypernym_covers("dog", "hot dog", wn) and not hypernym_covers("bear", "teddy bear", wn)
 
 
 def test_a_misspelt_noun_is_read_as_the_one_noun_it_is_close_to():
@@ -221,7 +240,7 @@ def test_a_misspelt_noun_is_read_as_the_one_noun_it_is_close_to():
     assert head("the white cate") == "cate"
     assert head("a red boad") == "boad"
     assert head("a pile of small bunches of bananas") == "banana"     # "bunches" is no Ralph Bunche
-    wn = wordnet.get()
+    wn = default_words().wordnet
     assert wn.is_proper_name("peron") and not wn.is_proper_name("dell") and not wn.is_proper_name("bunches")
 
 
@@ -273,7 +292,7 @@ def test_two_words_typed_without_a_space_are_two_words(text, words):
     need_wordnet()
     from perception.language.tagger import split_words
 
-    assert split_words(text) == words
+    assert split_words(text, default_words()) == words
 
 
 def test_a_form_of_a_verb_is_no_misspelt_noun():
@@ -324,7 +343,7 @@ def test_words_wordnet_hyphenates_as_an_adjective_are_one(text, words):
     need_wordnet()
     from perception.language.tagger import split_words
 
-    assert split_words(text) == words
+    assert split_words(text, default_words()) == words
 
 
 def test_one_detector_class_never_names_another_as_a_kind():

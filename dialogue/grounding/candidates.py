@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 
 from perception.language_graph import LanguageGraph, Positional
 from perception.language.lexicon import canonical_colour, hypernym_covers, synonyms_of
+from perception.language.wordnet_tables import WordNet
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, merge_overlapping
 
 __all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals", "drop", "narrow_to"]
@@ -53,21 +54,23 @@ def _colours(o: SceneObject) -> set[str]:
     return {c for c in (canonical_colour(w) for a in o.attributes for w in (a, *a.split())) if c}
 
 
-def _same_kind(a: SceneObject, b: SceneObject) -> bool:
+def _same_kind(a: SceneObject, b: SceneObject, wn: WordNet | None) -> bool:
     ca, cb = _colours(a), _colours(b)
     if ca and cb and not ca & cb:
         return False  # a red cup and a green cup in one box are two objects (or one seen two ways)
     an, bn = set(a.names), set(b.names)
     if an & bn:
         return True
-    return any(n in synonyms_of(m) or hypernym_covers(n, m) or hypernym_covers(m, n) for n in an for m in bn)
+    return any(n in synonyms_of(m) or hypernym_covers(n, m, wn) or hypernym_covers(m, n, wn) for n in an for m in bn)
 
 
-def merge_duplicates(cands: list[Candidate], scene: SceneGraph, iou_min: float = 0.7) -> list[Candidate]:
+def merge_duplicates(cands: list[Candidate], scene: SceneGraph, iou_min: float = 0.7, *,
+                     wordnet: WordNet | None) -> list[Candidate]:
     """Two annotations of one physical object (box IoU >= ``iou_min`` and the same or a synonym
-    name) count as one candidate: the better-ranked one stays and lists the other."""
+    name, ``wordnet`` telling kinds of compounds) count as one candidate: the better-ranked one
+    stays and lists the other."""
     groups = merge_overlapping(cands, lambda c: scene.object(c.object_id).box_xywh,
-                               lambda c, k: _same_kind(scene.object(c.object_id), scene.object(k.object_id)), iou_min)
+                               lambda c, k: _same_kind(scene.object(c.object_id), scene.object(k.object_id), wordnet), iou_min)
     return [replace(k, duplicates=(*k.duplicates, *(c.object_id for c in rest))) if rest else k for k, rest in groups]
 
 

@@ -12,8 +12,9 @@ import functools
 from dataclasses import replace
 
 from perception.language_graph import Edge, LanguageGraph, Node
-from perception.language.lexicon import REGION_NOUNS, canonical_colour, inverse_groups, kinds_alike, predicate_group, size_group
-from perception.language.tagger import MATERIALS
+from perception.language.lexicon import REGION_NOUNS, canonical_colour, kinds_alike, size_group
+from perception.language.predicates import inverse_groups, predicate_group
+from perception.language.word_lists import MATERIALS
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 from dialogue.grounding.candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
@@ -279,7 +280,7 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
         kept = sorted((c for c in cands if c.tier == best), key=lambda c: -c.score)
         kept = _prefer_named(kept, graph, scene, sim)
     trace.append(f"best tier {best}: {len(kept)} of {len(cands)}")
-    kept = merge_duplicates(kept, scene, duplicate_iou)
+    kept = merge_duplicates(kept, scene, duplicate_iou, wordnet=sim.words.wordnet)
     resolved = False
     if positionals:
         refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
@@ -294,7 +295,7 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
     taken = {c.object_id for c in kept} | {d for c in kept for d in c.duplicates}
     rest = sorted((c for c in cands if c.object_id not in taken and c.tier[0] <= best[0] + 1),
                   key=lambda c: (c.tier, -c.score))
-    fallback = merge_duplicates(rest, scene, duplicate_iou) if not missing else []
+    fallback = merge_duplicates(rest, scene, duplicate_iou, wordnet=sim.words.wordnet) if not missing else []
     return MatchResult(tuple(kept), missing_name=missing, trace=tuple(trace), positional_resolved=resolved,
                        stage="objects", fallback=tuple(fallback))
 

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from perception.language import lexicon
 
 if TYPE_CHECKING:
-    from perception.language import wordnet
+    from perception.language.wordnet_tables import WordNet
 
 __all__ = ["WordMatch", "NONE", "wordnet_match", "other_class", "KIND_STEPS"]
 
@@ -57,7 +57,7 @@ def other_class(said: str, own: str) -> bool:
     return bool(named) and own not in named
 
 
-def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None = None,
+def wordnet_match(wn: "WordNet", said: str, name: str, own: str | None = None,
                   others: tuple[str, ...] = ()) -> WordMatch | None:
     """WordNet's opinion of a said noun and an object's name: a synonym ("sofa"/"couch"), the word
     said more general ("chair" for an armchair: hypernym) or a close kind of the name ("armchair"
@@ -109,13 +109,13 @@ def wordnet_match(wn: "wordnet.WordNet", said: str, name: str, own: str | None =
     return None
 
 
-def _person(wn: "wordnet.WordNet", senses: tuple[int, ...]) -> bool:
+def _person(wn: "WordNet", senses: tuple[int, ...]) -> bool:
     """Whether every one of the senses is a person (a kind of WordNet's person, or it)."""
     person = wn.senses("person", limit=1)
     return bool(senses) and bool(person) and all(person[0] in wn.ancestors(i) for i in senses)
 
 
-def _made_thing_too(wn: "wordnet.WordNet", said: str) -> bool:
+def _made_thing_too(wn: "WordNet", said: str) -> bool:
     """Whether the word also names a made thing among its three first senses ("fan", "speaker",
     "pitcher", "hood"; not "driver", whose golf club comes fourth): a robot asked for one must
     not reach for a person."""

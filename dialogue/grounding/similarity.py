@@ -13,13 +13,16 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable
 
-from perception.language import lexicon, wordnet
+from perception.language import lexicon, predicates
+from perception.language.words import Words, default_words
 
 from dialogue.grounding.naming import NONE, WordMatch, wordnet_match
 from dialogue.grounding.naming import other_class as _other_class
 
 if TYPE_CHECKING:  # numpy is imported on first use: the greeting does not wait for it
     import numpy as np
+
+    from perception.language.wordnet_tables import WordNet
 
 __all__ = ["Similarity", "SimilarityError", "WordMatch", "locate_sentence_model"]
 
@@ -52,16 +55,19 @@ _LOAD_LOCK = threading.Lock()
 class Similarity:
     """Compares names, attributes and predicates. ``threshold`` is the Sentence-BERT cosine above
     which two words match (the paper's 0.8); ``use_embeddings=False`` keeps to the lexicon and
-    WordNet; ``use_wordnet=False`` leaves WordNet out (it is also left out when not installed)."""
+    WordNet; ``use_wordnet=False`` leaves WordNet out (it is also left out when not installed).
+    ``words`` are the lexicon and WordNet it reads (:func:`perception.language.words.default_words`
+    when none is given)."""
 
     def __init__(self, threshold: float = 0.8, model_path: str | None = None, use_embeddings: bool = True,
-                 predicate_threshold: float | None = None, use_wordnet: bool = True) -> None:
+                 predicate_threshold: float | None = None, use_wordnet: bool = True, words: Words | None = None) -> None:
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"expected a similarity threshold in (0, 1], got {threshold}")
         self.threshold = threshold
         self.predicate_threshold = predicate_threshold if predicate_threshold is not None else threshold
         self.use_embeddings = use_embeddings
         self.use_wordnet = use_wordnet
+        self.words = words if words is not None else default_words()
         self.model_path = str(locate_sentence_model(model_path)) if use_embeddings else ""
         self._pair_cache: dict[tuple[str, str], float] = {}
 
@@ -162,7 +168,7 @@ class Similarity:
             return WordMatch(1.0, "exact")
         if lexicon.is_generic(said):
             return WordMatch(0.5, "generic")
-        if lexicon.hypernym_covers(said, name):
+        if lexicon.hypernym_covers(said, name, self.words.wordnet):
             return WordMatch(0.9, "hypernym")
         if _other_class(said, own or name):
             return NONE     # "book" names no laptop through its "notebook": the classes exclude each other
@@ -176,9 +182,9 @@ class Similarity:
         cos = self.cosine(said, name) if self.use_embeddings else 0.0
         return WordMatch(cos, "embedding") if cos >= self.threshold else NONE
 
-    def wordnet(self) -> "wordnet.WordNet | None":
+    def wordnet(self) -> "WordNet | None":
         """The WordNet tables this similarity consults, or None (left out, or not installed)."""
-        return wordnet.get() if self.use_wordnet else None
+        return self.words.wordnet if self.use_wordnet else None
 
     def closeness(self, said: str, name: str) -> float:
         """How near two names are as kinds of things, in [0, 1]: WordNet's Wu-Palmer similarity,
@@ -223,9 +229,9 @@ class Similarity:
     def predicate(self, said: str, pred: str) -> WordMatch:
         if said == pred:
             return WordMatch(1.0, "exact")
-        if lexicon.predicates_opposite(said, pred):
+        if predicates.predicates_opposite(said, pred):
             return WordMatch(0.0, "contradiction")
-        if lexicon.predicate_group(said) & lexicon.predicate_group(pred):
+        if predicates.predicate_group(said) & predicates.predicate_group(pred):
             return WordMatch(0.95, "synonym")
         cos = self.cosine(said, pred) if self.use_embeddings else 0.0
         return WordMatch(cos, "embedding") if cos >= self.predicate_threshold else NONE

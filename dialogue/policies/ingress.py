@@ -33,7 +33,7 @@ class IngressPolicy(BasePolicy):
             scored.append(Candidate(o.id, "exact" if named else "none", tier=(0, 0, 0) if named else (0, 1, 0),
                                     score=cos))
         scored.sort(key=lambda c: -c.score)
-        merged = merge_duplicates(scored, scene, self.options.duplicate_iou)
+        merged = merge_duplicates(scored, scene, self.options.duplicate_iou, wordnet=sim.words.wordnet)
         return MatchResult(tuple(merged), missing_name=None if named else node.name, stage="ingress")
 
     def next_move(self, progress: Progress, scene: SceneGraph) -> Move:

@@ -138,7 +138,7 @@ def match_paper(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, duplic
         cands = [Candidate(o.id, sim.name(node.name, o.names).how,
                            tier=(0, 0, 0 if attributes_exact(node, o, sim) else 1)) for o in narrowed]
         missing = None if named else node.name
-        return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou)), missing_name=missing,
+        return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou, wordnet=sim.words.wordnet)), missing_name=missing,
                            trace=tuple(trace), stage="nodes")
     per_edge: list[dict[ObjectId, Candidate]] = []
     for e in edges:
@@ -162,7 +162,7 @@ def match_paper(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, duplic
         not_exact = sum(1 for f in per_edge if oid not in f or not f[oid].exact)
         cands.append(replace(first, tier=(0, not_exact, 0)))
     missing = None if any(sim.name(node.name, o.names).ok for o in scene.objects) else node.name
-    return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou)), missing_name=missing,
+    return MatchResult(tuple(merge_duplicates(cands, scene, duplicate_iou, wordnet=sim.words.wordnet)), missing_name=missing,
                        trace=tuple(trace), stage="edges")
 
 

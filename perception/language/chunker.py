@@ -1,8 +1,8 @@
 """Noun-phrase chunking for the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
-Tagged tokens (:mod:`perception.language.tagger`) -> the links and noun phrases (:class:`_NP`) that
-:func:`perception.language.parser.parse` builds the graph from; :func:`_ordinal_from_a_side` and
-:func:`_headed_description` first reorder two word orders. The head noun of each phrase is its
+Tagged tokens (:mod:`perception.language.tagger`) -> the links and noun phrases (:class:`NounPhrase`) that
+:func:`perception.language.parser.parse` builds the graph from; :func:`ordinal_from_a_side` and
+:func:`headed_description` first reorder two word orders. The head noun of each phrase is its
 name (the longest name the lexicon or WordNet knows); the readings are documented in
 :mod:`perception.language.parser`.
 """
@@ -10,16 +10,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from perception.language import tagger as W
-from perception.language import wordnet
 from perception.language.lexicon import canonical_colour, is_known_name, normalise_name, singular
+from perception.language.tagger import Tok, is_plural
+from perception.language.word_lists import ADJECTIVES, COMPOUND_NOUNS, MATERIALS, NOUNY_ADJECTIVES, PORTION_NOUNS, QUANTITY_NOUNS
+from perception.language.wordnet_tables import WordNet
 
-# internal to perception.language.parser, which reads _NP, _chunk, _ordinal_from_a_side and _headed_description
-__all__: list[str] = []
+# read by perception.language.parser
+__all__ = ["NounPhrase", "chunk", "ordinal_from_a_side", "headed_description"]
 
 
 @dataclass
-class _NP:
+class NounPhrase:
     """A chunked noun phrase."""
 
     words: list[str] = field(default_factory=list)
@@ -42,15 +43,15 @@ class _NP:
 
 
 # --- chunking ------------------------------------------------------------------------------------
-def _chunk(toks: list[W.Tok]) -> tuple[list[list[W.Tok]], list[_NP]]:
+def chunk(toks: list[Tok], wn: WordNet | None) -> tuple[list[list[Tok]], list[NounPhrase]]:
     """Splits into links[0], nps[0], links[1], nps[1], ..., links[n] (links[i] precedes nps[i])."""
-    links: list[list[W.Tok]] = [[]]
-    nps: list[_NP] = []
+    links: list[list[Tok]] = [[]]
+    nps: list[NounPhrase] = []
     i = 0
     while i < len(toks):
         t = toks[i]
         if t.kind in ("DET", "NUM", "ORD", "ADJ", "POSW", "NOUN", "PRON", "ME"):
-            np, i = _noun_phrase(toks, i)
+            np, i = _noun_phrase(toks, i, wn)
             if np is not None:
                 nps.append(np)
                 links.append([])
@@ -61,8 +62,8 @@ def _chunk(toks: list[W.Tok]) -> tuple[list[list[W.Tok]], list[_NP]]:
     return links, nps
 
 
-def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
-    np = _NP()
+def _noun_phrase(toks: list[Tok], i: int, wn: WordNet | None) -> tuple[NounPhrase | None, int]:
+    np = NounPhrase()
     start = i
     if toks[i].kind in ("PRON", "ME"):
         np.pronoun = toks[i].text
@@ -72,9 +73,9 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         k = t.kind
         if k == "DET" and not np.words and not np.attrs:
             np.has_det = True
-        elif k == "DET" and not np.words and (t.text in ("other", "another") or all(a in W.PORTION_NOUNS for a in np.attrs)):
+        elif k == "DET" and not np.words and (t.text in ("other", "another") or all(a in PORTION_NOUNS for a in np.attrs)):
             pass                # "the only other muffin", "half a sandwich"
-        elif k == "ADV" and not np.words and _modifies_noun(toks, i):
+        elif k == "ADV" and not np.words and _modifies_noun(toks, i, wn):
             np.attrs.append(toks[i + 1].text)     # "a slightly eaten pizza", "a nicely dressed man"
             i += 1
         elif k == "NUM" and not np.words:
@@ -86,16 +87,16 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         elif k == "ADJ" and not np.words:
             np.attrs.append(t.text)
         elif k in ("ADJ", "NUM") and np.words and _noun_follows(toks, i) and (
-                all(map(_adjectival, np.words)) or (k == "ADJ" and t.text.endswith(("ed", "ing")))
-                or (np.counted and len(np.words) == 1 and not W._plural(np.words[0]))
-                or (k == "ADJ" and canonical_colour(t.text) and len(np.words) == 1 and _no_thing(np.words[0]))):
+                all(_adjectival(w, wn) for w in np.words) or (k == "ADJ" and t.text.endswith(("ed", "ing")))
+                or (np.counted and len(np.words) == 1 and not is_plural(np.words[0]))
+                or (k == "ADJ" and canonical_colour(t.text) and len(np.words) == 1 and _no_thing(np.words[0], wn))):
             # "a dapple grey horse": a noun that names no thing, before a colour, shades the colour
             # ("a girl gray dress" keeps the girl)
             # "heart shaped purse", "gray haired man": a noun and a participle make one adjective
             # "the solid white mouse", "silver 4 slice toaster": the nouns so far were modifiers
             # "the two story gray bus": a singular noun after a number above one
             for w in np.words:
-                (np.attrs if canonical_colour(w) or w in W.ADJECTIVES else np.mods).append(w)
+                (np.attrs if canonical_colour(w) or w in ADJECTIVES else np.mods).append(w)
             np.words = []
             if k == "ADJ":
                 np.attrs.append(t.text)
@@ -109,7 +110,7 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
         elif k == "NOUN":
             np.words.append(t.text)
         elif k == "ADJ" and np.words and i + 1 < len(toks) and toks[i + 1].kind == "NOUN" \
-                and _known_name([t.text, *toks[i + 1].text.split()]):
+                and _known_name([t.text, *toks[i + 1].text.split()], wn):
             np.words.append(t.text)     # "a baby polar bear": the adjective begins a known name
         else:
             break
@@ -117,73 +118,70 @@ def _noun_phrase(toks: list[W.Tok], i: int) -> tuple[_NP | None, int]:
     if i == start:
         return None, i
     # materials modifying a noun are attributes; the last word is the head
-    while len(np.words) > 1 and np.words[0] in W.MATERIALS:
+    while len(np.words) > 1 and np.words[0] in MATERIALS:
         np.attrs.append(np.words.pop(0))
-    if not np.words and np.attrs and np.attrs[-1] in W.NOUNY_ADJECTIVES and not np.kinds and not np.listed:
+    if not np.words and np.attrs and np.attrs[-1] in NOUNY_ADJECTIVES and not np.kinds and not np.listed:
         np.words.append(np.attrs.pop())
     if len(np.words) > 1:
-        mods, np.words = _split_head(" ".join(np.words).split())
+        mods, np.words = _split_head(" ".join(np.words).split(), wn)
         np.mods.extend(mods)
-    if np.words and np.attrs and np.attrs[-1] not in W.ADJECTIVES and np.attrs[-1] not in W.MATERIALS \
-            and not canonical_colour(np.attrs[-1]) and not np.mods and _known_name([np.attrs[-1], *np.words[0].split()]):
+    if np.words and np.attrs and np.attrs[-1] not in ADJECTIVES and np.attrs[-1] not in MATERIALS \
+            and not canonical_colour(np.attrs[-1]) and not np.mods and _known_name([np.attrs[-1], *np.words[0].split()], wn):
         np.words = [f"{np.attrs.pop()} {np.words[0]}"]     # "polar bear", "baby carrot": one name
-    np.quant = bool(np.words) and normalise_name(np.words[-1]) in W.QUANTITY_NOUNS
+    np.quant = bool(np.words) and normalise_name(np.words[-1]) in QUANTITY_NOUNS
     return np, i
 
 
-def _modifies_noun(toks: list[W.Tok], i: int) -> bool:
+def _modifies_noun(toks: list[Tok], i: int, wn: WordNet | None) -> bool:
     """An adverb, then a participle or adjective-like word, then a noun ("slightly eaten pizza",
     "nicely dressed man", "slightly overweight man"): the middle word is an attribute."""
     if i + 2 >= len(toks) or toks[i + 2].kind != "NOUN" or toks[i + 1].kind not in ("NOUN", "VERB", "ADJ"):
         return False
     w = toks[i + 1].text
-    return toks[i + 1].kind != "NOUN" or w.endswith(("ed", "en")) or _adjectival(w)
+    return toks[i + 1].kind != "NOUN" or w.endswith(("ed", "en")) or _adjectival(w, wn)
 
 
-def _noun_follows(toks: list[W.Tok], i: int) -> bool:
+def _noun_follows(toks: list[Tok], i: int) -> bool:
     """A noun ends the run of adjectives and numbers that starts at ``i``."""
     while i < len(toks) and toks[i].kind in ("ADJ", "NUM", "ADV"):
         i += 1
     return i < len(toks) and toks[i].kind == "NOUN"
 
 
-def _adjectival(word: str) -> bool:
+def _adjectival(word: str, wn: WordNet | None) -> bool:
     """A noun-tagged word that can modify: WordNet lists it as an adjective too ("solid", "silver")."""
-    wn = wordnet.get()
     return wn is not None and "a" in wn.parts_of_speech(word)
 
 
-def _no_thing(word: str) -> bool:
+def _no_thing(word: str, wn: WordNet | None) -> bool:
     """A word WordNet knows as a noun, in no usual sense a thing ("dapple", "navy")."""
-    wn = wordnet.get()
     return wn is not None and wn.is_noun(word) and not wn.senses(word, dominant=True)
 
 
-def _known_name(words: list[str]) -> bool:
-    if tuple(words) in W.COMPOUND_NOUNS:
+def _known_name(words: list[str], wn: WordNet | None) -> bool:
+    if tuple(words) in COMPOUND_NOUNS:
         return True
     name = normalise_name(" ".join(words))
     if is_known_name(name):
         return True
-    wn = wordnet.get()
     return wn is not None and wn.noun_lemma(name) is not None
 
 
-def _split_head(words: list[str]) -> tuple[list[str], list[str]]:
+def _split_head(words: list[str], wn: WordNet | None) -> tuple[list[str], list[str]]:
     """(modifiers, head): the head is the longest known name of up to three words ending the
     phrase ("alarm clock", "tv remote control" -> "remote control"), a known name split in two
     ("lap top" -> laptop, as a recogniser may write it), else the last word."""
-    if len(words) > 1 and singular(words[-1]) in W.PORTION_NOUNS:
+    if len(words) > 1 and singular(words[-1]) in PORTION_NOUNS:
         words = words[:-1]      # "the sandwich piece", "orange slices": the thing itself
-    if len(words) >= 2 and _known_name(["".join(words[-2:])]):
+    if len(words) >= 2 and _known_name(["".join(words[-2:])], wn):
         return [w for w in words[:-2] if not w.isdigit()], ["".join(words[-2:])]   # "lap top" -> laptop
     for n in (3, 2):
-        if len(words) >= n and _known_name(words[-n:]):
+        if len(words) >= n and _known_name(words[-n:], wn):
             return [w for w in words[:-n] if not w.isdigit()], [" ".join(words[-n:])]
     return [w for w in words[:-1] if not w.isdigit()], [words[-1]]
 
 
-def _ordinal_from_a_side(toks: list[W.Tok]) -> list[W.Tok]:
+def ordinal_from_a_side(toks: list[Tok]) -> list[Tok]:
     """ "the second from the right zebra", "the second to the left sheep": the side after the noun,
     as in "the second zebra from the right"."""
     out = list(toks)
@@ -197,7 +195,7 @@ def _ordinal_from_a_side(toks: list[W.Tok]) -> list[W.Tok]:
             k = j + 2 if out[j + 1].kind == "DET" else j + 1
             if k >= len(out) or out[k].kind != "POSW" or out[k].text not in ("left", "right"):
                 continue
-            side, end = W.Tok("DIR", " ".join(t.text for t in out[j:k + 1]), out[k].extra), k + 1
+            side, end = Tok("DIR", " ".join(t.text for t in out[j:k + 1]), out[k].extra), k + 1
         else:
             continue
         n = end
@@ -208,7 +206,7 @@ def _ordinal_from_a_side(toks: list[W.Tok]) -> list[W.Tok]:
     return out
 
 
-def _headed_description(toks: list[W.Tok]) -> list[W.Tok]:
+def headed_description(toks: list[Tok]) -> list[Tok]:
     """ "white with grey stripes pillow": attributes, "with", a plural feature noun, then the head
     noun. Read as "white pillow with grey stripes" (plural nouns do not modify a following noun)."""
     i = 0

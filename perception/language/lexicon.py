@@ -10,12 +10,12 @@ import re
 from pathlib import Path
 from typing import Iterable
 
-from perception.language.predicates import inverse_groups, predicate_group, predicates_opposite  # noqa: F401 (re-exported)
 from perception.language.vocabulary import fold_text
+from perception.language.wordnet_tables import WordNet
 
 __all__ = [
     "everyday_names", "detector_classes", "classes_named", "REGION_NOUNS", "is_known_name", "closest_colour", "closest_object_noun", "kinds_alike", "object_nouns", "normalise_name", "normalise_predicate", "singular", "canonical_colour", "size_group",
-    "synonyms_of", "is_generic", "hypernym_covers", "predicate_group", "predicates_opposite", "inverse_groups",
+    "synonyms_of", "is_generic", "hypernym_covers",
     "COLOURS", "GENERIC_NOUNS",
 ]
 
@@ -155,17 +155,16 @@ def is_generic(name: str) -> bool:
     return name in GENERIC_NOUNS
 
 
-def hypernym_covers(general: str, specific: str) -> bool:
-    """True when a person saying ``general`` may mean an object named ``specific``."""
+def hypernym_covers(general: str, specific: str, wordnet: WordNet | None) -> bool:
+    """True when a person saying ``general`` may mean an object named ``specific`` (``wordnet``:
+    WordNet's tables, or None without them)."""
     if general in _HYPERNYMS and specific in _HYPERNYMS[general]:
         return True
     # "the cup" covers "coffee cup", "the table" covers "glass table": the head word matches,
     # unless WordNet knows the compound as a thing of its own ("hot dog" is no dog)
     if " " not in specific or specific.rsplit(" ", 1)[1] != general:
         return False
-    from perception.language import wordnet
-
-    wn = wordnet.get()
+    wn = wordnet
     if wn is None or not wn.is_noun(specific):
         return True
     heads = set(wn.senses(general, things_only=False, limit=50))   # a kind of one, not one ("dog" a frank)
@@ -271,7 +270,7 @@ def size_group(word: str) -> str | None:
     return None
 
 
-# --- predicates (the groups live in perception/language/predicates.py) -----------------------------------
+# --- predicates (their groups: perception.language.predicates) -------------------------------------------
 def normalise_predicate(text: str) -> str:
     """Lower case, single spaces, no punctuation ("ON" -> "on", "Next_To" -> "next to")."""
     return _SPACE.sub(" ", _STRIP.sub(" ", fold_text(text).replace("_", " "))).strip()

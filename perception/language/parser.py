@@ -36,9 +36,11 @@ Readings (documented choices):
 """
 from __future__ import annotations
 
-from perception.language import tagger as W
+from perception.language.chunker import NounPhrase, chunk, headed_description, ordinal_from_a_side
+from perception.language.tagger import Tok, split_words, strip_command, tag
+from perception.language.word_lists import CONTAINER_NOUNS, OPPOSITE_KIND, PREPOSITIONS_TEXT, SPEAKER
+from perception.language.words import Words, default_words
 from perception.language_graph import Edge, LanguageGraph, Node, Positional
-from perception.language.chunker import _NP, _chunk, _headed_description, _ordinal_from_a_side
 
 __all__ = ["parse"]
 
@@ -52,7 +54,7 @@ class _Builder:
         self.pos: list[Positional] = []
         self.ordinal: dict[int, int] = {}
 
-    def add(self, np: _NP) -> int:
+    def add(self, np: NounPhrase) -> int:
         attrs = tuple(dict.fromkeys(a for a in np.attrs if a))
         mods = tuple(dict.fromkeys(m for m in np.mods if m and m not in attrs))
         self.nodes.append(Node(np.pronoun or np.name(), attrs, mods))
@@ -63,7 +65,7 @@ class _Builder:
             self.position(idx, kind, False)
         return idx
 
-    def attrs(self, idx: int, np: _NP) -> None:
+    def attrs(self, idx: int, np: NounPhrase) -> None:
         n = self.nodes[idx]
         self.nodes[idx] = Node(n.name, tuple(dict.fromkeys((*n.attributes, *np.attrs))), n.modifiers)
         for kind in np.kinds:
@@ -72,7 +74,7 @@ class _Builder:
     def position(self, idx: int, kind: str, counted_from: bool, ref: int | None = None) -> None:
         rank = self.ordinal.pop(idx, 0)
         if rank == -1:
-            kind, rank = (W.OPPOSITE_KIND.get(kind, kind) if counted_from else kind), 1
+            kind, rank = (OPPOSITE_KIND.get(kind, kind) if counted_from else kind), 1
         elif rank == 0:
             rank = 1
         for j, p in enumerate(self.pos):
@@ -95,14 +97,14 @@ class _Builder:
         return LanguageGraph(self.text, tuple(self.nodes), tuple(self.edges), tuple(self.pos), target)
 
 
-def _link_parts(link: list[W.Tok]) -> dict[str, list[W.Tok]]:
-    parts: dict[str, list[W.Tok]] = {}
+def _link_parts(link: list[Tok]) -> dict[str, list[Tok]]:
+    parts: dict[str, list[Tok]] = {}
     for t in link:
         parts.setdefault(t.kind, []).append(t)
     return parts
 
 
-def _predicate(link: list[W.Tok]) -> str:
+def _predicate(link: list[Tok]) -> str:
     words = [t.text for t in link if t.kind == "VERB"]
     if len(words) > 1 and words[0] in ("has", "have", "had"):
         words = words[1:]
@@ -110,19 +112,21 @@ def _predicate(link: list[W.Tok]) -> str:
     return " ".join(words)
 
 
-def parse(text: str) -> LanguageGraph:
-    """Parses a command or description into a language scene graph (never raises)."""
+def parse(text: str, words: Words | None = None) -> LanguageGraph:
+    """Parses a command or description into a language scene graph (never raises), reading
+    ``words`` (:func:`perception.language.words.default_words` when none is given)."""
     if not isinstance(text, str):
         return LanguageGraph("", ())
+    known = words if words is not None else default_words()
     try:
-        return _parse(text)
+        return _parse(text, known)
     except Exception:  # a parser for spoken input must never take the assistant down
         return LanguageGraph(text, ())
 
 
-def _parse(text: str) -> LanguageGraph:
-    words = W.strip_command(W.split_words(text))
-    links, nps = _chunk(_headed_description(_ordinal_from_a_side(W.tag(words))))
+def _parse(text: str, known: Words) -> LanguageGraph:
+    words = strip_command(split_words(text, known))
+    links, nps = chunk(headed_description(ordinal_from_a_side(tag(words, known))), known.wordnet)
     # "one of the cups", "the biggest of the cups", "a bunch of birds": the later phrase is the head
     i = 0
     while i + 1 < len(nps):
@@ -147,9 +151,9 @@ def _parse(text: str) -> LanguageGraph:
     if not nps:
         if not ({"PREP", "POS", "DIR", "REF"} & set(head_link)):
             return LanguageGraph(text, ())
-        nps, links = [_NP()], [[], links[0]]
+        nps, links = [NounPhrase()], [[], links[0]]
     elif {"PREP", "POS", "REF", "DIR"} & set(head_link) and not {"VERB"} & set(head_link):
-        nps.insert(0, _NP())            # "on the sofa": a reply with no head noun
+        nps.insert(0, NounPhrase())            # "on the sofa": a reply with no head noun
         links.insert(0, [])
     first = b.add(nps[0])
     target, subj, group = first, first, [first]
@@ -176,7 +180,7 @@ def _parse(text: str) -> LanguageGraph:
         pred = _predicate(link)
         if "REF" in parts or ("POSW" in parts and parts["POSW"][-1].extra in ("closest", "farthest")):
             kind = (parts.get("REF") or parts["POSW"])[-1].extra
-            ref = None if np.pronoun in W.SPEAKER or np.pronoun == "" and np.name() in W.SPEAKER else b.add(np)
+            ref = None if np.pronoun in SPEAKER or np.pronoun == "" and np.name() in SPEAKER else b.add(np)
             b.position(s, kind, False, ref)
             prev = ref if ref is not None else prev
             continue
@@ -203,7 +207,7 @@ def _parse(text: str) -> LanguageGraph:
             else:
                 subj, group, prev = o, [o], o
             continue
-        if np.pronoun in W.SPEAKER:     # "next to me": closest to the camera
+        if np.pronoun in SPEAKER:     # "next to me": closest to the camera
             if pred in ("next to", "near", "close to", "by", "beside", "in front of", "near to"):
                 b.position(s, "closest", False)
             continue
@@ -229,7 +233,7 @@ def _parse(text: str) -> LanguageGraph:
             continue
         o = b.add(np)
         if pred == "of":
-            if nps[i - 1].words and nps[i - 1].words[-1] in W.CONTAINER_NOUNS:
+            if nps[i - 1].words and nps[i - 1].words[-1] in CONTAINER_NOUNS:
                 last = [e for e in [b.edge(prev, "of", o)] if e]
             else:
                 last = [e for e in [b.edge(o, "has", prev)] if e]
@@ -252,7 +256,7 @@ def _parse(text: str) -> LanguageGraph:
         if pred:
             if s == subj and "PREP" in parts and "VERB" not in parts and len(last) == 1 and \
                     last[0].object == prev and last[0].subject == subj and \
-                    all(w not in W.PREPOSITIONS_TEXT for w in last[0].predicate.split()):
+                    all(w not in PREPOSITIONS_TEXT for w in last[0].predicate.split()):
                 s = prev                # "a boy carrying a dog in a backpack": (dog, in, backpack)
             subjects = group if s == subj else [s]
             last = [e for e in (b.edge(x, pred, o) for x in subjects) if e]

@@ -1,29 +1,28 @@
 """Word tagging for the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
 :func:`split_words`, :func:`strip_command` and :func:`tag` turn text into tagged tokens
-(:class:`Tok`), reading the word lists of :mod:`perception.language.word_lists` (re-exported here, so
-``parser_words.ADJECTIVES`` and the like still work). A word no list knows is read as a noun,
-unless WordNet or the lexicon says otherwise (:func:`_open_class`).
+(:class:`Tok`), reading the word lists of :mod:`perception.language.word_lists` and the WordNet
+tables of the :class:`~perception.language.words.Words` they are handed. A word no list knows is
+read as a noun, unless WordNet or the lexicon says otherwise (:func:`_open_class`).
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
 
-from perception.language.lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word, object_nouns
-# every word list, re-exported (parser_words.ADJECTIVES, ...); perception.language.spelling reads W._WORD_LISTS
-from perception.language.word_lists import (  # noqa: F401
-    ADJECTIVES, ADJECTIVE_SUFFIXES, ADVERBS, AUXILIARIES, CLOSED_CLASSES, COLOUR_FILLERS,
-    COLOUR_SHADES, COMMAND_PREFIXES, COMPOUND_NOUNS, COMPOUND_PARTICIPLES, CONJUNCTIONS,
-    CONTAINER_NOUNS, DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, MATERIALS, NEGATIONS,
-    NOUNY_ADJECTIVES, NUMBERS, OPPOSITE_KIND, ORDINALS, PLACE_NOUNS, PLAIN_VERBS, PORTION_NOUNS,
-    POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS, PREPOSITIONS_TEXT, PRONOUNS, QUANTITY_NOUNS,
-    REFERENCE_PHRASES, RELATIVES, SIDE_WORDS, SPEAKER, TAG_PRECEDENCE, TRAILING_WORDS, Y_NOUNS,
-    _PLAIN_HARD_VERBS, _WORD_LISTS,
-)
+from perception.language import spelling
+from perception.language.lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word
 from perception.language.vocabulary import fold_text
+from perception.language.word_lists import (
+    ADJECTIVE_SUFFIXES, ADJECTIVES, CLOSED_CLASSES, COLOUR_FILLERS, COLOUR_SHADES, COMMAND_PREFIXES, COMPOUND_NOUNS,
+    COMPOUND_PARTICIPLES, DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, KNOWN_WORDS, NOUNY_ADJECTIVES,
+    ORDINALS, PLACE_NOUNS, PLAIN_HARD_VERBS, PLAIN_VERBS, POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS,
+    REFERENCE_PHRASES, SIDE_WORDS, TRAILING_WORDS, Y_NOUNS,
+)
+from perception.language.wordnet_tables import WordNet
+from perception.language.words import Words
 
-__all__ = ["Tok", "split_words", "strip_command", "tag"]
+__all__ = ["Tok", "split_words", "strip_command", "tag", "is_plural"]
 
 
 # === tokenising and tagging (used by perception.language.parser) ========================================
@@ -51,9 +50,9 @@ class Tok:
 
 
 # --- words -------------------------------------------------------------------------------------
-def split_words(text: str) -> list[str]:
-    from perception.language import spelling
-
+def split_words(text: str, known: Words) -> list[str]:
+    """The words of ``text``: folded, punctuation gone, contractions and run-together words split."""
+    wn = known.wordnet
     t = fold_text(text).replace("\u2019", "'").replace("n't", " not")  # "ｃｕｐ", "cüp" -> "cup"
     t = _SPACED_S.sub("'s", t)            # "a person ' s hand" (tokenised text) -> "person's"
     t = _CLEAN.sub(" ", t.replace(",", " ").replace(".", " "))
@@ -77,10 +76,10 @@ def split_words(text: str) -> list[str]:
             out.extend((w[:-1], "is"))
             continue
         w = w.replace("'", "")
-        out.extend(spelling.missed_space(w))      # "sandwich inthe front", "a personholding a kite"
+        out.extend(spelling.missed_space(w, wn))      # "sandwich inthe front", "a personholding a kite"
         if len(out) >= _MAX_WORDS:
             break
-    return spelling.phrasal_participles(spelling.hyphenated_adjectives(out))
+    return spelling.phrasal_participles(spelling.hyphenated_adjectives(out, wn), wn)
 
 
 def _match(words: list[str], i: int, table: dict, longest: int = 6):
@@ -131,7 +130,7 @@ def strip_command(words: list[str]) -> list[str]:
 
 
 # --- tagging -----------------------------------------------------------------------------------
-def _first_pass(words: list[str]) -> list[Tok]:
+def _first_pass(words: list[str], wn: WordNet | None) -> list[Tok]:
     toks: list[Tok] = []
     i = 0
     while i < len(words):
@@ -155,7 +154,7 @@ def _first_pass(words: list[str]) -> list[Tok]:
         if not n:
             n_pos, k_pos = _match(words, i, POSITION_PHRASES)
             n_prep, p_prep = _match(words, i, PREPOSITIONS)
-            after = _tag_word(words[i + n_pos]).kind if i + n_pos < len(words) and not (
+            after = _tag_word(words[i + n_pos], wn).kind if i + n_pos < len(words) and not (
                 _match(words, i + n_pos, PREPOSITIONS)[0] or _match(words, i + n_pos, POSITION_PHRASES)[0]) else ""
             if n_pos and n_pos >= n_prep and not (n_pos == 1 and w in SIDE_WORDS) \
                     and not (after in ("NOUN", "ADJ", "ONE") and n_prep):
@@ -183,12 +182,12 @@ def _first_pass(words: list[str]) -> list[Tok]:
             toks[-1] = Tok("ADJ", toks[-1].text)
             i += 1
             continue
-        toks.append(_tag_word(w))
+        toks.append(_tag_word(w, wn))
         i += 1
     return toks
 
 
-def _tag_word(w: str) -> Tok:
+def _tag_word(w: str, wn: WordNet | None) -> Tok:
     if w == "'s":
         return Tok("POSS", w)
     if w in ("that", "which"):
@@ -223,18 +222,14 @@ def _tag_word(w: str) -> Tok:
     if len(w) > 4 and w.endswith("y") and w[-2] not in "aeiouylr" and not w.endswith("ity") \
             and w not in Y_NOUNS:
         return Tok("ADJ", w)
-    return _open_class(w)
+    return _open_class(w, wn)
 
 
-
-def _open_class(w: str) -> Tok:
+def _open_class(w: str, wn: WordNet | None) -> Tok:
     """A word no list knows: an adjective when WordNet lists it only as one ("solid" is also a
     noun, "matte" is not), a misspelt colour or object noun when WordNet does not know it at all
     ("lavendar") or only as a proper name ("peron": Juan Peron), else a noun (unknown nouns stay
     nouns: the scene may use them)."""
-    from perception.language import spelling, wordnet
-
-    wn = wordnet.get()
     if wn is None:
         return Tok("NOUN", w)
     pos = wn.parts_of_speech(w)
@@ -256,9 +251,9 @@ def _open_class(w: str) -> Tok:
         if colour is not None:
             return Tok("ADJ", colour)
         noun = closest_object_noun(w)
-        if noun is not None and w not in _WORD_LISTS:
+        if noun is not None and w not in KNOWN_WORDS:
             return Tok("NOUN", noun)    # "umprella" -> umbrella
-        joined = _run_together(w, wn) if not pos else ""
+        joined = spelling.run_together(w, wn) if not pos else ""
         if joined:
             return Tok("NOUN", joined)  # "firetruck" -> "fire truck"
     return Tok("NOUN", w)
@@ -279,50 +274,30 @@ def _comparative(w: str, wn) -> bool:
     return False
 
 
-def _run_together(w: str, wn) -> str:
-    """ "firetruck", "schoolbus": a WordNet noun run together with an object noun the lexicon or
-    detector knows -> "fire truck"; "" when the word does not split that way."""
-    if len(w) < 7:
-        return ""
-    nouns = object_nouns()
-    for cut in range(3, len(w) - 2):
-        head, tail = w[:cut], w[cut:]
-        if tail in nouns and len(tail) >= 3 and wn.is_noun(head):
-            return f"{head} {tail}"
-    return ""
-
-
-def _also_adjective(w: str) -> bool:
+def _also_adjective(w: str, wn: WordNet | None) -> bool:
     """A noun WordNet also lists as an adjective ("taupe")."""
-    from perception.language import wordnet
-
-    wn = wordnet.get()
     return wn is not None and "a" in wn.parts_of_speech(w)
 
 
-def _colour_food(w: str) -> bool:
+def _colour_food(w: str, wn: WordNet | None) -> bool:
     """A colour word whose usual thing is a food ("orange", "lemon", "lime", "olive")."""
-    from perception.language import wordnet
-
-    wn = wordnet.get()
     return wn is not None and bool(canonical_colour(w)) and any(
         wn.lexname(i) == "noun.food" for i in wn.senses(w, dominant=True))
 
 
-def _wordnet_noun(w: str) -> bool:
-    from perception.language import wordnet
-
-    wn = wordnet.get()
+def _wordnet_noun(w: str, wn: WordNet | None) -> bool:
     return wn is not None and wn.is_noun(w)
 
 
-def _plural(w: str) -> bool:
+def is_plural(w: str) -> bool:
+    """A plural noun or pronoun ("people", "they", "cups"; not "glass")."""
     return w in ("people", "men", "women", "children", "they") or (w.endswith("s") and not w.endswith("ss"))
 
 
-def tag(words: list[str]) -> list[Tok]:
+def tag(words: list[str], known: Words) -> list[Tok]:
     """Tags with context: participles, "that", "one", side words, plain verbs."""
-    raw = _first_pass(words)
+    wn = known.wordnet
+    raw = _first_pass(words, wn)
     out: list[Tok] = []
     for i, t in enumerate(raw):
         prev = out[-1].kind if out else ""
@@ -352,15 +327,15 @@ def tag(words: list[str]) -> list[Tok]:
             elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and t.text in COMPOUND_PARTICIPLES \
                     and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
                 k = "ADJ"                               # "heart shaped purse", "gray haired man"
-            elif prev == "NOUN" and t.text in _PLAIN_HARD_VERBS and nxt in ("PREP", "POS", "") \
-                    and not _plural(out[-1].text) and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
+            elif prev == "NOUN" and t.text in PLAIN_HARD_VERBS and nxt in ("PREP", "POS", "") \
+                    and not is_plural(out[-1].text) and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
                 k = "NOUN"                              # "the tv stand", "the night stand on the left"
             elif prev == "ADJ" and out[-1].text in NOUNY_ADJECTIVES and not canonical_colour(out[-1].text) \
                     and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
                 out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
                 k = "VERB"
             elif prev == "ADJ" and nxt in ("PREP", "DET", "POS") and (len(out) < 2 or out[-2].kind == "DET") \
-                    and k != "VERBS" and _colour_food(out[-1].text):
+                    and k != "VERBS" and _colour_food(out[-1].text, wn):
                 out[-1] = Tok("NOUN", out[-1].text)     # "the orange sitting in a bowl": the fruit
                 k = "VERB"
             elif (prev in ("DET", "ADJ", "POSS") or (prev == "POSW" and i + 1 < len(raw)
@@ -370,7 +345,7 @@ def tag(words: list[str]) -> list[Tok]:
                 k = "VERB"
         elif k == "VERBC":
             p = out[-1].text if out else ""
-            k = "VERB" if prev in ("NOUN", "PRON", "REL", "AUX", "CONJ") and (_plural(p) or prev == "REL") \
+            k = "VERB" if prev in ("NOUN", "PRON", "REL", "AUX", "CONJ") and (is_plural(p) or prev == "REL") \
                 and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
         elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
             k = "REF"               # "the cup nearest the lamp"
@@ -381,13 +356,13 @@ def tag(words: list[str]) -> list[Tok]:
                 and i + 2 < len(raw) and raw[i + 2].kind in ("PREP", "NOUN"):
             k = "ADJ"                                   # "the back half of the sandwich"
         elif k == "NOUN" and prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ" \
-                and nxt in ("NOUN", "ADJ", "ED", "ING") and _also_adjective(t.text):
+                and nxt in ("NOUN", "ADJ", "ED", "ING") and _also_adjective(t.text, wn):
             k = "ADJ"                                   # "a red and taupe patterned chair"
         elif k == "NOUN" and prev == "NOUN" and nxt == "DET" and t.text.endswith("s") \
-                and not t.text.endswith("ss") and not _plural(out[-1].text):
+                and not t.text.endswith("ss") and not is_plural(out[-1].text):
             k = "VERB"
         elif k == "ADJ" and prev in ("", "DET") and nxt in ("PREP", "POS", "") and t.text not in ADJECTIVES \
-                and not canonical_colour(t.text) and _wordnet_noun(t.text):
+                and not canonical_colour(t.text) and _wordnet_noun(t.text, wn):
             k = "NOUN"                          # "husky with lighter coloring", "the husky on the right"
         elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
                                                                 and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",

@@ -1,6 +1,7 @@
 """Deriving the tables :class:`perception.language.wordnet.WordNet` reads from the WordNet 3.0 database,
 through nltk's ``WordNetCorpusReader`` (seconds; done once, then cached by
-:func:`perception.language.wordnet.load`): noun senses with their lemmas, lexicographer files, hypernyms,
+:func:`perception.language.wordnet.load`; the database's files and format are
+:mod:`perception.language.wordnet_source`'s): noun senses with their lemmas, lexicographer files, hypernyms,
 part holonyms and whether they are proper names; tagged-use counts; parts of speech; and the kinds
 WordNet's glosses give its young animals ("lamb: young sheep")."""
 from __future__ import annotations
@@ -8,9 +9,10 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import warnings
 from pathlib import Path
 
-from perception.language.wordnet import _FORMAT, _NEEDED, _OPTIONAL, LEXNAMES, WordNetError, _atomic_write, _source_key, lexnames_text
+from perception.language.wordnet_source import FORMAT, LEXNAMES, NEEDED, OPTIONAL, WordNetError, atomic_write, lexnames_text, source_key
 
 __all__ = ["derive"]
 
@@ -20,20 +22,20 @@ def _corpus_copy(root: Path, where: Path) -> Path:
     refuses files that resolve outside its data folders, so links would not do)."""
     dest = where / "nltk_data" / "corpora" / "wordnet"
     dest.mkdir(parents=True, exist_ok=True)
-    for name in _NEEDED + _OPTIONAL:
+    for name in NEEDED + OPTIONAL:
         src = root / name
         if src.is_file() and (not (dest / name).is_file() or (dest / name).stat().st_size != src.stat().st_size):
             tmp = dest / f".{name}.tmp{os.getpid()}"
             shutil.copyfile(src, tmp)
             os.replace(tmp, dest / name)
     if not (dest / "lexnames").is_file():
-        _atomic_write(dest / "lexnames", lexnames_text())
+        atomic_write(dest / "lexnames", lexnames_text())
     return dest
 
 
 def derive(root: Path, where: Path) -> dict:
     """Reads the database through nltk (seconds) and returns the tables :class:`WordNet` uses."""
-    try:
+    try:   # nltk (a second to import) only here: a cached start never imports it
         import nltk
         from nltk.corpus.reader.wordnet import WordNetCorpusReader
     except ImportError:
@@ -42,7 +44,6 @@ def derive(root: Path, where: Path) -> dict:
     data_root = str(corpus.parents[1])
     if data_root not in nltk.data.path:
         nltk.data.path.append(data_root)
-    import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")   # "multilingual functions are not available": not used
         reader = WordNetCorpusReader(nltk.data.find("corpora/wordnet"), None)
@@ -86,7 +87,7 @@ def derive(root: Path, where: Path) -> dict:
         parts = line.split()
         if len(parts) >= 2:
             noun_exc[parts[0].replace("_", " ")] = parts[1].replace("_", " ")
-    return {"format": _FORMAT, "source": _source_key(root), "lexnames": lexnames, "synsets": rows,
+    return {"format": FORMAT, "source": source_key(root), "lexnames": lexnames, "synsets": rows,
             "nouns": nouns, "counts": counts, "pos": pos, "noun_exc": noun_exc}
 
 

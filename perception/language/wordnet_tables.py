@@ -2,8 +2,8 @@
 holonyms, closeness, parts of speech and ImageNet/WordNet synset ids to lemmas.
 
 The tables are derived by :mod:`perception.language.wordnet_derive` and located, cached and loaded by
-:mod:`perception.language.wordnet` (which re-exports :class:`WordNet` and holds the process-wide instance,
-:func:`perception.language.wordnet.get`). Pure lookups over the loaded data: no files, no nltk.
+:mod:`perception.language.wordnet`, and held by :class:`perception.language.words.Words`. Pure lookups
+over the loaded data: no files, no nltk.
 """
 from __future__ import annotations
 

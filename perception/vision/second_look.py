@@ -32,6 +32,7 @@ from perception.vision.image_graph import ImageGraphOptions, build_scene_graph
 from perception.language_graph import LanguageGraph
 from perception.language.lexicon import (GENERIC_NOUNS, REGION_NOUNS, canonical_colour, everyday_names, hypernym_covers,
                       normalise_name, synonyms_of)
+from perception.language.words import Words, default_words
 from perception.vision.proposals import class_agnostic, fuse_views, peaks, select, tile_peaks, vote
 from perception.scene import SceneGraph, SceneObject, iou, merge_overlapping
 
@@ -144,7 +145,8 @@ class FrameEvidence:
     """
 
     def __init__(self, frames: Sequence[np.ndarray], detector, detector_options: DetectorOptions | None = None,
-                 options: LookOptions = LookOptions(), classifier_factory: Callable[[], object] | None = None) -> None:
+                 options: LookOptions = LookOptions(), classifier_factory: Callable[[], object] | None = None,
+                 words: Words | None = None) -> None:
         if not frames:
             raise ValueError("FrameEvidence: expected at least one frame, got none")
         self.frames = [as_bgr(f) for f in frames]
@@ -152,6 +154,7 @@ class FrameEvidence:
         self.detector = detector
         self.detector_options = detector_options or getattr(detector, "options", DetectorOptions())
         self.options = options
+        self.words = words if words is not None else default_words()   # WordNet for kin of a class
         self.class_names = tuple(getattr(detector, "class_names", None) or coco_class_names())
         self._classifier_factory = classifier_factory
         self._peaks = [peaks(detector, f) for f in self.frames]
@@ -213,7 +216,7 @@ class FrameEvidence:
         from perception.vision.classifier import imagenet_kin
 
         o = self.options
-        kin = sorted(imagenet_kin(class_name))
+        kin = sorted(imagenet_kin(class_name, self.words.wordnet))
         if not kin:
             return []
         weak = [d for d in self._peaks[-1] + self.tiles()
@@ -326,7 +329,7 @@ class SecondLook:
         names = {req.noun, *synonyms_of(req.noun), *(normalise_name(c) for c in classes)}
         n = 0
         for ob in self.scene.objects:
-            if not (set(ob.names) & names or any(hypernym_covers(req.noun, x) for x in ob.names)):
+            if not (set(ob.names) & names or any(hypernym_covers(req.noun, x, self.evidence.words.wordnet) for x in ob.names)):
                 continue
             if req.colours and not {canonical_colour(a) for a in ob.attributes} & set(req.colours):
                 continue
@@ -349,7 +352,7 @@ class SecondLook:
     def _classify(self, req: Request) -> list[tuple[Detection, str]] | None:
         from perception.vision.classifier import imagenet_kin
 
-        kin = sorted(imagenet_kin(req.noun))
+        kin = sorted(imagenet_kin(req.noun, self.evidence.words.wordnet))
         if not kin:
             return None
         probs = self.evidence.probabilities()
@@ -367,5 +370,6 @@ class SecondLook:
         kinds of the detector's classes ("furniture" covers chair)."""
         if any(noun in ob.names for ob in self.scene.objects):
             return True
-        return any(hypernym_covers(noun, n) for c in self.evidence.class_names for n in (c, *everyday_names(c)))
+        wn = self.evidence.words.wordnet
+        return any(hypernym_covers(noun, n, wn) for c in self.evidence.class_names for n in (c, *everyday_names(c)))
 
