@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from perception.language.lexicon import canonical_colour, is_known_name, normalise_name, singular
-from perception.language.tagger import Tok, is_plural
+from perception.language.tag_context import is_plural
+from perception.language.tokens import Tok
 from perception.language.word_lists import ADJECTIVES, COMPOUND_NOUNS, MATERIALS, NOUNY_ADJECTIVES, PORTION_NOUNS, QUANTITY_NOUNS
 from perception.language.wordnet_tables import WordNet
 

@@ -37,7 +37,8 @@ Readings (documented choices):
 from __future__ import annotations
 
 from perception.language.chunker import NounPhrase, chunk, headed_description, ordinal_from_a_side
-from perception.language.tagger import Tok, split_words, strip_command, tag
+from perception.language.tagger import split_words, strip_command, tag
+from perception.language.tokens import Tok
 from perception.language.word_lists import CONTAINER_NOUNS, OPPOSITE_KIND, PREPOSITIONS_TEXT, SPEAKER
 from perception.language.words import Words, default_words
 from perception.language_graph import Edge, LanguageGraph, Node, Positional

@@ -8,21 +8,21 @@ read as a noun, unless WordNet or the lexicon says otherwise (:func:`_open_class
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 from perception.language import spelling
+from perception.language.tag_context import in_context
 from perception.language.lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word
 from perception.language.vocabulary import fold_text
 from perception.language.word_lists import (
     ADJECTIVE_SUFFIXES, ADJECTIVES, CLOSED_CLASSES, COLOUR_FILLERS, COLOUR_SHADES, COMMAND_PREFIXES, COMPOUND_NOUNS,
-    COMPOUND_PARTICIPLES, DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, KNOWN_WORDS, NOUNY_ADJECTIVES,
-    ORDINALS, PLACE_NOUNS, PLAIN_HARD_VERBS, PLAIN_VERBS, POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS,
-    REFERENCE_PHRASES, SIDE_WORDS, TRAILING_WORDS, Y_NOUNS,
+    DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, KNOWN_WORDS, ORDINALS, PLACE_NOUNS, PLAIN_VERBS,
+    POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS, REFERENCE_PHRASES, SIDE_WORDS, TRAILING_WORDS, Y_NOUNS,
 )
+from perception.language.tokens import Tok
 from perception.language.wordnet_tables import WordNet
 from perception.language.words import Words
 
-__all__ = ["Tok", "split_words", "strip_command", "tag", "is_plural"]
+__all__ = ["split_words", "strip_command", "tag"]
 
 
 # === tokenising and tagging (used by perception.language.parser) ========================================
@@ -34,19 +34,6 @@ _AND_OR = re.compile(r"\band\s+or\b")
 _SPACED_S = re.compile(r"\s*'\s+s\b")
 _IS_AFTER = frozenset("it that there here where what who which this he she".split())
 _RUN_ON_IS = frozenset("thats theres heres whats wheres whos".split())   # "that's" written without the apostrophe
-NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
-_NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
-
-
-@dataclass(frozen=True)
-class Tok:
-    """One tagged token; ``kind`` is NOUN, ADJ, DET, NUM, ORD, POSW, PREP, POS, DIR, REF, VERB, AUX, REL, CONJ,
-    NEG, PRON, ME, POSS or ADV."""
-
-    kind: str
-    text: str
-    extra: str = ""      # positional kind, or predicate text of a preposition
-    rank: int = 1
 
 
 # --- words -------------------------------------------------------------------------------------
@@ -274,100 +261,8 @@ def _comparative(w: str, wn) -> bool:
     return False
 
 
-def _also_adjective(w: str, wn: WordNet | None) -> bool:
-    """A noun WordNet also lists as an adjective ("taupe")."""
-    return wn is not None and "a" in wn.parts_of_speech(w)
-
-
-def _colour_food(w: str, wn: WordNet | None) -> bool:
-    """A colour word whose usual thing is a food ("orange", "lemon", "lime", "olive")."""
-    return wn is not None and bool(canonical_colour(w)) and any(
-        wn.lexname(i) == "noun.food" for i in wn.senses(w, dominant=True))
-
-
-def _wordnet_noun(w: str, wn: WordNet | None) -> bool:
-    return wn is not None and wn.is_noun(w)
-
-
-def is_plural(w: str) -> bool:
-    """A plural noun or pronoun ("people", "they", "cups"; not "glass")."""
-    return w in ("people", "men", "women", "children", "they") or (w.endswith("s") and not w.endswith("ss"))
-
-
 def tag(words: list[str], known: Words) -> list[Tok]:
-    """Tags with context: participles, "that", "one", side words, plain verbs."""
+    """Tags with context: each word alone first, then the named context rules of
+    :mod:`perception.language.tag_context` ("that", "one", side words, participles, plain verbs)."""
     wn = known.wordnet
-    raw = _first_pass(words, wn)
-    out: list[Tok] = []
-    for i, t in enumerate(raw):
-        prev = out[-1].kind if out else ""
-        nxt = raw[i + 1].kind if i + 1 < len(raw) else ""
-        k = t.kind
-        # inside a noun phrase, also after "ADJ and" ("a gray and faded bag")
-        inside = prev in NP_INSIDE or prev == "" or (prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ") \
-            or (prev == "ADV" and (len(out) < 2 or out[-2].kind in NP_INSIDE))     # "a fully grown sheep"
-        if k == "THAT":
-            k = "REL" if prev in ("NOUN", "ONE", "PRON") else ("DET" if t.text == "that" or nxt in _NOUNISH
-                                                               else "REL")
-        elif k == "ONE":
-            k = "NUM" if nxt in ("NOUN", "ADJ", "ING", "ED") and prev not in ("ADJ", "POSW") else "NOUN"
-        elif k == "SIDE":
-            if prev in ("NOUN", "PRON") or (t.text not in ("left", "right") and nxt not in _NOUNISH):
-                k = "ED" if t.text == "left" and prev in ("NOUN", "PRON") else (
-                    "ADV" if t.text == "right" else "NOUN")
-                k = "VERB" if k == "ED" else k
-            else:
-                k = "POSW"
-        elif k in ("ING", "ED", "VERBS"):
-            if inside and (nxt in ("NOUN", "ADJ", "ONE", "ING", "VERBC")
-                           or (nxt == "ADV" and i + 2 < len(raw) and raw[i + 2].kind == "ADJ")):
-                k = "ADJ"                               # "an oddly shaped, slightly green vase"
-            elif prev == "PREP" and len(out) > 1 and nxt in ("NOUN", "ADJ") and k != "VERBS":
-                k = "ADJ"                               # "in boiling water", "a pair of racing skis"
-            elif prev in ("NOUN", "ADJ") and nxt == "NOUN" and t.text in COMPOUND_PARTICIPLES \
-                    and k != "VERBS" and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
-                k = "ADJ"                               # "heart shaped purse", "gray haired man"
-            elif prev == "NOUN" and t.text in PLAIN_HARD_VERBS and nxt in ("PREP", "POS", "") \
-                    and not is_plural(out[-1].text) and (len(out) < 2 or out[-2].kind in ("DET", "ADJ", "NUM")):
-                k = "NOUN"                              # "the tv stand", "the night stand on the left"
-            elif prev == "ADJ" and out[-1].text in NOUNY_ADJECTIVES and not canonical_colour(out[-1].text) \
-                    and nxt in ("DET", "PREP", "ADV", "PRON", "NUM", "ME", ""):
-                out[-1] = Tok("NOUN", out[-1].text)     # "a white female wearing a hat"
-                k = "VERB"
-            elif prev == "ADJ" and nxt in ("PREP", "DET", "POS") and (len(out) < 2 or out[-2].kind == "DET") \
-                    and k != "VERBS" and _colour_food(out[-1].text, wn):
-                out[-1] = Tok("NOUN", out[-1].text)     # "the orange sitting in a bowl": the fruit
-                k = "VERB"
-            elif (prev in ("DET", "ADJ", "POSS") or (prev == "POSW" and i + 1 < len(raw)
-                                                      and raw[i + 1].text == "of")) and k != "VERBS":
-                k = "NOUN"                              # "the middle set of skis"
-            else:
-                k = "VERB"
-        elif k == "VERBC":
-            p = out[-1].text if out else ""
-            k = "VERB" if prev in ("NOUN", "PRON", "REL", "AUX", "CONJ") and (is_plural(p) or prev == "REL") \
-                and nxt in ("DET", "PREP", "NOUN", "ADJ", "NUM", "PRON", "ME", "") else "NOUN"
-        elif k == "POSW" and t.extra in ("closest", "farthest") and prev in ("NOUN", "PRON"):
-            k = "REF"               # "the cup nearest the lamp"
-        elif k == "NOUN" and t.text in ("hand", "handed") and prev == "POSW" and out[-1].text in ("left", "right") \
-                and nxt in ("NOUN", "ADJ", "ED", "ING"):
-            continue                                    # "left hand white surfboard": the left-hand one
-        elif k == "NOUN" and t.text in NOUNY_ADJECTIVES and prev in ("DET", "") and nxt == "ADJ" \
-                and i + 2 < len(raw) and raw[i + 2].kind in ("PREP", "NOUN"):
-            k = "ADJ"                                   # "the back half of the sandwich"
-        elif k == "NOUN" and prev == "CONJ" and len(out) > 1 and out[-2].kind == "ADJ" \
-                and nxt in ("NOUN", "ADJ", "ED", "ING") and _also_adjective(t.text, wn):
-            k = "ADJ"                                   # "a red and taupe patterned chair"
-        elif k == "NOUN" and prev == "NOUN" and nxt == "DET" and t.text.endswith("s") \
-                and not t.text.endswith("ss") and not is_plural(out[-1].text):
-            k = "VERB"
-        elif k == "ADJ" and prev in ("", "DET") and nxt in ("PREP", "POS", "") and t.text not in ADJECTIVES \
-                and not canonical_colour(t.text) and _wordnet_noun(t.text, wn):
-            k = "NOUN"                          # "husky with lighter coloring", "the husky on the right"
-        elif k == "ADJ" and t.text in NOUNY_ADJECTIVES and not (prev == "CONJ" and len(out) > 1
-                                                                and out[-2].kind == "ADJ") and nxt not in ("NOUN", "ADJ", "ONE", "ING", "ED",
-                                                                       "VERBC", "CONJ", "SIDE") \
-                and not (nxt == "NUM" and i + 2 < len(raw) and raw[i + 2].kind in ("NOUN", "ADJ")):
-            k = "NOUN"
-        out.append(Tok(k, t.text, t.extra, t.rank))
-    return out
+    return in_context(_first_pass(words, wn), wn)
