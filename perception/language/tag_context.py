@@ -97,7 +97,7 @@ def _one_as_number_or_noun(a: At) -> str:
 
 def _side_word(a: At) -> str:
     """A side word (left, right, top, middle, ...) before a noun-like word is a positional ("the
-    top drawer"); after a noun "left" is the verb ("the guest left early"), "right" an adverb
+    top bunk"); after a noun "left" is the verb ("the guest left early"), "right" an adverb
     ("the pen right under the lamp"), another side word a noun, as is one that ends its phrase
     ("the top of the fridge")."""
     text = a.t.text
@@ -126,8 +126,8 @@ def _participle_after_preposition(a: At) -> str | None:
 
 
 def _compound_adjective(a: At) -> str | None:
-    """A noun or adjective and a listed participle before a noun make one adjective ("a star
-    shaped cookie", "a long legged stool")."""
+    """A noun or adjective and a listed participle before a noun make one adjective ("a bone
+    shaped biscuit", "a kite shaped sign")."""
     if a.prev in ("NOUN", "ADJ") and a.nxt == "NOUN" and a.t.text in COMPOUND_PARTICIPLES and a.t.kind != "VERBS" \
             and a.second_prev(("DET", "ADJ", "NUM"), True):
         return "ADJ"
@@ -166,7 +166,7 @@ def _colour_food_heads_a_clause(a: At) -> str | None:
 
 def _participle_as_noun(a: At) -> str | None:
     """A participle after a determiner, adjective or possessive, or after a positional before
-    "of", names a thing ("the old building", "the middle drawing of three")."""
+    "of", names a thing ("the old shelving", "the middle setting of the dial")."""
     if (a.prev in ("DET", "ADJ", "POSS") or (a.prev == "POSW" and a.i + 1 < len(a.raw) and a.raw[a.i + 1].text == "of")) \
             and a.t.kind != "VERBS":
         return "NOUN"
@@ -206,8 +206,9 @@ def _left_hand_side_word(a: At) -> str | None:
 
 
 def _noun_like_adjective_before_adjective(a: At) -> str | None:
-    """A noun-like adjective opening a phrase, before an adjective and then a preposition or
-    noun, describes ("the front flat tyre", "the back half of the loaf")."""
+    """A noun-like adjective (a material, "back", "light") opening a phrase, before an adjective
+    and then a preposition or noun, describes ("the glass small bowl", "the metal round table by
+    the door", "the back half of the loaf")."""
     if a.t.text in NOUNY_ADJECTIVES and a.prev in ("DET", "") and a.nxt == "ADJ" and a.after_next(("PREP", "NOUN")):
         return "ADJ"
     return None
@@ -215,7 +216,7 @@ def _noun_like_adjective_before_adjective(a: At) -> str | None:
 
 def _coordinated_attribute(a: At) -> str | None:
     """After "ADJ and", a noun WordNet also knows as an adjective, before a noun-like word, is
-    the second attribute ("a blue and ivory striped mug")."""
+    the second attribute ("a pink and coral striped dress")."""
     if a.prev == "CONJ" and a.second_prev(("ADJ",), False) and a.nxt in ("NOUN", "ADJ", "ED", "ING") \
             and _also_adjective(a.t.text, a.wn):
         return "ADJ"
@@ -223,7 +224,8 @@ def _coordinated_attribute(a: At) -> str | None:
 
 
 def _verb_between_phrases(a: At) -> str | None:
-    """An -s word between a singular noun and a determiner is the verb ("a girl walks the dog")."""
+    """An -s word no list knows between a singular noun and a determiner is the verb ("a girl
+    chases the kitten")."""
     text = a.t.text
     if a.prev == "NOUN" and a.nxt == "DET" and text.endswith("s") and not text.endswith("ss") \
             and not is_plural(a.out[-1].text):
@@ -232,8 +234,8 @@ def _verb_between_phrases(a: At) -> str | None:
 
 
 def _suffix_adjective_as_head_noun(a: At) -> str | None:
-    """A word read as an adjective by its suffix alone, WordNet's noun, that ends its phrase is
-    the noun ("the terrier on the sofa" ... "the collie by the gate", "a pony")."""
+    """A word read as an adjective by its suffix alone (-y, -ish, ...) that WordNet knows as a
+    noun, ending its phrase, is the noun ("the dinghy on the shore", "a radish on the plate")."""
     t = a.t.text
     if a.prev in ("", "DET") and a.nxt in ("PREP", "POS", "") and t not in ADJECTIVES \
             and not canonical_colour(t) and a.wn is not None and a.wn.is_noun(t):

@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 
 from perception.language import spelling
-from perception.language.tag_context import in_context
+from perception.language.tag_context import RULES, Rule, in_context
 from perception.language.lexicon import COLOURS, canonical_colour, closest_colour, closest_object_noun, closest_word
 from perception.language.vocabulary import fold_text
 from perception.language.word_lists import (
@@ -59,11 +59,11 @@ def split_words(text: str, known: Words) -> list[str]:
             continue
         if w in ("'d", "'re", "'m", "'ll", "'ve"):
             continue
-        if w in _RUN_ON_IS:         # "tv screen thats on top of a dresser"
+        if w in _RUN_ON_IS:         # "the lamp thats on the desk"
             out.extend((w[:-1], "is"))
             continue
         w = w.replace("'", "")
-        out.extend(spelling.missed_space(w, wn))      # "sandwich inthe front", "a personholding a kite"
+        out.extend(spelling.missed_space(w, wn))      # "the mug inthe sink", "a boyholding a balloon"
         if len(out) >= _MAX_WORDS:
             break
     return spelling.phrasal_participles(spelling.hyphenated_adjectives(out, wn), wn)
@@ -130,7 +130,7 @@ def _first_pass(words: list[str], wn: WordNet | None) -> list[Tok]:
             i += 2
             continue                        # "light blue", "off white" ("off" is no preposition here)
         focus = next((n for n in (3, 2) if words[i:i + n] in (["out", "of", "focus"], ["in", "focus"])), 0)
-        if focus:                           # "out of focus broccoli": how it looks, not where it is
+        if focus:                           # "the out of focus tree": how it looks, not where it is
             toks.append(Tok("ADJ", " ".join(words[i:i + focus])))
             i += focus
             continue
@@ -155,7 +155,7 @@ def _first_pass(words: list[str], wn: WordNet | None) -> list[Tok]:
                 val = " ".join(words[i:i + n])
         if n and kind == "POS" and not n_prep and after in ("NOUN", "ADJ") and \
                 (not toks or toks[-1].kind in ("DET", "ADJ", "ORD")):
-            kind = "POSW"                   # "the far left zebra", "a left side horse"
+            kind = "POSW"                   # "the far left chair", "a right side window"
         if n:
             toks.append(Tok(kind, " ".join(words[i:i + n]), val))
             i += n
@@ -261,8 +261,8 @@ def _comparative(w: str, wn) -> bool:
     return False
 
 
-def tag(words: list[str], known: Words) -> list[Tok]:
-    """Tags with context: each word alone first, then the named context rules of
+def tag(words: list[str], known: Words, rules: tuple[Rule, ...] = RULES) -> list[Tok]:
+    """Tags with context: each word alone first, then the named context ``rules`` of
     :mod:`perception.language.tag_context` ("that", "one", side words, participles, plain verbs)."""
     wn = known.wordnet
-    return in_context(_first_pass(words, wn), wn)
+    return in_context(_first_pass(words, wn), wn, rules)
