@@ -22,7 +22,9 @@ from typing import Any
 import cv2
 
 from perception.language.lexicon import normalise_name, normalise_predicate
+from perception.loaders import SceneError, load_json_file
 from perception.scene import Relation, SceneGraph, SceneObject
+from perception.vision.camera import MAX_IMAGE_PIXELS, image_size_from_header
 
 __all__ = ["SGBImportError", "load_sgb", "sgb_resized_size_wh", "SGB_MIN_SIZE_PX", "SGB_MAX_SIZE_PX"]
 
@@ -136,8 +138,6 @@ def _original_size(info: dict, info_file: Path, image_index, fallback: tuple[int
 
 
 def _read_json(path: Path) -> Any:
-    from perception.loaders import SceneError, load_json_file
-
     if not path.exists():
         raise SGBImportError(f"expected a JSON file, got nothing at {path}")
     try:
@@ -184,8 +184,6 @@ def _label(names: list[str], label: Any, where: str, table: str) -> str:
 
 def _size_of_image(path: Path) -> tuple[int, int] | None:
     """Width and height from the image's header (no decoding), else by decoding a sane one."""
-    from perception.vision.camera import MAX_IMAGE_PIXELS, image_size_from_header
-
     try:
         with path.open("rb") as fh:
             head = fh.read(1 << 20)

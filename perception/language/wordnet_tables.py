@@ -331,14 +331,19 @@ class WordNet:
     def lemmas_of(self, synset_id: str | int) -> tuple[str, ...]:
         """Lemmas of a noun synset from its offset (``4074963``) or WordNet id as ImageNet writes
         it (``"n04074963"``); ``()`` when unknown."""
+        i = self.row_of(synset_id)
+        return self.lemmas(i) if i is not None else ()
+
+    def row_of(self, synset_id: str | int) -> int | None:
+        """The row of a noun synset (what :meth:`senses` gives) from its offset or WordNet id
+        (``"n04074963"``); None when unknown."""
         if isinstance(synset_id, str):
             s = synset_id.strip().lower()
             if s.startswith("n"):
                 s = s[1:]
             if not s.isdigit():
-                return ()
+                return None
             synset_id = int(s)
         if not self._by_offset:
             self._by_offset = {row[0]: i for i, row in enumerate(self._rows)}
-        i = self._by_offset.get(int(synset_id))
-        return self.lemmas(i) if i is not None else ()
+        return self._by_offset.get(int(synset_id))

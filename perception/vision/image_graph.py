@@ -39,7 +39,8 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from perception.vision.detector import Detection, Detector, as_bgr
+from perception.vision.camera import read_image
+from perception.vision.detector import CenterNetDetector, Detection, Detector, as_bgr
 from perception.language.lexicon import everyday_names, normalise_name
 from perception.scene import Relation, SceneGraph, SceneObject
 
@@ -132,8 +133,6 @@ def build_scene_graph(image_bgr: np.ndarray | None, detections: Sequence[Detecti
 def scene_from_image(path_or_array: str | Path | np.ndarray, detector: Detector | None = None,
                      options: ImageGraphOptions | None = None) -> SceneGraph:
     """Read (when a path), detect (the packaged CenterNet unless given) and build the scene graph."""
-    from perception.vision.camera import read_image
-
     if isinstance(path_or_array, np.ndarray):
         image, source, image_id = path_or_array, "<array>", None
     else:
@@ -149,8 +148,6 @@ _DEFAULT: list = []
 def default_detector() -> Detector:
     """The packaged CenterNet, loaded once per process."""
     if not _DEFAULT:
-        from perception.vision.detector import CenterNetDetector
-
         _DEFAULT.append(CenterNetDetector())
     return _DEFAULT[0]
 

@@ -27,6 +27,7 @@ from typing import Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
+from perception.vision.classifier import RegionClassifier, imagenet_kin
 from perception.vision.detector import Detection, DetectorOptions, as_bgr, coco_class_names, merge_detections
 from perception.vision.image_graph import ImageGraphOptions, build_scene_graph
 from perception.language_graph import LanguageGraph
@@ -213,8 +214,6 @@ class FrameEvidence:
         """Weak peaks of a class the frame lacks that the ImageNet classifier confirms (its classes
         that are kin of the class name hold at least ``verify_prob_min``): "the teddy bear" scored
         0.11 by the detector, "teddy" by the classifier."""
-        from perception.vision.classifier import imagenet_kin
-
         o = self.options
         kin = sorted(imagenet_kin(class_name, self.words.wordnet))
         if not kin:
@@ -260,8 +259,6 @@ _CLASSIFIER: list = []
 
 def _default_classifier():
     if not _CLASSIFIER:
-        from perception.vision.classifier import RegionClassifier
-
         _CLASSIFIER.append(RegionClassifier())
     return _CLASSIFIER[0]
 
@@ -350,8 +347,6 @@ class SecondLook:
         return out
 
     def _classify(self, req: Request) -> list[tuple[Detection, str]] | None:
-        from perception.vision.classifier import imagenet_kin
-
         kin = sorted(imagenet_kin(req.noun, self.evidence.words.wordnet))
         if not kin:
             return None
