@@ -1,5 +1,5 @@
 """The tagger's second pass: each word's tag from the words around it, as a table of named rules
-(:data:`RULES`). The first pass (:mod:`perception.language.tagger`) tags each word alone and
+(:data:`RULES`, each declared with :func:`rule` over its function). The first pass (:mod:`perception.language.tagger`) tags each word alone and
 leaves open what only the context decides (kinds THAT, ONE, SIDE, ING, ED, VERBS, VERBC) or
 may overturn (a NOUN or ADJ). :func:`in_context` reads the tokens left to right; for each it
 tries the rules for its kind in the table's order, and the first that applies gives the tag
@@ -18,7 +18,7 @@ from perception.language.tokens import Tok
 from perception.language.word_lists import ADJECTIVES, COMPOUND_PARTICIPLES, NOUNY_ADJECTIVES, PLAIN_HARD_VERBS
 from perception.language.wordnet_tables import WordNet
 
-__all__ = ["Rule", "RULES", "in_context", "is_plural"]
+__all__ = ["Rule", "RULES", "rule", "in_context", "is_plural"]
 
 NP_INSIDE = frozenset({"DET", "ADJ", "NUM", "ORD", "POSW", "POSS"})
 _NOUNISH = frozenset({"NOUN", "ADJ", "ONE", "POSW", "ING", "ED", "VERBC", "SIDE", "ORD"})
@@ -80,7 +80,20 @@ class Rule:
     prev_becomes: str = ""
 
 
+_REGISTERED: list[Rule] = []
+
+
+def rule(kinds: str, name: str, prev_becomes: str = ""):
+    """Declares the function below as the context rule ``name`` for the first-pass tags ``kinds``
+    (space separated); rules are tried in the order they are declared."""
+    def declare(tag: Callable[[At], str | None]) -> Callable[[At], str | None]:
+        _REGISTERED.append(Rule(name, frozenset(kinds.split()), tag, prev_becomes))
+        return tag
+    return declare
+
+
 # --- "that", "one" and side words ------------------------------------------------------------------
+@rule("THAT", "relative or demonstrative")
 def _relative_or_demonstrative(a: At) -> str:
     """After a noun or pronoun "that"/"which" opens a relative clause ("the box which holds the
     pens"); elsewhere "that" points ("that lamp"), and "which" before a noun-like word too."""
@@ -89,12 +102,14 @@ def _relative_or_demonstrative(a: At) -> str:
     return "DET" if a.t.text == "that" or a.nxt in _NOUNISH else "REL"
 
 
+@rule("ONE", "one as number or noun")
 def _one_as_number_or_noun(a: At) -> str:
     """"one" counts before a noun, adjective or participle ("one wooden spoon"), except after an
     adjective or positional ("the small one"): there it stands for the noun."""
     return "NUM" if a.nxt in ("NOUN", "ADJ", "ING", "ED") and a.prev not in ("ADJ", "POSW") else "NOUN"
 
 
+@rule("SIDE", "side word")
 def _side_word(a: At) -> str:
     """A side word (left, right, top, middle, ...) before a noun-like word is a positional ("the
     top bunk"); after a noun "left" is the verb ("the guest left early"), "right" an adverb
@@ -109,6 +124,7 @@ def _side_word(a: At) -> str:
 
 
 # --- participles (-ing, -ed, -s forms and the verb lists) -------------------------------------------
+@rule("ING ED VERBS", "participle before its noun")
 def _participle_before_noun(a: At) -> str | None:
     """A participle inside a noun phrase before its noun describes it ("a sleeping puppy", "the
     carved wooden box", "a neatly folded, rather worn towel")."""
@@ -117,6 +133,7 @@ def _participle_before_noun(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "participle after a preposition")
 def _participle_after_preposition(a: At) -> str | None:
     """A participle (not an -s form) right after a preposition, before a noun, describes that
     noun ("a jar of pickled onions", "soup with melting cheese")."""
@@ -125,6 +142,7 @@ def _participle_after_preposition(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "compound adjective")
 def _compound_adjective(a: At) -> str | None:
     """A noun or adjective and a listed participle before a noun make one adjective ("a bone
     shaped biscuit", "a kite shaped sign")."""
@@ -134,6 +152,7 @@ def _compound_adjective(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "compound noun ending in a verb form")
 def _compound_noun_ending_in_a_verb(a: At) -> str | None:
     """A plain verb form after one singular noun, ending the phrase, ends a compound noun ("the
     music stand by the piano", "a coat hang")."""
@@ -143,6 +162,7 @@ def _compound_noun_ending_in_a_verb(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "noun-like adjective heads a participle clause", prev_becomes="NOUN")
 def _noun_like_adjective_heads_a_clause(a: At) -> str | None:
     """A word that is an adjective or a noun ("female", "adult"; not a colour) before a
     participle that goes on to a determiner, preposition, pronoun or the end is the noun the
@@ -154,6 +174,7 @@ def _noun_like_adjective_heads_a_clause(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "colour food heads a participle clause", prev_becomes="NOUN")
 def _colour_food_heads_a_clause(a: At) -> str | None:
     """A colour word whose usual thing is a food, after a determiner, before a participle that
     goes on to a preposition or determiner is that food ("the lime resting on the glass"): it
@@ -164,6 +185,7 @@ def _colour_food_heads_a_clause(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "participle as a noun")
 def _participle_as_noun(a: At) -> str | None:
     """A participle after a determiner, adjective or possessive, or after a positional before
     "of", names a thing ("the old shelving", "the middle setting of the dial")."""
@@ -173,11 +195,13 @@ def _participle_as_noun(a: At) -> str | None:
     return None
 
 
+@rule("ING ED VERBS", "participle as a verb")
 def _participle_as_verb(a: At) -> str:
     """Any other participle or -s form is a verb ("the dog sleeping on the rug", "a cat sits there")."""
     return "VERB"
 
 
+@rule("VERBC", "plain verb form")
 def _plain_verb(a: At) -> str:
     """A plain verb form ("look", "stand") is a verb after a plural subject or a relative word,
     before what a verb takes ("the kids play in the yard", "boys who fly kites"); else a noun
@@ -190,12 +214,14 @@ def _plain_verb(a: At) -> str:
 
 
 # --- superlatives of distance, nouns and adjectives -----------------------------------------------
+@rule("POSW", "superlative of distance takes a reference")
 def _superlative_of_distance_takes_a_reference(a: At) -> str | None:
     """"nearest"/"farthest" after a noun takes the next phrase as its reference ("the chair
     nearest the window")."""
     return "REF" if a.t.extra in ("closest", "farthest") and a.prev in ("NOUN", "PRON") else None
 
 
+@rule("NOUN", "left-hand side word")
 def _left_hand_side_word(a: At) -> str | None:
     """"hand"/"handed" after "left"/"right" before a noun makes the side word one adjective ("the
     left hand drawer", "a right handed glove"): the word goes."""
@@ -205,6 +231,7 @@ def _left_hand_side_word(a: At) -> str | None:
     return None
 
 
+@rule("NOUN", "noun-like adjective before an adjective")
 def _noun_like_adjective_before_adjective(a: At) -> str | None:
     """A noun-like adjective (a material, "back", "light") opening a phrase, before an adjective
     and then a preposition or noun, describes ("the glass small bowl", "the metal round table by
@@ -214,6 +241,7 @@ def _noun_like_adjective_before_adjective(a: At) -> str | None:
     return None
 
 
+@rule("NOUN", "coordinated attribute")
 def _coordinated_attribute(a: At) -> str | None:
     """After "ADJ and", a noun WordNet also knows as an adjective, before a noun-like word, is
     the second attribute ("a pink and coral striped dress")."""
@@ -223,6 +251,7 @@ def _coordinated_attribute(a: At) -> str | None:
     return None
 
 
+@rule("NOUN", "verb between two phrases")
 def _verb_between_phrases(a: At) -> str | None:
     """An -s word no list knows between a singular noun and a determiner is the verb ("a girl
     chases the kitten")."""
@@ -233,6 +262,7 @@ def _verb_between_phrases(a: At) -> str | None:
     return None
 
 
+@rule("ADJ", "suffix adjective as the head noun")
 def _suffix_adjective_as_head_noun(a: At) -> str | None:
     """A word read as an adjective by its suffix alone (-y, -ish, ...) that WordNet knows as a
     noun, ending its phrase, is the noun ("the dinghy on the shore", "a radish on the plate")."""
@@ -243,6 +273,7 @@ def _suffix_adjective_as_head_noun(a: At) -> str | None:
     return None
 
 
+@rule("ADJ", "noun-like adjective as the head")
 def _noun_like_adjective_as_head(a: At) -> str | None:
     """A noun-like adjective ("orange", "glass", "adult") not followed by what it could describe
     is the head noun ("the orange in the bowl", "a glass on the left"), except as the second of
@@ -265,32 +296,7 @@ def _colour_food(w: str, wn: WordNet | None) -> bool:
         wn.lexname(i) == "noun.food" for i in wn.senses(w, dominant=True))
 
 
-def _rule(name, kinds, tag, prev_becomes=""):
-    return Rule(name, frozenset(kinds.split()), tag, prev_becomes)
-
-
-RULES: tuple[Rule, ...] = (
-    _rule("relative or demonstrative", "THAT", _relative_or_demonstrative),
-    _rule("one as number or noun", "ONE", _one_as_number_or_noun),
-    _rule("side word", "SIDE", _side_word),
-    _rule("participle before its noun", "ING ED VERBS", _participle_before_noun),
-    _rule("participle after a preposition", "ING ED VERBS", _participle_after_preposition),
-    _rule("compound adjective", "ING ED VERBS", _compound_adjective),
-    _rule("compound noun ending in a verb form", "ING ED VERBS", _compound_noun_ending_in_a_verb),
-    _rule("noun-like adjective heads a participle clause", "ING ED VERBS", _noun_like_adjective_heads_a_clause,
-          prev_becomes="NOUN"),
-    _rule("colour food heads a participle clause", "ING ED VERBS", _colour_food_heads_a_clause, prev_becomes="NOUN"),
-    _rule("participle as a noun", "ING ED VERBS", _participle_as_noun),
-    _rule("participle as a verb", "ING ED VERBS", _participle_as_verb),
-    _rule("plain verb form", "VERBC", _plain_verb),
-    _rule("superlative of distance takes a reference", "POSW", _superlative_of_distance_takes_a_reference),
-    _rule("left-hand side word", "NOUN", _left_hand_side_word),
-    _rule("noun-like adjective before an adjective", "NOUN", _noun_like_adjective_before_adjective),
-    _rule("coordinated attribute", "NOUN", _coordinated_attribute),
-    _rule("verb between two phrases", "NOUN", _verb_between_phrases),
-    _rule("suffix adjective as the head noun", "ADJ", _suffix_adjective_as_head_noun),
-    _rule("noun-like adjective as the head", "ADJ", _noun_like_adjective_as_head),
-)
+RULES: tuple[Rule, ...] = tuple(_REGISTERED)   # in the order of this module
 
 
 def in_context(raw: list[Tok], wn: WordNet | None, rules: tuple[Rule, ...] = RULES) -> list[Tok]:
