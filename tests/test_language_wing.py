@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from perception.language import word_lists
+from perception.language import data_files, word_lists
 from perception.language.words import Words
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +59,8 @@ def test_no_private_names_or_light_function_local_imports_across_modules():
     for name, p in modules().items():
         tree = ast.parse(p.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] in ("perception", "dialogue"):
+            if isinstance(node, ast.ImportFrom) and node.module \
+                    and node.module.split(".")[0] in ("perception", "dialogue"):
                 private += [f"{name}: {node.module}.{a.name}" for a in node.names if a.name.startswith("_")]
         for fn in ast.walk(tree):
             if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
@@ -79,8 +80,8 @@ def test_modules_of_the_wings_stay_under_400_lines():
 
 
 def test_every_word_list_row_names_where_it_comes_from():
-    for path in sorted(word_lists.DATA_DIR.glob("*.tsv")):
-        rows = word_lists.read_rows(path.stem)
+    for path in sorted(data_files.DATA_DIR.glob("*.tsv")):
+        rows = data_files.read_rows(path.stem)
         assert rows, path
         sources = {s for entries in rows.values() for _, _, s in entries}
         assert sources <= {"general", "grammar"} | {s for s in sources if s.startswith("issue ")}, path
@@ -89,7 +90,7 @@ def test_every_word_list_row_names_where_it_comes_from():
 def test_a_malformed_row_is_refused_with_its_file_and_line(tmp_path):
     (tmp_path / "bad.tsv").write_text("list\tentry\tvalue\tsource\nADVERBS\tvery\t\tfolklore\n", encoding="utf-8")
     with pytest.raises(ValueError, match=r"bad.tsv:2: expected list, entry, value, source"):
-        word_lists.read_rows("bad", tmp_path)
+        data_files.read_rows("bad", tmp_path)
 
 
 def test_every_exception_to_a_suffix_rule_is_one_the_rule_would_reach():
@@ -103,8 +104,8 @@ def test_every_exception_to_a_suffix_rule_is_one_the_rule_would_reach():
 
 
 def test_each_entry_is_listed_once_in_its_file():
-    for path in sorted(word_lists.DATA_DIR.glob("*.tsv")):
-        for name, entries in word_lists.read_rows(path.stem).items():
+    for path in sorted(data_files.DATA_DIR.glob("*.tsv")):
+        for name, entries in data_files.read_rows(path.stem).items():
             words = [e for e, _, _ in entries]
             assert len(words) == len(set(words)), (path.name, name, sorted({w for w in words if words.count(w) > 1}))
 

@@ -1,8 +1,9 @@
 """The tagger's second pass: each word's tag from the words around it, as a table of named rules
-(:data:`RULES`, each declared with :func:`rule` over its function). The first pass (:mod:`perception.language.tagger`) tags each word alone and
-leaves open what only the context decides (kinds THAT, ONE, SIDE, ING, ED, VERBS, VERBC) or
-may overturn (a NOUN or ADJ). :func:`in_context` reads the tokens left to right; for each it
-tries the rules for its kind in the table's order, and the first that applies gives the tag
+(:data:`RULES`, each declared with :func:`rule` over its function). The first pass
+(:mod:`perception.language.tagger`) tags each word alone and leaves open what only the context
+decides (kinds THAT, ONE, SIDE, ING, ED, VERBS, VERBC) or may overturn (a NOUN or ADJ).
+:func:`in_context` reads the tokens left to right; for each it tries the rules for its kind in
+the order they are declared, and the first that applies gives the tag
 (the first pass's tag stays when none does). A rule sees the tags already given before the word
 and the first pass's tags after it.
 
@@ -189,8 +190,8 @@ def _colour_food_heads_a_clause(a: At) -> str | None:
 def _participle_as_noun(a: At) -> str | None:
     """A participle after a determiner, adjective or possessive, or after a positional before
     "of", names a thing ("the old shelving", "the middle setting of the dial")."""
-    if (a.prev in ("DET", "ADJ", "POSS") or (a.prev == "POSW" and a.i + 1 < len(a.raw) and a.raw[a.i + 1].text == "of")) \
-            and a.t.kind != "VERBS":
+    before_of = a.prev == "POSW" and a.i + 1 < len(a.raw) and a.raw[a.i + 1].text == "of"
+    if (a.prev in ("DET", "ADJ", "POSS") or before_of) and a.t.kind != "VERBS":
         return "NOUN"
     return None
 

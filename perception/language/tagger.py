@@ -15,8 +15,8 @@ from perception.language.lexicon import COLOURS, canonical_colour, closest_colou
 from perception.language.vocabulary import fold_text
 from perception.language.word_lists import (
     ADJECTIVE_SUFFIXES, ADJECTIVES, CLOSED_CLASSES, COLOUR_FILLERS, COLOUR_SHADES, COMMAND_PREFIXES, COMPOUND_NOUNS,
-    DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, KNOWN_WORDS, ORDINALS, PLACE_NOUNS, PLAIN_VERBS,
-    POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS, REFERENCE_PHRASES, SIDE_WORDS, TRAILING_WORDS, Y_NOUNS,
+    DETERMINERS, ED_NOUNS, FROM_PHRASES, HARD_VERBS, ING_NOUNS, KNOWN_WORDS, MODALS, ORDINALS, PLACE_NOUNS, PLAIN_VERBS,
+    POSITION_PHRASES, POSITION_WORDS, PREPOSITIONS, REFERENCE_PHRASES, SIDE_WORDS, SUBJECTS, TRAILING_WORDS, Y_NOUNS,
 )
 from perception.language.tokens import Tok
 from perception.language.wordnet_tables import WordNet
@@ -77,22 +77,17 @@ def _match(words: list[str], i: int, table: dict, longest: int = 6):
     return 0, None
 
 
-_SUBJECTS = frozenset("i we you they he she".split())
-_MODALS = frozenset("can could will would shall should need needs want wants like see know think have has got get "
-                    "'d 'll do did must may might just really".split())
-
-
 def _drop_speaker_clause(words: list[str]) -> list[str]:
     """ "we need the red cup", "then i can drawer" (a recogniser's words): a leading pronoun and
     its verbs are not the object; keep from the first determiner within four words, else drop
     the pronoun and any modal or verb words after it."""
-    if not words or words[0] not in _SUBJECTS:
+    if not words or words[0] not in SUBJECTS:
         return words
     for k in range(1, min(5, len(words))):
         if words[k] in DETERMINERS:
             return words[k:]
     k = 1
-    while k < len(words) and words[k] in _MODALS:
+    while k < len(words) and words[k] in MODALS:
         k += 1
     return words[k:] if k < len(words) else words
 

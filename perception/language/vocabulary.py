@@ -3,7 +3,9 @@
 Command verbs, ordinal and number words, and the short answers to a question (yes, no, none of
 them, repeat, cancel, quit) are read by the language parser (command prefixes), reply
 understanding (``dialogue``), speech biasing and repair (``audio``). The parser's grammar lists
-(determiners, prepositions, adjectives, ...) stay in :mod:`perception.language.word_lists`.
+(determiners, prepositions, adjectives, ...) stay in :mod:`perception.language.word_lists`. The
+words are data (``data/vocabulary.tsv``), read once; the counting words stay here (their order
+is their value).
 
 Normalisers: :func:`fold_text` (Unicode to plain lower-case letters) is the first step of every
 other one: :func:`normalise_utterance` here, the parser's ``split_words``, the lexicon's
@@ -14,24 +16,30 @@ from __future__ import annotations
 import re
 import unicodedata
 
+from perception.language.data_files import read_rows
+
 __all__ = [
     "fold_text", "normalise_utterance", "COMMAND_VERBS", "NOUN_LIKE_VERBS", "REQUEST_LEADS", "ORDINAL_WORDS", "ORDINALS",
     "NUMBER_WORDS", "YES_PHRASES", "NO_PHRASES", "NONE_PHRASES", "REPEAT_PHRASES", "CANCEL_PHRASES",
     "QUIT_PHRASES", "YES_LEADS", "NO_LEADS", "SHORT_ANSWERS", "choice_words", "with_article",
 ]
 
+_ROWS = read_rows("vocabulary")     # data/vocabulary.tsv
+
+
+def _listed(name: str) -> tuple[str, ...]:
+    return tuple(e for e, _, _ in _ROWS[name])
+
+
 # --- commands ----------------------------------------------------------------------------------
 # Verbs that start a command ("grab the cup", "hand me the cup"); recognisers are biased towards
 # them and repair never changes them.
-COMMAND_VERBS: tuple[str, ...] = (
-    "grab", "pick", "take", "bring", "give", "get", "hand", "show", "point", "find", "fetch", "pass", "locate",
-    "select", "choose", "move",
-)
+COMMAND_VERBS: tuple[str, ...] = _listed("COMMAND_VERBS")
 # Command verbs that are nouns too ("the hand", "a point"): the parser strips them only together
 # with what follows ("hand me", "point to").
-NOUN_LIKE_VERBS = frozenset({"hand", "pass", "point", "move"})
+NOUN_LIKE_VERBS = frozenset(_listed("NOUN_LIKE_VERBS"))
 # Words before a command that are not a verb ("can you ...", "where is ...").
-REQUEST_LEADS: tuple[str, ...] = ("where", "can you", "could you", "would you", "i want", "i need", "look for")
+REQUEST_LEADS: tuple[str, ...] = _listed("REQUEST_LEADS")
 
 # --- counting ----------------------------------------------------------------------------------
 ORDINAL_WORDS: tuple[str, ...] = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth",
@@ -44,36 +52,16 @@ ORDINALS: dict[str, int] = {
 }
 
 # --- short answers to a question ---------------------------------------------------------------
-YES_LEADS: tuple[str, ...] = ("yes", "yeah", "yep")
-NO_LEADS: tuple[str, ...] = ("no", "nope", "nah")
-YES_PHRASES = frozenset({
-    *YES_LEADS, "yup", "yea", "ya", "sure", "correct", "right", "exactly", "affirmative", "ok", "okay",
-    "indeed", "true", "definitely", "absolutely", "certainly", "aye", "uh-huh", "yes please", "that's it",
-    "that is it", "that's the one", "that's right", "that is right", "it is", "that one", "this one", "of course",
-    "you got it", "bingo", "precisely", "sure thing", "uh huh", "mm hmm", "yes it is", "that's correct",
-    "thats it", "thats right", "yes that one", "yes that's it", "yes that's right", "yes correct", "yeah that one"})
-NO_PHRASES = frozenset({
-    *NO_LEADS, "wrong", "incorrect", "negative", "not that one", "not this one", "not that", "not really",
-    "no way", "no it isn't", "no it's not", "that's wrong", "that's not it", "not it", "wrong one", "no thanks",
-    "not quite", "no no", "that is wrong", "it isn't", "it's not", "nay", "nope not that one", "no not that one",
-    "thats wrong", "that's not the one", "thats not it", "the other one"})
-NONE_PHRASES = frozenset({
-    "none", "none of them", "neither", "neither of them", "none of those", "nothing", "not any of them",
-    "none of these", "not those", "neither one", "no none of them", "no neither", "no one of them", "another one",
-    "a different one", "something else", "none of the above", "no none", "no not those", "not any of those",
-    "no none of those", "no not any of them", "not these", "none of these ones"})
-REPEAT_PHRASES = frozenset({
-    "repeat", "say that again", "again", "pardon", "what", "come again", "sorry", "huh", "repeat that",
-    "can you repeat", "can you repeat that", "say again", "what did you say", "pardon me", "excuse me",
-    "could you repeat that", "please repeat", "repeat please", "one more time", "i didn't hear you",
-    "i didn't catch that", "sorry what", "what was that"})
-CANCEL_PHRASES = frozenset({
-    "cancel", "stop", "never mind", "nevermind", "forget it", "abort", "cancel that", "stop it", "forget about it",
-    "no stop", "leave it", "don't bother", "cancel please", "scratch that"})
-QUIT_PHRASES = frozenset({
-    "quit", "exit", "goodbye", "bye", "good bye", "shut down", "that's all", "that is all", "we're done", "done"})
+YES_LEADS: tuple[str, ...] = _listed("YES_LEADS")
+NO_LEADS: tuple[str, ...] = _listed("NO_LEADS")
+YES_PHRASES = frozenset({*YES_LEADS, *_listed("YES_PHRASES")})
+NO_PHRASES = frozenset({*NO_LEADS, *_listed("NO_PHRASES")})
+NONE_PHRASES = frozenset(_listed("NONE_PHRASES"))
+REPEAT_PHRASES = frozenset(_listed("REPEAT_PHRASES"))
+CANCEL_PHRASES = frozenset(_listed("CANCEL_PHRASES"))
+QUIT_PHRASES = frozenset(_listed("QUIT_PHRASES"))
 # the short complete answers to a yes/no question (for speech biasing)
-SHORT_ANSWERS: tuple[str, ...] = ("yes", "no", "yeah", "nope", "that's it", "not that one", "repeat", "cancel")
+SHORT_ANSWERS: tuple[str, ...] = _listed("SHORT_ANSWERS")
 
 
 def choice_words(n_options: int) -> tuple[str, ...]:

@@ -1,10 +1,7 @@
 """Word lists of the rule-based language scene graph parser (:mod:`perception.language.parser`).
 
-The lists are data: ``perception/language/data/*.tsv`` (shipped with the package), read once when
-this module is imported. Each row is ``list, entry, value, source``: the list it belongs to, the
-word or phrase, what it stands for where a list maps (a preposition's predicate, a positional
-kind), and where it comes from (``general``: general knowledge of English; ``grammar``: a
-grammar rule; ``issue N``: added for issue N). Lines starting with ``#`` are comments.
+The lists are data: ``perception/language/data/*.tsv`` (see :mod:`perception.language.data_files`
+for the columns), read once when this module is imported.
 
 Hand-written closed classes (determiners, prepositions, auxiliaries), a list of common adjectives
 and verbs of scene descriptions, and the multiword phrases read as one token. Open classes are
@@ -15,42 +12,21 @@ The tagger that reads them is :mod:`perception.language.tagger`.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
+from perception.language.data_files import read_rows
 from perception.language.lexicon import COLOURS
 from perception.language.vocabulary import COMMAND_VERBS, NOUN_LIKE_VERBS
 from perception.language.vocabulary import ORDINALS as COUNTED_ORDINALS
 
 __all__ = [
     "COMMAND_PREFIXES", "TRAILING_WORDS", "DETERMINERS", "NUMBERS", "ORDINALS", "AUXILIARIES",
-    "RELATIVES", "CONJUNCTIONS", "NEGATIONS", "PRONOUNS", "SPEAKER", "ADVERBS", "QUANTITY_NOUNS",
+    "RELATIVES", "CONJUNCTIONS", "NEGATIONS", "PRONOUNS", "SPEAKER", "ADVERBS", "SUBJECTS", "MODALS", "QUANTITY_NOUNS",
     "PORTION_NOUNS", "CONTAINER_NOUNS", "PREPOSITIONS", "PREPOSITIONS_TEXT", "POSITION_PHRASES",
     "FROM_PHRASES", "REFERENCE_PHRASES", "POSITION_WORDS", "SIDE_WORDS", "OPPOSITE_KIND",
     "COMPOUND_NOUNS", "MATERIALS", "ADJECTIVES", "ADJECTIVE_SUFFIXES", "Y_NOUNS", "PLACE_NOUNS",
     "COLOUR_SHADES", "COLOUR_FILLERS", "COMPOUND_PARTICIPLES", "NOUNY_ADJECTIVES", "HARD_VERBS",
     "PLAIN_VERBS", "PLAIN_HARD_VERBS", "ING_NOUNS", "ED_NOUNS", "CLOSED_CLASSES", "TAG_PRECEDENCE",
-    "KNOWN_WORDS", "SOURCES", "DATA_DIR", "read_rows",
+    "KNOWN_WORDS",
 ]
-
-DATA_DIR = Path(__file__).resolve().parent / "data"
-SOURCES = ("general", "grammar")     # or "issue N"
-
-
-def read_rows(name: str, folder: Path = DATA_DIR) -> dict[str, list[tuple[str, str, str]]]:
-    """The rows of ``folder/name.tsv`` by list: ``{list: [(entry, value, source), ...]}`` in file
-    order. A row without four tab-separated fields or with another source is refused, with its line."""
-    out: dict[str, list[tuple[str, str, str]]] = {}
-    path = folder / f"{name}.tsv"
-    lines = path.read_text(encoding="utf-8").splitlines()
-    for n, line in enumerate(lines, 1):
-        if not line or line.startswith("#") or line.startswith("list\t"):
-            continue
-        fields = line.split("\t")
-        if len(fields) != 4 or not fields[1] or not (fields[3] in SOURCES or fields[3].startswith("issue ")):
-            raise ValueError(f"{path}:{n}: expected list, entry, value, source (general, grammar or issue N), got {line!r}")
-        out.setdefault(fields[0], []).append((fields[1], fields[2], fields[3]))
-    return out
-
 
 _CLOSED = read_rows("closed_classes")
 _COMMANDS = read_rows("commands")
@@ -87,6 +63,9 @@ NEGATIONS = _words(_CLOSED, "NEGATIONS")
 PRONOUNS = _words(_CLOSED, "PRONOUNS")
 SPEAKER = _words(_CLOSED, "SPEAKER")
 ADVERBS = _words(_CLOSED, "ADVERBS")
+# "we need the red cup", "then i can drawer": a leading subject and the modal or verb words after it
+SUBJECTS = _words(_CLOSED, "SUBJECTS")
+MODALS = _words(_CLOSED, "MODALS")
 ORDINALS: dict[str, int] = {**COUNTED_ORDINALS, **{e: int(v) for e, v, _ in _POSITIONS["ORDINALS"]}}
 
 # --- nouns ---------------------------------------------------------------------------------------

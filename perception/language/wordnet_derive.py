@@ -12,7 +12,8 @@ import shutil
 import warnings
 from pathlib import Path
 
-from perception.language.wordnet_source import FORMAT, LEXNAMES, NEEDED, OPTIONAL, WordNetError, atomic_write, lexnames_text, source_key
+from perception.language.wordnet_source import (FORMAT, LEXNAMES, NEEDED, OPTIONAL, WordNetError, atomic_write,
+                                                lexnames_text, source_key)
 
 __all__ = ["derive"]
 
