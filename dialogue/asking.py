@@ -3,7 +3,7 @@ questions: a choice among up to four options, a yes/no validation, or a clear "n
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from perception.language.lexicon import canonical_colour
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, describe_scene, plural
@@ -156,10 +156,21 @@ def validation_question(option: Option, missing: str | None = None, lead: str | 
     return f"{head}{'Then do you mean' if then and not head else 'Do you mean'} {option.text}?"
 
 
-def not_found_message(name: str | None, scene: SceneGraph, rejected: bool = False) -> str:
+LIKELY_LISTED = 6   # the last-resort list after a belief: the likely objects first, this many names
+
+
+def not_found_message(name: str | None, scene: SceneGraph, rejected: bool = False,
+                      likely: tuple[ObjectId, ...] = ()) -> str:
+    """ "I can't see a wrench. I can see: ..."; ``likely``: the objects a belief makes likely, best
+    first: they lead the list, and it stops at :data:`LIKELY_LISTED` names."""
     if not scene.objects:
         return f"I can't see {_a(name)}: I can't see any objects here." if name else "I can't see any objects here."
-    seen = ", ".join(describe_scene(scene, limit=10))
+    if likely:
+        first = [scene.object(o) for o in likely if scene.has(o)]
+        rest = [o for o in scene.objects if o.id not in set(likely)]
+        seen = ", ".join(describe_scene(replace(scene, objects=tuple(first + rest)), limit=LIKELY_LISTED))
+    else:
+        seen = ", ".join(describe_scene(scene, limit=10))
     if rejected:
         what = f"Then I can't find the {name}." if name else "Then I can't find it."
     else:

@@ -27,8 +27,8 @@ from dialogue.channel import Expectation, Prompt, Utterance
 from dialogue.events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
 from dialogue.flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
-from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, readings_of,
-                      still_believed)
+from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, likely_first,
+                      readings_of, separate_nouns, still_believed, typed_belief)
 from dialogue.honest import unknown_noun_text
 from dialogue.lines import log_text, valid_text
 from dialogue.options import DialogueOptions
@@ -202,6 +202,8 @@ class DialogueEngine:
             if self.scene is not seen:   # the second look changed the scene: match again
                 result = None
         result = result if result is not None else self.policy.match(graph, self.scene, self.sim)
+        if belief is None and self.policy.believes:
+            belief = typed_belief(graph, self.scene, self.sim, result)
         self._fire("command", CommandInProgress(text, graph, result, list(result.candidates), belief=belief))
         events.append(Matched(tuple(c.object_id for c in result.candidates), tuple(c.tier for c in result.candidates),
                               result.stage, result.missing_name, result.positional_resolved, result.trace))
@@ -280,8 +282,9 @@ class DialogueEngine:
         if wider is not None:  # every best candidate was turned down: offer the next tier once
             cmd.widened, cmd.candidates = True, wider
             events.append(Widened(tuple(c.object_id for c in wider)))
-        if not cmd.candidates and reading.kind != "correction":
-            cmd.candidates = still_believed(cmd.belief, cmd.rejected_ids)   # other readings of speech
+        if not cmd.candidates and reading.kind != "correction" and not cmd.belief_asked:
+            cmd.candidates = still_believed(cmd.belief, cmd.rejected_ids, self.options.max_questions - cmd.questions)
+            cmd.belief_asked = bool(cmd.candidates)
             if cmd.candidates:
                 events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
         if reading.kind == "correction" and reading.graph is not None:
@@ -323,11 +326,21 @@ class DialogueEngine:
     def _advance(self, events: list[Event]) -> Turn:
         """Ask the policy for the next move on the command in progress, and make it."""
         cmd = self._cmd
+        if not cmd.candidates and not cmd.rejections and not cmd.belief_asked:   # nothing matched: the belief offers
+            cmd.candidates = still_believed(cmd.belief, (), self.options.max_questions - cmd.questions)
+            cmd.belief_asked = bool(cmd.candidates)
+            if cmd.candidates:
+                events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
         progress = Progress(cmd.graph, cmd.match, tuple(cmd.candidates),
                             rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
-                            rejected_some=cmd.rejections > 0, widened=cmd.widened)
+                            rejected_some=cmd.rejections > 0, widened=cmd.widened,
+                            likely=likely_first(cmd.belief, cmd.rejected_ids))
         move = self.policy.next_move(progress, self.scene)
-        if cmd.belief is not None and move.kind == "ground" and not cmd.belief_asked:
+        if move.kind == "ground" and not cmd.rejections and not cmd.belief_asked:
+            move, keep = separate_nouns(move, cmd.graph, self.scene, self.sim)
+            if keep is not None:   # two things named, nothing ties them: ask which
+                cmd.candidates, cmd.belief_asked = keep, True
+        if cmd.belief is not None and cmd.belief.heard and move.kind == "ground" and not cmd.belief_asked:
             move, keep = belief_move(move, cmd.belief, self.scene)
             if keep is not None:  # a shaky hearing: confirm, or choose among the likely objects
                 cmd.candidates, cmd.belief_asked = keep, True

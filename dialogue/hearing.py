@@ -1,7 +1,9 @@
 """Where the belief meets the dialogue: which reading of a spoken command to go on with, and
 which question a shaky hearing calls for. The engine calls these at three points (a command
-arrives, a move would hand an object over, an answer picked an option); for typed text each one
-returns what the policy already decided, so typed behaviour is unchanged figure for figure.
+arrives, a move would hand an object over, an answer picked an option). A typed command has one
+reading: its belief is the scene-wide prior (:func:`typed_belief`); the policy's own first
+moves stand, and the belief chooses what to offer when the policy has nothing (left) to offer,
+and how short the last-resort "I can see: ..." list is and what comes first in it.
 """
 from __future__ import annotations
 
@@ -12,14 +14,16 @@ from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
 from dialogue.asking import Option, choice_question, phrase_options, validation_question
-from dialogue.grounding.belief import Belief, BeliefOptions, command_belief
+from dialogue.grounding.belief import Belief, BeliefOptions, command_belief, left_over
+from dialogue.grounding.prior import scene_prior
+from dialogue.grounding.similarity import Similarity
 from dialogue.grounding.candidates import Candidate, MatchResult
 from dialogue.channel import Utterance
 from dialogue.events import Event
 from dialogue.policy import Move
 
 __all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods",
-           "still_believed"]
+           "still_believed", "likely_first", "typed_belief", "separate_nouns"]
 
 
 @dataclass(frozen=True)
@@ -124,11 +128,55 @@ def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likeliho
     return post, Move("validate", validation_question(Option(picked, opt.text)), picked, (Option(picked, opt.text),))
 
 
-def still_believed(belief: Belief | None, rejected, options: BeliefOptions = BeliefOptions()) -> list[Candidate]:
-    """After "no" / "none of them" left the policy nothing to offer: the objects other readings of
-    a shakily heard command still make likely ("take area" turned down, "take chair" was heard
-    too), best first, at most ``max_options``; [] for typed text or when none is likely."""
-    if belief is None:
+def still_believed(belief: Belief | None, rejected, questions_left: int = 1,
+                   options: BeliefOptions = BeliefOptions()) -> list[Candidate]:
+    """When the policy has nothing (left) to offer: what the belief still makes likely once
+    ``rejected`` is gone ("take area" turned down, "take chair" was heard too; "the pail" turned
+    down as the box, the bucket fits next), chosen by expected information gain: the next most
+    likely object alone, or a choice among the likely ones. [] when "asking for something
+    absent" outweighs the likeliest object left, or no question is left in the budget. The
+    candidates are never exact, so one left is confirmed, never handed over."""
+    if belief is None or questions_left <= 0:
         return []
+    left = belief.without(rejected)
+    top, p_top = left.top
+    if top is None or p_top < left.misheard:
+        return []
+    kind, ids = left.next_move(options)
+    ids = ids if kind == "choice" and len(ids) >= 2 else (top,)
+    return [Candidate(o, "belief", tier=(1, 0, 0)) for o in ids]
+
+
+def likely_first(belief: Belief | None, rejected=()) -> tuple[ObjectId, ...]:
+    """The objects the belief makes likely (best first, those turned down left out), for the last
+    resort "I can see: ..." list."""
+    if belief is None:
+        return ()
     gone = set(rejected)
-    return [Candidate(o) for o, p in belief.probs if o not in gone and p >= options.min_option_p][:options.max_options]
+    return tuple(o for o, _ in belief.probs if o not in gone)
+
+
+def typed_belief(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, result: MatchResult | None) -> Belief:
+    """The belief of a typed command: every object weighed by how well it fits what was said."""
+    return scene_prior(graph, scene, sim, result)
+
+
+def separate_nouns(move: Move, graph: LanguageGraph, scene: SceneGraph,
+                   sim: Similarity) -> tuple[Move, list[Candidate] | None]:
+    """A command naming two things the scene has with nothing tying them together ("plant the
+    remote": a misheard verb read as a noun; "cup bowl") says no more for the first than for the
+    second: instead of handing the first over, ask which. (None: keep the policy's move.)"""
+    if move.kind != "ground" or move.object_id is None:
+        return move, None
+    others = left_over(graph)
+    if not others:
+        return move, None
+    ids = [move.object_id]
+    for name in others:
+        named = [o.id for o in scene.objects if sim.name(name, o.names).how in ("exact", "alias", "synonym")]
+        if len(named) == 1 and named[0] not in ids:
+            ids.append(named[0])
+    if len(ids) < 2:
+        return move, None
+    opts = phrase_options(ids, scene)
+    return Move("choice", choice_question(opts, len(opts)), options=tuple(opts)), [Candidate(o) for o in ids]

@@ -51,6 +51,7 @@ class Progress:
     rejected_all: bool = False
     rejected_some: bool = False
     widened: bool = False
+    likely: tuple = ()      # the objects a belief makes likely, best first (for the "I can see" list)
 
 
 @runtime_checkable

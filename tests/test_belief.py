@@ -165,7 +165,9 @@ def test_a_reading_that_fits_several_options_supports_none(demo, sim):
 def test_none_of_them_offers_what_other_readings_of_the_command_named(demo, sim):
     """ "the plate" (0.7) or "the plant" (0.3): the two plates are asked about; "none of them"
     leaves the policy nothing, and the plant the other reading named is offered instead of "I can't
-    find it" (confirmed: it was heard only as the less likely reading). Typed text has no other readings: "none of them" ends the command."""
+    find it" (confirmed: it was heard only as the less likely reading). Typed text has no other
+    readings: after "none of them" its scene-wide belief offers once what fits next (never a plate
+    turned down), and a second "none of them" ends the command."""
     engine = DialogueEngine(demo, sim=sim)
     turn = engine.handle(speech("the plate", [("the plate", 0.7), ("the plant", 0.3)]))
     assert set(turn.prompts[0].option_ids) == {7, 14} and turn.result is None
@@ -174,7 +176,10 @@ def test_none_of_them_offers_what_other_readings_of_the_command_named(demo, sim)
     assert engine.handle(speech("yes", confidence=0.99)).result.object_id == 15
     typed = DialogueEngine(demo, sim=sim)
     typed.handle(Utterance("the plate"))
-    assert typed.handle(Utterance("none of them")).result.object_id is None
+    again = typed.handle(Utterance("none of them"))
+    assert again.result is None and again.prompts[0].option_ids and not {7, 14} & set(again.prompts[0].option_ids)
+    last = typed.handle(Utterance("none of them"))
+    assert last.result.status == "not_found" and last.result.object_id is None
 
 
 def test_still_believed_keeps_likely_objects_not_turned_down():

@@ -51,7 +51,9 @@ def test_wrong_attribute_says_so_and_asks(run_session, demo):
 def test_wrong_object_is_not_found(run_session, demo):
     r = run_session(demo, ["bring me the banana"])
     assert flow(r) == ["heard", "parsed", "matched", "not_found", "ended"]
-    assert said(r)[0].startswith("I can't see a banana. I can see: a sofa, a table, a laptop, three cups")
+    # the last-resort list is short, the objects the command's belief makes likely first
+    assert said(r)[0].startswith("I can't see a banana. I can see: three cups")
+    assert said(r)[0].count(",") == 5
     assert r.results[0].status == "not_found"
 
 
@@ -71,17 +73,21 @@ def test_validation_yes_and_no(run_session, paper_scene):
     assert said(r)[0] == "Do you mean the green cup on the table?"
     assert flow(r) == ["heard", "parsed", "matched", "asked", "heard", "reply", "grounded", "ended"]
     assert r.results[0].object_id == 9
-    r = run_session(paper_scene, ["the green cup under the table", "no", "no"])
+    r = run_session(paper_scene, ["the green cup under the table", "no", "no", "none of them"])
     assert said(r)[1].startswith("Then do you mean")  # turned down: the next tier is offered once
     assert "widened" in flow(r)
+    # then the belief's own one question (no green cup among its options), then it gives up
+    assert r.results[0].questions == 3 and "green cup" not in said(r)[2]
     assert r.results[0].status == "not_found" and said(r)[-1].startswith("Then I can't find the green cup.")
     r = run_session(paper_scene, ["the green cup under the table", "no"], policy="paper")
     assert r.results[0].status == "not_found" and said(r)[-1].startswith("Then I can't find the green cup.")
 
 
 def test_none_of_them_and_rejected_all(run_session, demo):
-    r = run_session(demo, ["the cup", "none of them"])
-    assert r.results[0].status == "not_found"
+    r = run_session(demo, ["the cup", "none of them", "none of them"])
+    assert r.results[0].status == "not_found" and r.results[0].questions == 2
+    first, second = (set(p.option_ids) for p in r.prompts[:2])
+    assert first and second and not first & second   # the belief offers on, never a cup turned down
 
 
 def test_repeat_says_the_question_again(run_session, demo):
@@ -193,8 +199,8 @@ def test_vg_vague_asks_with_distinct_options(run_session, vg):
 def test_vg_wrong_and_not_found(run_session, vg):
     r = run_session(vg[4], ["the banana on the couch"])
     assert r.results[0].questions >= 1 or r.results[0].status == "not_found"
-    r = run_session(vg[4], ["the giraffe"])
-    assert r.results[0].status == "not_found"
+    r = run_session(vg[4], ["the giraffe", "no"])
+    assert r.results[0].status == "not_found" and r.results[0].questions <= 1
 
 
 def test_vg_multi_edge_and_predicate_case(run_session, vg):

@@ -114,7 +114,7 @@ def test_a_missing_name_offers_the_closest_object_as_a_yes_no_question(run_sessi
 
 
 def test_a_missing_name_offers_the_closest_kinds_as_a_choice(run_session, rooms, need_wordnet):
-    r = run_session(rooms["bedroom"], ["the keyboard", "none of them"])
+    r = run_session(rooms["bedroom"], ["the keyboard", "none of them", "none of them"])
     assert flow(r)[:4] == ["heard", "parsed", "matched", "asked"]
     first = said(r)[0]
     # the laptop first: WordNet says a keyboard is a part of a computer; then the same kind of thing
@@ -132,7 +132,9 @@ def test_a_planter_is_offered_the_plant_it_stands_by(run_session, rooms, need_wo
 def test_only_when_nothing_is_close_the_scene_is_listed(run_session, rooms, need_wordnet):
     r = run_session(rooms["living"], ["a toaster"])
     assert flow(r) == ["heard", "parsed", "matched", "not_found", "ended"]
-    assert said(r)[0].startswith("I can't see a toaster. I can see: a sofa, an armchair")
+    # the list is the last resort: short, the objects the belief makes likely first
+    assert said(r)[0].startswith("I can't see a toaster. I can see: two remotes")
+    assert said(r)[0].count(",") <= 5
 
 
 # --- long descriptions with details the scene graph lacks -----------------------------------------

@@ -15,7 +15,8 @@ weighs what a question would teach (expected information gain, in bits) against 
 over when the top object is likely enough that a wrong hand-over (``wrong_cost`` questions)
 costs less than asking; otherwise confirm the top object ("Do you mean the laptop?") or, when the
 belief is split, ask a choice among the likely objects. Typed text has one reading with
-probability 1: the belief is then the policy's own candidates and it never changes a move.
+probability 1: its belief is the scene-wide prior of :mod:`dialogue.grounding.prior`, which
+chooses what to offer once the policy's own candidates are turned down (or there are none).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ from perception.scene import ObjectId
 
 from dialogue.grounding.candidates import MatchResult
 
-__all__ = ["Belief", "BeliefOptions", "ReadingFit", "command_belief", "reading_fit"]
+__all__ = ["Belief", "BeliefOptions", "ReadingFit", "command_belief", "reading_fit", "left_over"]
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class ReadingFit:
                 "objects": list(self.object_ids), "why": self.why}
 
 
-def _left_over(graph: LanguageGraph) -> list[str]:
+def left_over(graph: LanguageGraph) -> list[str]:
     """Nouns of the reading that no edge ties to its target ("plant the remote": remote)."""
     linked = {graph.target}
     for pos in graph.positionals:     # "the car closest to the camera": the camera is the reference
@@ -97,7 +98,7 @@ def reading_fit(graph: LanguageGraph, result: MatchResult | None) -> tuple[float
         return 0.05, f"no {result.missing_name} in the scene"
     if all(c.tier[0] > 0 for c in result.candidates):
         return 0.3, "contradicted"
-    extra = _left_over(graph)
+    extra = left_over(graph)
     if extra:
         return 0.3, f"left over: {', '.join(extra)}"
     return 1.0, "fits"
@@ -128,12 +129,22 @@ class Belief:
         return cls._normalised(acc, mis, tuple(fits))
 
     @classmethod
+    def from_weights(cls, weights: dict, absent: float, readings=()) -> "Belief":
+        """The belief from unnormalised weights per object and of "something absent"."""
+        return cls._normalised(dict(weights), float(absent), tuple(readings))
+
+    @classmethod
     def _normalised(cls, acc: dict, mis: float, readings=()) -> "Belief":
         z = sum(acc.values()) + mis
         if z <= 0:
             return cls((), 1.0, readings)
         probs = tuple(sorted(((o, p / z) for o, p in acc.items()), key=lambda kv: -kv[1]))
         return cls(probs, mis / z, readings)
+
+    @property
+    def heard(self) -> bool:
+        """Several readings of speech (a typed command has one)."""
+        return len(self.readings) >= 2
 
     @property
     def top(self) -> tuple[ObjectId | None, float]:

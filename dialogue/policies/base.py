@@ -22,6 +22,7 @@ class BasePolicy:
     """A policy with the shared ways of reading answers; subclasses give ``match`` and ``next_move``."""
 
     name = ""
+    believes = False    # a typed command gets a scene-wide belief that offers on after the policy's candidates
 
     def __init__(self, options: DialogueOptions) -> None:
         self.options = options
@@ -59,7 +60,8 @@ class BasePolicy:
         graph, result = progress.graph, progress.match
         said = result.missing_name or (" ".join((*graph.target_node().attributes, graph.target_node().name))
                                        if not graph.is_empty else None)
-        return Move("not_found", not_found_message(said, scene, progress.rejected_all and not result.missing_name))
+        return Move("not_found", not_found_message(said, scene, progress.rejected_all and not result.missing_name,
+                                                   progress.likely))
 
     @staticmethod
     def one_left(progress: Progress, scene: SceneGraph, option: Option | None = None) -> Move:

@@ -21,6 +21,7 @@ class DefaultPolicy(BasePolicy):
     """``resolve_positions``: positional words ("the leftmost cup") choose from boxes without asking."""
 
     name = "default"
+    believes = True
 
     def __init__(self, options: DialogueOptions, resolve_positions: bool = True) -> None:
         super().__init__(options)
