@@ -100,7 +100,7 @@ def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read:
     ids = list(dict.fromkeys(ids))
     if not utterance.alternatives:
         c = float(utterance.confidence)
-        return {o: c if o == picked else (1.0 - c) / max(len(ids) - 1, 1) for o in ids}
+        return {o: (c if o == picked else (1.0 - c) / max(len(ids) - 1, 1)) + ANSWER_FLOOR for o in ids}
     mass = {o: 0.0 for o in ids}
     for text, p in utterance.alternatives:
         got = read(text)
@@ -108,8 +108,9 @@ def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read:
             got = got[0] if len(got) == 1 else None
         if got is not None and got in mass:
             mass[got] += p
-    total = sum(mass.values()) or 1.0      # relative among the readings that pick an option
-    return {o: m / total + ANSWER_FLOOR for o, m in mass.items()}
+    # absolute, not relative among the readings that pick an option: "four" to a three-way choice
+    # heard as "for" 98% of the time must not make its 1.5% "fourth"-free reading a sure pick
+    return {o: m + ANSWER_FLOOR for o, m in mass.items()}
 
 
 def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likelihoods: dict | None,
@@ -122,7 +123,8 @@ def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likeliho
         return belief, None
     prior = (belief or Belief(tuple((i, 1.0) for i in ids))).restricted(ids)
     post = prior.weighed(likelihoods)
-    if post.p(picked) >= options.sure:
+    heard = min(1.0, sum(likelihoods.values()) - ANSWER_FLOOR * len(likelihoods))  # mass that picks any option
+    if post.p(picked) * heard >= options.sure:   # the absolute probability must clear the bar
         return post, None
     opt = next(o for o in move.options if picked in o.ids)
     return post, Move("validate", validation_question(Option(picked, opt.text)), picked, (Option(picked, opt.text),))

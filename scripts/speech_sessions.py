@@ -124,7 +124,7 @@ class _Sessions:
         self.parts["prompt audio"].append(time.perf_counter() - t3)
 
     def choice(self, scene, n: int, clips: list[tuple[Path, int]]) -> dict:
-        ok, errors = 0, []
+        ok, wrong, asked, errors = 0, 0, 0, []
         for wav, index in clips:
             engine = self.engine(scene)
             from dialogue.channel import Utterance
@@ -137,10 +137,13 @@ class _Sessions:
             got = after.result.object_id if after.result is not None else None
             hit = got == prompt.option_ids[index]
             ok += hit
+            wrong += got is not None and not hit      # a wrong object handed over, no question asked
+            asked += after.result is None             # asked again or confirmed: a miss, not a wrong hand-over
             if not hit and len(errors) < 8:
                 heard = next((e.data for e in after.events if e.kind == "heard"), {})
                 errors.append(f"{wav.name}: heard {heard.get('heard_text', heard.get('text'))!r}")
-        return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors}
+        return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "wrong_handovers": wrong,
+                "asked_again": asked, "errors": errors}
 
     def yes_no(self, clips: list[tuple[str, Path, str]]) -> dict:
         from dialogue.channel import Utterance
@@ -258,7 +261,11 @@ def markdown(res: dict) -> list[str]:
     for name, r in res.items():
         if name == "latency_s":
             continue
-        if "accuracy" in r:
+        if "wrong_handovers" in r:
+            lines.append(f"| {name} | {r['n']} | {r['accuracy']:.3f}; wrong hand-overs {r['wrong_handovers']}, "
+                         f"asked again {r['asked_again']}, other misses "
+                         f"{r['n'] - round(r['accuracy'] * r['n']) - r['wrong_handovers'] - r['asked_again']} |")
+        elif "accuracy" in r:
             lines.append(f"| {name} | {r['n']} | {r['accuracy']:.3f} |")
         else:
             lines.append(f"| {name} | {r['n']} | right {r['right']}, silent wrong {r['silent wrong']}, wrong after "
