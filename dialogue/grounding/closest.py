@@ -18,7 +18,7 @@ from perception.scene import SceneObject
 
 from dialogue.grounding.similarity import Similarity
 
-__all__ = ["name_closeness", "is_close", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING", "AGREE_EMBEDDING"]
+__all__ = ["name_closeness", "is_close", "serves_modifier", "modifier_fit", "CLOSE_WORDNET", "CLOSE_EMBEDDING", "AGREE_EMBEDDING"]
 
 CLOSE_WORDNET = 0.85     # Wu-Palmer: goat/sheep 0.94, dog/cat 0.86; keyboard/mirror 0.82, cup/sofa 0.67
 CLOSE_EMBEDDING = 0.6    # cosine alone: planter/potted plant 0.61, lamb/sheep 0.74; purse/backpack 0.59
@@ -31,13 +31,34 @@ def _name_words(obj: SceneObject) -> set[str]:
     return {w for n in obj.names for w in n.split()}
 
 
+# WordNet kinds of a head noun that is made for the thing its modifier names (a holder, a stand,
+# a rack, a cover, a case): "the bag holder", "the umbrella stand", "the phone case" are not bags,
+# umbrellas or phones, though the modifier is the scene's name for one
+_SERVING_KINDS = frozenset({"holding device", "support", "supporting structure", "covering", "container"})
+
+
+def serves_modifier(node: Node, obj: SceneObject, sim: Similarity) -> bool:
+    """Kind "a compound whose first word is a detector class and whose last word is what it is
+    for": the node's head is a holder, support, cover or container, and the object is named by the
+    node's modifier alone (a bag for "the bag holder"), so sharing that word does not make it the
+    thing meant."""
+    wn = sim.wordnet()
+    head = node.name.rsplit(" ", 1)[-1]
+    if wn is None or not node.modifiers and " " not in node.name:
+        return False
+    said_mods = set(node.modifiers) | set(node.name.split()[:-1])
+    if not any(n.rsplit(" ", 1)[-1] in said_mods for n in obj.names):
+        return False
+    return bool(_SERVING_KINDS & set(wn.hypernyms(head)))
+
+
 def name_closeness(node: Node, obj: SceneObject, sim: Similarity, wholes: tuple[str, ...] = ()) -> tuple[float, str]:
     """(closeness in [0, 1], how): ``wordnet``, ``embedding``, ``word`` (a modifier or a word
     of the said compound is a word of the object's name: "clock radio", "chair leg") or ``whole``
     (the node is a part of a whole the object is: ``wholes`` from "the arm of the man")."""
     best, how = 0.0, "none"
     said_words = set(node.name.split()[:-1]) | set(node.modifiers)
-    if said_words & _name_words(obj):
+    if said_words & _name_words(obj) and not serves_modifier(node, obj, sim):
         best, how = _NAMED_BY_WORD, "word"
     if any(sim.name(w, obj.names).ok for w in wholes):
         # the command names the whole ("the hood of the car"): nothing is closer than it, however

@@ -31,6 +31,7 @@ from perception.scene import ObjectId, SceneGraph, SceneObject
 
 from dialogue.grounding.belief import Belief, ReadingFit
 from dialogue.grounding.candidates import MatchResult
+from dialogue.grounding.closest import serves_modifier
 from dialogue.grounding.similarity import Similarity
 
 __all__ = ["PriorOptions", "scene_prior", "object_fit"]
@@ -55,16 +56,20 @@ def _caption(obj: SceneObject, scene: SceneGraph) -> str:
     return f"{text} {rel.predicate} {scene.object(rel.object_id).name}" if rel is not None else text
 
 
-def _name_kin(said: str, phrase: str, words: set[str], obj: SceneObject, sim: Similarity) -> float:
-    """How near the said name is to the object's names, in [0, 1]."""
+def _name_kin(said: str, phrase: str, words: set[str], obj: SceneObject, sim: Similarity,
+              serving: bool = False) -> float:
+    """How near the said name is to the object's names, in [0, 1] (``serving``: the head is made
+    for the thing the object is, so a shared word is no kinship and the whole compound is not
+    compared)."""
     wn = sim.wordnet()
     best = 0.0
     said_head = said.rsplit(" ", 1)[-1]
     own = {w for n in obj.names for w in n.split()}
-    if words & own:
+    if words & own and not serving:
         best = 0.9
     for n in obj.names:
-        cos = max(sim.cosine(said, n), sim.cosine(phrase, n)) if sim.use_embeddings else 0.0
+        cos = (sim.cosine(said, n) if serving else max(sim.cosine(said, n), sim.cosine(phrase, n))) \
+            if sim.use_embeddings else 0.0
         best = max(best, cos)
         head = n.rsplit(" ", 1)[-1]
         for a, b in {(said, n), (said_head, head)}:
@@ -81,8 +86,9 @@ def object_fit(graph: LanguageGraph, obj: SceneObject, scene: SceneGraph, sim: S
     phrase = " ".join((*node.modifiers, node.name))
     said_words = set(node.name.split()) | set(node.modifiers)
     said_words |= {graph.nodes[e.object].name for e in graph.edges if e.subject == graph.target and e.predicate == "of"}
-    fit = _name_kin(node.name, phrase, said_words, obj, sim)
-    if sim.use_embeddings:
+    serving = serves_modifier(node, obj, sim)
+    fit = _name_kin(node.name, phrase, said_words, obj, sim, serving)
+    if sim.use_embeddings and not serving:
         fit = max(fit, sim.cosine(graph.text.lower(), _caption(obj, scene)))
     for a in node.attributes:
         how = sim.attribute(a, obj.attributes).how
