@@ -121,7 +121,10 @@ def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likeliho
     ids = [i for o in move.options for i in o.ids]
     if likelihoods is None or move.kind != "choice" or len(ids) < 2 or picked not in ids:
         return belief, None
-    prior = (belief or Belief(tuple((i, 1.0) for i in ids))).restricted(ids)
+    # the prior over the options: what several readings of the command made likely; a typed or
+    # once-heard command's scene prior was for choosing what to ask, not between the options asked
+    heard_belief = belief if belief is not None and belief.heard else None
+    prior = (heard_belief or Belief(tuple((i, 1.0) for i in ids))).restricted(ids)
     post = prior.weighed(likelihoods)
     heard = min(1.0, sum(likelihoods.values()) - ANSWER_FLOOR * len(likelihoods))  # mass that picks any option
     if post.p(picked) * heard >= options.sure:   # the absolute probability must clear the bar
@@ -163,6 +166,23 @@ def typed_belief(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, resul
     return scene_prior(graph, scene, sim, result)
 
 
+_JOINING = frozenset({"the", "a", "an", "this", "that", "these", "those", "some", "my", "your", "and", ","})
+
+
+def _side_by_side(graph: LanguageGraph, other: str) -> bool:
+    """Nothing but articles and the nouns' own words between the target's noun and ``other`` in
+    what was said ("plant the remote", "the cup the bowl"): a word the parser did not read as a
+    relation ("the car further down the road") ties them, so they are not two separate things."""
+    words = graph.text.lower().replace(",", " , ").split()
+    head = graph.target_node().name.split()[-1]
+    last = other.split()[-1]
+    if head not in words or last not in words:
+        return False
+    i, j = words.index(head), words.index(last)
+    own = {w for n in graph.nodes for part in (n.name, *n.attributes, *n.modifiers) for w in part.split()}
+    return all(w in _JOINING or w in own for w in words[min(i, j) + 1:max(i, j)])
+
+
 def separate_nouns(move: Move, graph: LanguageGraph, scene: SceneGraph,
                    sim: Similarity) -> tuple[Move, list[Candidate] | None]:
     """A command naming two things the scene has with nothing tying them together ("plant the
@@ -170,7 +190,7 @@ def separate_nouns(move: Move, graph: LanguageGraph, scene: SceneGraph,
     second: instead of handing the first over, ask which. (None: keep the policy's move.)"""
     if move.kind != "ground" or move.object_id is None:
         return move, None
-    others = left_over(graph)
+    others = [n for n in left_over(graph) if _side_by_side(graph, n)]
     if not others:
         return move, None
     ids = [move.object_id]

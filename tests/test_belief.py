@@ -130,11 +130,16 @@ def test_a_clear_spoken_answer_is_taken_at_once(demo, sim):
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[1]
 
 
-def test_readings_of_an_answer_that_pick_nothing_do_not_count_against_it(demo, sim):
+def test_readings_of_an_answer_that_pick_nothing_do_not_make_a_weak_pick_sure(demo, sim):
+    """ "well" (0.75) or "one" (0.25): "one" is the only reading that picks, but its absolute
+    probability is 0.25, so it is confirmed, not handed over (and no other option gains)."""
     engine = DialogueEngine(demo, sim=sim)
     first = engine.handle(speech("the cup"))
-    done = engine.handle(speech("one", [("well", 0.75), ("one", 0.25)], confidence=0.25))
-    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[0]
+    shaky = engine.handle(speech("one", [("well", 0.75), ("one", 0.25)], confidence=0.25))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"]
+    assert shaky.prompts[0].text == f"Do you mean {first.prompts[0].options[0]}?"
+    done = engine.handle(speech("yes", confidence=0.99))
+    assert done.result.object_id == first.prompts[0].option_ids[0]
 
 
 def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
@@ -145,21 +150,37 @@ def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
     assert shaky.prompts[0].text == f"Do you mean {first.prompts[0].options[1]}?"
 
 
-def test_an_answer_taken_over_a_filler_is_weighed_among_the_options_only(demo, sim):
-    """ "Today." scored as "three": the filler's large share supports no option; "three" against
-    the other options is what counts."""
+def test_an_option_heard_only_as_a_faint_reading_is_confirmed_not_handed_over(demo, sim):
+    """No hand-over on weak evidence: "for" (0.98) scored as the answer "four"... here "today"
+    (0.997) taken as "three" (0.0022): among the readings that pick an option "three" has nearly
+    all the share, but its absolute probability is tiny, so the option is confirmed first."""
     engine = DialogueEngine(demo, sim=sim)
     first = engine.handle(speech("the cup"))
-    done = engine.handle(speech("three", [("today", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
-    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[2]
+    shaky = engine.handle(speech("three", [("today", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"] and shaky.result is None
+    assert shaky.prompts[0].option_ids == (first.prompts[0].option_ids[2],)
+    assert engine.handle(speech("no", confidence=0.99)).result is None   # turned down: not handed over
+
+
+def test_a_sure_spoken_pick_among_the_picking_readings_is_still_taken(demo, sim):
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("two", [("two", 0.9), ("to", 0.1)], confidence=0.9))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[1]
 
 
 def test_a_reading_that_fits_several_options_supports_none(demo, sim):
     engine = DialogueEngine(demo, sim=sim)
     first = engine.handle(speech("the cup"))
-    done = engine.handle(speech("the one on the sofa", [("the one on the sofa", 0.6), ("the cup", 0.4)],
-                                confidence=0.6))
+    done = engine.handle(speech("the one on the sofa", [("the one on the sofa", 0.9), ("the cup", 0.1)],
+                                confidence=0.9))
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == 6 and first.result is None
+    # at 0.6 the pick's absolute probability is below the bar: it is confirmed ("the cup" picks none)
+    engine = DialogueEngine(demo, sim=sim)
+    engine.handle(speech("the cup"))
+    shaky = engine.handle(speech("the one on the sofa", [("the one on the sofa", 0.6), ("the cup", 0.4)],
+                                 confidence=0.6))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"] and shaky.prompts[0].option_ids == (6,)
 
 
 def test_none_of_them_offers_what_other_readings_of_the_command_named(demo, sim):
@@ -188,3 +209,39 @@ def test_still_believed_keeps_likely_objects_not_turned_down():
     b = Belief(((5, 0.5), (6, 0.3), (7, 0.02)), 0.18)
     assert [c.object_id for c in still_believed(b, {5})] == [6]
     assert still_believed(None, set()) == []
+
+
+def test_a_misheard_verb_read_as_a_scene_noun_asks_which_instead_of_handing_over(demo, sim):
+    """ "plant the remote" (a misheard "hand me the remote"): two things the scene has and nothing
+    between them; neither is handed over without a question."""
+    engine = DialogueEngine(demo, sim=sim)
+    turn = engine.handle(speech("plant the remote", confidence=0.9))
+    assert turn.result is None and set(turn.prompts[-1].option_ids) == {PLANT, REMOTE}
+    done = engine.handle(speech("the remote", confidence=0.95))
+    assert done.result is not None and done.result.object_id == REMOTE
+
+
+# --- the typed prior -----------------------------------------------------------------------------
+def test_the_typed_prior_covers_every_object_and_keeps_mass_for_something_absent(demo, sim):
+    from dialogue.grounding.matching import match_default
+    from dialogue.grounding.prior import scene_prior
+    from perception.language.parser import parse
+
+    graph = parse("the drinking vessel on the sofa")
+    b = scene_prior(graph, demo, sim, match_default(graph, demo, sim))
+    assert {o for o, _ in b.probs} == {o.id for o in demo.objects} and 0 < b.misheard < 1
+    assert sum(p for _, p in b.probs) + b.misheard == pytest.approx(1.0)
+    ranked = [o for o, _ in b.probs]
+    assert ranked.index(RED_CUP) < ranked.index(LAMP)     # a cup, and on the sofa: before a lamp
+
+
+def test_still_believed_gives_up_when_absent_outweighs_what_is_left():
+    from dialogue.hearing import still_believed
+
+    b = Belief.from_weights({1: 0.6, 2: 0.3, 3: 0.01}, 0.05)
+    assert [c.object_id for c in still_believed(b, {1})] == [2]              # the next most likely, alone
+    assert [c.object_id for c in still_believed(b, {1, 2})] == []            # only absent is left
+    assert still_believed(b, {1}, questions_left=0) == []                    # the budget is spent
+    split = Belief.from_weights({1: 0.5, 2: 0.3, 3: 0.3, 4: 0.3}, 0.05)
+    assert {c.object_id for c in still_believed(split, {1})} == {2, 3, 4}    # a choice among the likely
+    assert all(not c.exact for c in still_believed(split, {1}))              # confirmed, never handed over
