@@ -326,7 +326,9 @@ class DialogueEngine:
     def _advance(self, events: list[Event]) -> Turn:
         """Ask the policy for the next move on the command in progress, and make it."""
         cmd = self._cmd
-        if not cmd.candidates and not cmd.rejections and not cmd.belief_asked:   # nothing matched: the belief offers
+        unseeable = cmd.match.missing_name is not None and cmd.match.missing_name in self._unknown
+        if not cmd.candidates and not cmd.rejections and not cmd.belief_asked and not unseeable:
+            # nothing matched: the belief offers what fits best (not when the camera has no class for the noun)
             cmd.candidates = still_believed(cmd.belief, (), self.options.max_questions - cmd.questions)
             cmd.belief_asked = bool(cmd.candidates)
             if cmd.candidates:
