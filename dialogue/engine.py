@@ -202,8 +202,6 @@ class DialogueEngine:
             if self.scene is not seen:   # the second look changed the scene: match again
                 result = None
         result = result if result is not None else self.policy.match(graph, self.scene, self.sim)
-        if belief is None and self.policy.believes:
-            belief = typed_belief(graph, self.scene, self.sim, result)
         self._fire("command", CommandInProgress(text, graph, result, list(result.candidates), belief=belief))
         events.append(Matched(tuple(c.object_id for c in result.candidates), tuple(c.tier for c in result.candidates),
                               result.stage, result.missing_name, result.positional_resolved, result.trace))
@@ -283,7 +281,7 @@ class DialogueEngine:
             cmd.widened, cmd.candidates = True, wider
             events.append(Widened(tuple(c.object_id for c in wider)))
         if not cmd.candidates and reading.kind != "correction" and not cmd.belief_asked:
-            cmd.candidates = still_believed(cmd.belief, cmd.rejected_ids, self.options.max_questions - cmd.questions)
+            cmd.candidates = still_believed(self._belief(), cmd.rejected_ids, self.options.max_questions - cmd.questions)
             cmd.belief_asked = bool(cmd.candidates)
             if cmd.candidates:
                 events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
@@ -294,6 +292,14 @@ class DialogueEngine:
                 cmd.candidates = corrected
                 events.append(Corrected(tuple(c.object_id for c in corrected)))
         return self._advance(events)
+
+    def _belief(self):
+        """The command's belief: several readings of speech, else (made when first needed, since
+        only a command with nothing left to offer asks it) the scene-wide prior of a typed one."""
+        cmd = self._cmd
+        if cmd.belief is None and self.policy.believes:
+            cmd.belief = typed_belief(cmd.graph, self.scene, self.sim, cmd.match)
+        return cmd.belief
 
     def _command_graph(self, text: str) -> LanguageGraph:
         """A reading of a spoken command parsed as a typed command would be (command verbs read)."""
@@ -329,14 +335,14 @@ class DialogueEngine:
         unseeable = cmd.match.missing_name is not None and cmd.match.missing_name in self._unknown
         if not cmd.candidates and not cmd.rejections and not cmd.belief_asked and not unseeable:
             # nothing matched: the belief offers what fits best (not when the camera has no class for the noun)
-            cmd.candidates = still_believed(cmd.belief, (), self.options.max_questions - cmd.questions)
+            cmd.candidates = still_believed(self._belief(), (), self.options.max_questions - cmd.questions)
             cmd.belief_asked = bool(cmd.candidates)
             if cmd.candidates:
                 events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
         progress = Progress(cmd.graph, cmd.match, tuple(cmd.candidates),
                             rejected_all=bool(cmd.match.candidates) and not cmd.candidates,
                             rejected_some=cmd.rejections > 0, widened=cmd.widened,
-                            likely=likely_first(cmd.belief, cmd.rejected_ids))
+                            likely=likely_first(self._belief(), cmd.rejected_ids) if not cmd.candidates else ())
         move = self.policy.next_move(progress, self.scene)
         if move.kind == "ground" and not cmd.rejections and not cmd.belief_asked:
             move, keep = separate_nouns(move, cmd.graph, self.scene, self.sim)
