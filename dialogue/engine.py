@@ -280,9 +280,10 @@ class DialogueEngine:
         if wider is not None:  # every best candidate was turned down: offer the next tier once
             cmd.widened, cmd.candidates = True, wider
             events.append(Widened(tuple(c.object_id for c in wider)))
-        if not cmd.candidates and reading.kind != "correction" and not cmd.belief_asked:
+        heard = cmd.belief is not None and cmd.belief.heard   # other readings of speech may offer after the belief asked
+        if not cmd.candidates and reading.kind != "correction" and (heard or not cmd.belief_asked):
             cmd.candidates = still_believed(self._belief(), cmd.rejected_ids, self.options.max_questions - cmd.questions)
-            cmd.belief_asked = bool(cmd.candidates)
+            cmd.belief_asked = cmd.belief_asked or bool(cmd.candidates)
             if cmd.candidates:
                 events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
         if reading.kind == "correction" and reading.graph is not None:

@@ -138,11 +138,15 @@ def still_believed(belief: Belief | None, rejected, questions_left: int = 1,
     """When the policy has nothing (left) to offer: what the belief still makes likely once
     ``rejected`` is gone ("take area" turned down, "take chair" was heard too; "the pail" turned
     down as the box, the bucket fits next), chosen by expected information gain: the next most
-    likely object alone, or a choice among the likely ones. [] when "asking for something
-    absent" outweighs the likeliest object left, or no question is left in the budget. The
-    candidates are never exact, so one left is confirmed, never handed over."""
+    likely object alone, or a choice among the likely ones; for several readings of speech, every
+    object they make likely (best first, at most ``max_options``). [] when "asking for something
+    absent" outweighs the likeliest object left (typed), or no question is left in the budget.
+    A typed belief's candidates are never exact, so one left is confirmed, never handed over."""
     if belief is None or questions_left <= 0:
         return []
+    if belief.heard:   # other readings of speech: every object they make likely, best first
+        gone = set(rejected)
+        return [Candidate(o) for o, p in belief.probs if o not in gone and p >= options.min_option_p][:options.max_options]
     left = belief.without(rejected)
     top, p_top = left.top
     if top is None or p_top < left.misheard:
