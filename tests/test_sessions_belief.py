@@ -9,6 +9,7 @@ from __future__ import annotations
 import pytest
 
 from perception.scene import Relation, SceneGraph, SceneObject
+from test_sessions_human import flow, need_wordnet, said  # noqa: F401  (need_wordnet is a fixture)
 
 
 @pytest.fixture(scope="module")
@@ -30,22 +31,6 @@ def hall() -> SceneGraph:
     rels = (Relation(3, "on", 2), Relation(4, "next to", 11), Relation(5, "on", 6), Relation(7, "on", 6),
             Relation(9, "above", 6), Relation(1, "next to", 2), Relation(10, "next to", 1), Relation(12, "on", 6))
     return SceneGraph(objs, rels, (1280, 720), "test-hall")
-
-
-@pytest.fixture(scope="module")
-def need_wordnet():
-    from perception.language import wordnet
-
-    if wordnet.get() is None:
-        pytest.skip("needs WordNet 3.0 (apt-get install wordnet-base wordnet-sense-index)")
-
-
-def flow(report):
-    return report.kinds(said=False)
-
-
-def said(report):
-    return [p.text for p in report.prompts]
 
 
 def offered(report, i):
