@@ -143,8 +143,8 @@ class _Log:
 class RecordedChannel:
     """Run a session from WAV files, unattended.
 
-    ``hear`` recognises the next WAV of the script; when the script has run out (or names a file
-    that cannot be read: one line on ``err``, logged) it returns None. ``say`` writes each prompt
+    ``hear`` recognises the next WAV of the script; a file that cannot be read is one line on
+    ``err`` (logged) and skipped; when the script has run out it returns None. ``say`` writes each prompt
     as ``prompt_NNN.wav`` into ``out_dir`` (when given) and ``transcript.jsonl`` there records
     what was heard and said.
     """
@@ -179,18 +179,29 @@ class RecordedChannel:
 
             print(one_line(why), file=self.err if self.err is not None else sys.stderr)
 
+    def _skip(self, why: str) -> None:
+        from dialogue.lines import one_line
+
+        self.log.write(event="error", reason=why)
+        print(one_line(why), file=self.err if self.err is not None else sys.stderr)
+
     def hear(self, expect: Expectation) -> Utterance | None:
         if self.ended is not None:
             return None
-        if self.index >= len(self.files):
-            self._end("script ended: no more replies")
-            return None
-        path = self.files[self.index]
-        self.index += 1
+        while True:   # an item that cannot be read is one line, and the script goes on with the next
+            if self.index >= len(self.files):
+                self._end("script ended: no more replies")
+                return None
+            path = self.files[self.index]
+            self.index += 1
+            try:
+                samples = load_wav(path)
+                break
+            except AudioError as exc:
+                self._skip(f"session script item {self.index}: {exc}; skipped")
         try:
-            samples = load_wav(path)
             tr = self._recogniser(expect).transcribe(samples, expect)
-        except (AudioError, RecogniserError) as exc:
+        except RecogniserError as exc:
             self._end(f"session script item {self.index}: {exc}", error=True)
             return None
         utt = transcript_utterance(tr, expect, self.options.repair, str(path))

@@ -47,11 +47,11 @@ COMMAND_LEADS = (*COMMAND_VERBS, *REQUEST_LEADS, *(f"please {v}" for v in COMMAN
 
 def is_quit(text: str) -> bool:
     """The whole reply is a quit phrase ("quit", "Quit!", "ｑｕｉｔ", "that's all."), not a quit
-    word inside other text ("😀quit😀", "quit the cup", "please don't quit")."""
-    if normalise_utterance(text) not in QUIT_PHRASES:
-        return False
-    return all(c.isalnum() or c.isspace() or c in "'-" or unicodedata.category(c).startswith("P")
-               for c in fold_text(text))
+    word inside other text ("😀quit😀", "quit the cup", "please don't quit", "quitтест"): after
+    folding, punctuation is a word break and every other character must belong to the phrase's words."""
+    folded = "".join(" " if c == "-" or unicodedata.category(c).startswith("P") and c != "'" else c
+                     for c in fold_text(text))
+    return " ".join(folded.split()) in QUIT_PHRASES
 
 
 def _picks_more_than_once(words: list[str]) -> bool:

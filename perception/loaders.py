@@ -25,12 +25,15 @@ from perception.language.lexicon import normalise_name, normalise_predicate
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
 __all__ = ["SceneError", "load_scene", "load_json_file", "scene_from_dict", "scene_to_dict", "parse_image_id",
-           "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX"]
+           "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX", "MAX_WORDS_PER_OBJECT",
+           "MAX_SCENE_WORDS"]
 
 MAX_SCENE_BYTES = 1 << 30        # a scene file larger than 1 GiB is refused before reading
 MAX_OBJECTS = 10_000             # matching is interactive up to here (scripts/bench_grounding.py); beyond, refused
 MAX_ID_DIGITS = 18               # integer ids fit in 64 bits
 MAX_IMAGE_SIDE_PX = 1_000_000
+MAX_WORDS_PER_OBJECT = 256       # attributes (or names) of one object; a real one has a handful
+MAX_SCENE_WORDS = 20_000         # distinct names, attributes and predicates: each is embedded once
 _JSON_DEPTH = 64                 # scene files are a few levels deep; deeper is not a scene
 
 
@@ -267,12 +270,9 @@ def _words(raw: Any, where: str = "") -> tuple[str, ...]:
                                                                          and not isinstance(a, bool) and _finite(a))
                                                      for a in raw):
         raise SceneError(f"{where}: expected a word or a list of words, got {_short(raw)}")
-    out: list[str] = []
-    for a in raw:
-        a = " ".join(_text(str(a), where).lower().split())
-        if a and a not in out:
-            out.append(a)
-    return tuple(out)
+    if len(raw) > MAX_WORDS_PER_OBJECT:
+        raise SceneError(f"{where}: expected at most {MAX_WORDS_PER_OBJECT} words in a list, got {len(raw)}")
+    return tuple(dict.fromkeys(w for w in (" ".join(_text(str(a), where).lower().split()) for a in raw) if w))
 
 
 def _from_project(entry: dict, where: str, source: str, image_id: ObjectId) -> SceneGraph:
@@ -373,6 +373,10 @@ def _finish(objects: list[SceneObject], relations: list[Relation], entry: dict, 
     if len(objects) > MAX_OBJECTS:
         raise SceneError(f"{where}: holds {len(objects)} objects; at most {MAX_OBJECTS} are supported "
                          f"(each command would take seconds to minutes)")
+    words = {w for o in objects for w in (o.name, *o.aliases, *o.attributes)} | {r.predicate for r in relations}
+    if len(words) > MAX_SCENE_WORDS:
+        raise SceneError(f"{where}: holds {len(words)} distinct names, attributes and predicates; "
+                         f"at most {MAX_SCENE_WORDS} are supported (each is embedded once)")
     ids = {o.id for o in objects}
     if len(ids) != len(objects):
         raise SceneError(f"{where}: object ids are not unique")

@@ -348,11 +348,12 @@ def test_read_script_forms(tmp_path):
         read_script(tmp_path / "absent.json")
 
 
-def test_recorded_channel_missing_file_ends_cleanly(tmp_path):
+def test_recorded_channel_unreadable_file_is_one_line_and_the_script_goes_on(tmp_path):
     good = tmp_path / "cmd.wav"
     sf.write(good, _tone(16000), 16000)
+    (tmp_path / "broken.wav").write_bytes(b"RIFF\x00\x00\x00\x00WAVEjunk")
     script = tmp_path / "session.json"
-    script.write_text(json.dumps(["cmd.wav", "reply_missing.wav", "cmd.wav"]))
+    script.write_text(json.dumps(["cmd.wav", "reply_missing.wav", "broken.wav", "cmd.wav"]))
     err = io.StringIO()
     rec = _FakeRec("the green cut")
     ch = RecordedChannel(script, out_dir=tmp_path / "out", recognisers=(rec, rec),
@@ -360,15 +361,17 @@ def test_recorded_channel_missing_file_ends_cleanly(tmp_path):
     u = ch.hear(Expectation("command", vocabulary=("cup",)))
     assert u.text == "the green cup" and u.audio_path == str(good) and u.duration_s == pytest.approx(0.5)
     ch.say(Prompt("Which cup?", "question", ("the green cup", "the red cup")))
-    assert ch.hear(Expectation("reply")) is None
-    assert ch.hear(Expectation("reply")) is None
+    again = ch.hear(Expectation("reply"))          # the two unreadable items are skipped, each one line
+    assert again is not None and again.audio_path == str(good) and ch.index == 4
+    assert ch.hear(Expectation("reply")) is None and ch.ended.startswith("script ended")
     ch.close()
     lines = err.getvalue().splitlines()
-    assert len(lines) == 1 and "reply_missing.wav" in lines[0] and "expected a WAV file" in lines[0]
+    assert len(lines) == 2 and "reply_missing.wav" in lines[0] and "expected a WAV file" in lines[0]
+    assert "item 3" in lines[1] and "broken.wav" in lines[1] and lines[1].endswith("skipped")
     log = [json.loads(x) for x in (tmp_path / "out" / "transcript.jsonl").read_text().splitlines()]
     assert log[0]["event"] == "start"
     log = log[1:]
-    assert [r["event"] for r in log] == ["heard", "said", "error"]
+    assert [r["event"] for r in log] == ["heard", "said", "error", "error", "heard", "end"]
     assert log[0]["recognised"] == "the green cut" and log[0]["repairs"] == [["cut", "cup"]]
 
 
