@@ -7,7 +7,8 @@ import math
 import sys
 from typing import Callable, NoReturn
 
-__all__ = ["OneLineParser", "finite_float", "unit_float", "open_unit_float", "positive_float", "positive_int", "nonneg_int"]
+__all__ = ["OneLineParser", "finite_float", "unit_float", "open_unit_float", "positive_float", "positive_int", "nonneg_int",
+           "nonneg_float"]
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -56,3 +57,4 @@ unit_float = _checked(_float, lambda v: 0.0 < v <= 1.0, "a number above 0 and at
 positive_float = _checked(_float, lambda v: 0.0 < v <= 3600.0, "a number of seconds above 0 and at most 3600")
 positive_int = _checked(_int, lambda v: 1 <= v <= 1_000_000, "a whole number from 1 to 1000000")
 nonneg_int = _checked(_int, lambda v: 0 <= v <= 1_000_000, "a whole number from 0 to 1000000")
+nonneg_float = _checked(_float, lambda v: 0.0 <= v <= 86400.0, "a number of seconds from 0 to 86400")

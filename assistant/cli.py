@@ -13,7 +13,8 @@ import os
 import sys
 from pathlib import Path
 
-from assistant.argtypes import OneLineParser, finite_float, nonneg_int, positive_float, positive_int, unit_float
+from assistant.argtypes import OneLineParser
+from assistant.options import OptionsError, add_session_arguments, check_one_source, dialogue_options
 
 __all__ = ["main", "build_parser"]
 
@@ -23,52 +24,11 @@ class CliError(Exception):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from dialogue.options import POLICIES
-
     p = OneLineParser(prog="assistant", description="Offline assistant that finds the object you mean "
                                 "(IGSG scene-graph grounding with clarifying questions). Subcommands: "
                                 "'assistant eval SUITE...', 'assistant scene --image FILE', "
                                 "'assistant serve [--host H --port P --token T]'.")
-    src = p.add_argument_group("what it looks at (default: the bundled demo scene)")
-    src.add_argument("--scene", help="scene file (project JSON or Visual Genome)")
-    src.add_argument("--image-id", help="image id in a scene file holding several images")
-    src.add_argument("--image", help="a photo: objects from the detector, relations from geometry")
-    src.add_argument("--camera", help="camera index (OpenCV) or a video file: a fresh frame per command")
-    src.add_argument("--sgb", nargs=2, metavar=("PREDICTION", "INFO"),
-                     help="Scene-Graph-Benchmark output: custom_prediction.json custom_data_info.json "
-                          "(image index from --image-id, default 0)")
-    src.add_argument("--sgb-box-min", type=unit_float, default=0.2, help="SGB: keep boxes scoring at least this")
-    src.add_argument("--sgb-rel-min", type=unit_float, default=0.05, help="SGB: keep relations scoring at least this")
-    src.add_argument("--sgb-top-k", type=nonneg_int, default=30, help="SGB: at most this many relations")
-    src.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold (default 0.3)")
-    src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
-                     help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
-    src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
-    src.add_argument("--frames", type=int, default=3,
-                     help="--camera: detections voted over this many consecutive frames per command (default 3)")
-    from assistant.evaluate import add_look_arguments
-
-    add_look_arguments(p)
-    g = p.add_argument_group("grounding")
-    g.add_argument("--policy", default="default", choices=POLICIES, help="grounding and asking policy")
-    g.add_argument("--threshold", type=finite_float, default=0.8, help="Sentence-BERT cosine for a match (default 0.8)")
-    g.add_argument("--max-questions", type=positive_int, default=5, help="questions per command before giving up")
-    g.add_argument("--sentence-model", default="", help="sentence-transformers model directory (default: packaged MiniLM)")
-    g.add_argument("--lexical", action="store_true", help="match by the lexicon only, without sentence embeddings")
-    io = p.add_argument_group("hearing and speaking (default: text over stdin/stdout)")
-    io.add_argument("--live", action="store_true", help="microphone in, questions spoken; falls back to text")
-    io.add_argument("--recorded", metavar="SCRIPT", help="a session script: a folder of WAVs or a JSON/YAML list "
-                    "(the command, then each reply)")
-    io.add_argument("--audio-out", help="folder for spoken prompts (WAV) and the transcript in recorded mode")
-    io.add_argument("--asr", default="whisper", help="recogniser: whisper (default), pocketsphinx, vosk")
-    io.add_argument("--reply-asr", help="recogniser for answers (default: the same)")
-    io.add_argument("--asr-model", help="model directory for the recogniser")
-    io.add_argument("--vosk-model", help="Vosk model directory (or $ASSISTANT_VOSK_MODEL)")
-    io.add_argument("--silence-s", type=positive_float, default=0.6, help="live: silence that ends an utterance")
-    io.add_argument("--no-speech-timeout-s", type=positive_float, default=8.0, help="live: re-ask after this long with no speech")
-    io.add_argument("--tts-voice", help="espeak-ng voice for prompts (e.g. en-us, en-gb)")
-    io.add_argument("--tts-rate", type=positive_int, help="speaking rate, words per minute")
-    io.add_argument("--no-repair", action="store_true", help="do not map misheard words to scene words")
+    add_session_arguments(p, local=True)
     out = p.add_argument_group("output")
     out.add_argument("--output", help="append result JSON lines to this file instead of standard output")
     out.add_argument("--log", help="session log (JSON lines); default under ~/.local/state/igsg-assistant/")
@@ -160,27 +120,18 @@ def _silence_stdout() -> None:
         pass
 
 
-def _options(args: argparse.Namespace):
-    from dialogue.options import DialogueOptions
-
-    try:
-        return DialogueOptions(policy=args.policy, similarity_threshold=args.threshold, max_questions=args.max_questions,
-                               sentence_model=args.sentence_model, use_embeddings=not args.lexical)
-    except ValueError as exc:
-        raise CliError(str(exc)) from None
-
-
 def _run(args: argparse.Namespace) -> int:
     from assistant.wiring import SceneSource, WiringError
 
-    chosen = [x for x in ("scene", "image", "camera", "sgb") if getattr(args, x) is not None]
-    if len(chosen) > 1:
-        raise CliError(f"expected one of --scene, --image, --camera, --sgb, got {', '.join('--' + c for c in chosen)}")
     if args.live and args.recorded:
         raise CliError("expected --live or --recorded, not both")
     if args.annotate and not (args.image or args.camera):
         raise CliError("expected --image or --camera with --annotate (pictures are drawn on the photo)")
-    options = _options(args)
+    try:
+        check_one_source(args)
+        options = dialogue_options(args)
+    except OptionsError as exc:
+        raise CliError(str(exc)) from None
     try:
         source = SceneSource(args)
     except WiringError as exc:

@@ -18,11 +18,17 @@ from dialogue.result import GroundingResult
 from perception.scene import SceneGraph
 
 __all__ = ["VERSION", "ProtocolError", "ClientMessage", "parse_text_message", "parse_binary_message",
-           "sniff_bytes", "Limits", "prompt_message", "heard_message", "result_message", "error_message",
+           "sniff_bytes", "Limits", "SMALL_MESSAGE_CHARS", "MAX_LARGE_MESSAGE_ITEMS", "prompt_message", "heard_message", "result_message", "error_message",
            "scene_summary", "message"]
 
 VERSION = 1
 CLIENT_TYPES = ("hello", "text", "audio", "frame", "cancel", "ping")
+# A message longer than this can only be a frame or an utterance (one long base64 string): it is
+# parsed off the event loop, and may hold at most MAX_LARGE_MESSAGE_ITEMS of the characters that
+# separate JSON values ("[", "{", ","), so that no message makes the parser build millions of objects.
+SMALL_MESSAGE_CHARS = 64 * 1024
+MAX_LARGE_MESSAGE_ITEMS = 64
+MAX_NUMBER_DIGITS = 30
 
 
 class ProtocolError(ValueError):
@@ -86,23 +92,44 @@ def parse_binary_message(data: bytes, limits: "Limits") -> ClientMessage:
     return ClientMessage(kind, data=data)
 
 
+class _LongNumber(int):
+    """A number of more digits than any field can mean, kept as its digit count (not converted)."""
+
+    def __repr__(self) -> str:
+        return f"a number of {int(self)} digits"
+
+
+def _number(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    return _LongNumber(digits) if digits > MAX_NUMBER_DIGITS else int(text)
+
+
 def parse_text_message(raw: str, limits: "Limits") -> ClientMessage:
-    """A JSON text message; :class:`ProtocolError` with one line for anything unusable."""
-    if len(raw) > limits.max_message_bytes:
-        raise ProtocolError(f"message too large: expected at most {limits.max_message_bytes} bytes, got {len(raw)}")
+    """A JSON text message; :class:`ProtocolError` with one line for anything unusable. A message
+    over the JSON bound, or a long one that is not one long string, is refused before parsing."""
+    if len(raw) > limits.max_json_chars:
+        raise ProtocolError(f"message too large: expected a JSON message of at most {limits.max_json_chars} "
+                            f"characters (a frame or WAV at its bound, in base64), got {len(raw)}")
+    if len(raw) > SMALL_MESSAGE_CHARS:
+        items = raw.count(",") + raw.count("[") + raw.count("{")
+        if items > MAX_LARGE_MESSAGE_ITEMS:
+            raise ProtocolError(f"expected a message over {SMALL_MESSAGE_CHARS} characters to be a frame or audio "
+                                f"(one base64 string), got {items} JSON values or more")
     try:
-        data = json.loads(raw)
-    except ValueError as exc:
-        raise ProtocolError(f"expected a JSON object, got unparsable text ({exc.msg} at column {exc.colno})") from None
+        data = json.loads(raw, parse_int=_number)
     except RecursionError:
         raise ProtocolError("expected a JSON object, got JSON nested too deeply to read") from None
+    except json.JSONDecodeError as exc:
+        raise ProtocolError(f"expected a JSON object, got unparsable text ({exc.msg} at column {exc.colno})") from None
+    except ValueError as exc:   # e.g. a float too long for the float parser
+        raise ProtocolError(f"expected a JSON object, got unparsable text ({(str(exc).splitlines() or ['?'])[0]})") from None
     if not isinstance(data, dict):
         raise ProtocolError(f"expected a JSON object, got {type(data).__name__}")
     kind = data.get("type")
     if kind not in CLIENT_TYPES:
         raise ProtocolError(f"expected type one of {', '.join(CLIENT_TYPES)}, got {kind!r}")
     v = data.get("v", VERSION)
-    if isinstance(v, bool) or not isinstance(v, int) or v != VERSION:   # true == 1 and 1.0 == 1 are not versions
+    if isinstance(v, (bool, _LongNumber)) or not isinstance(v, int) or v != VERSION:   # true == 1 and 1.0 == 1 are not versions
         raise ProtocolError(f"expected protocol version {VERSION}, got {v!r}")
     if kind == "text":
         text = data.get("text")
@@ -144,6 +171,11 @@ class Limits:
     max_audio_bytes: int = 4 * 1024 * 1024
     max_text_chars: int = 2000
     max_frame_pixels: int = 40_000_000
+
+    @property
+    def max_json_chars(self) -> int:
+        """The longest JSON text message: a frame or a WAV at its bound in base64, and the envelope."""
+        return 4 * -(-max(self.max_frame_bytes, self.max_audio_bytes) // 3) + 4096
 
     def __post_init__(self) -> None:
         for name in ("max_message_bytes", "max_frame_bytes", "max_audio_bytes", "max_text_chars", "max_frame_pixels"):

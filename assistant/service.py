@@ -5,6 +5,12 @@ Models are shared by every session (one :class:`~dialogue.grounding.similarity.S
 recognisers, one detector); each session has its own :class:`~dialogue.engine.DialogueEngine`
 over the view (frame + scene graph) that was current when its command began. Every method here is
 blocking and thread-safe: the web layer runs them in worker threads, off the event loop.
+
+Shared heavy work is bounded: frames are read and detected by at most ``frame_workers`` (1 or 2)
+with ``WAITING`` more in line, speech is recognised by one decoder with ``WAITING`` in line, and
+anything beyond is refused at once with one line (``busy: ...``). Every frame from outside passes
+one gate (:func:`perception.vision.camera.decode_gated`): JPEG or PNG by magic bytes, the header's
+size checked against ``Limits.max_frame_pixels`` before decoding.
 """
 from __future__ import annotations
 
@@ -18,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import cv2
-import numpy as np
 
 from dialogue.channel import Expectation, Utterance
 from dialogue.engine import DialogueEngine
@@ -29,8 +34,11 @@ from perception.language.words import default_words
 from perception.scene import ObjectId, SceneGraph
 
 from assistant.protocol import Limits, ProtocolError
+from assistant.workers import BoundedWork, Busy, LogKeep, prune_logs
 
-__all__ = ["View", "ServeSession", "Service", "ServiceError"]
+__all__ = ["View", "ServeSession", "Service", "ServiceError", "WAITING"]
+
+WAITING = 4   # frames (or utterances) waiting for a worker before more are refused
 
 
 class ServiceError(Exception):
@@ -69,7 +77,8 @@ class Service:
     ``log_dir`` None keeps no session logs."""
 
     def __init__(self, source, options: DialogueOptions, speech, limits: Limits, *, log_dir: Path | None = None,
-                 detector_options=None, max_sessions: int = 64) -> None:
+                 detector_options=None, max_sessions: int = 64, log_keep: LogKeep = LogKeep(),
+                 frame_workers: int | None = None) -> None:
         self.source = source
         self.options = options
         self.speech = speech
@@ -82,8 +91,12 @@ class Service:
         self.last_active: str | None = None
         self._lock = threading.Lock()
         self._opening = 0  # sessions being opened (their slot is taken)
+        self.log_keep = log_keep
         self._detect_lock = threading.Lock()
-        self._asr_lock = threading.Lock()
+        workers = frame_workers or (2 if (os.cpu_count() or 1) > 2 else 1)
+        self.frame_work = BoundedWork(workers, WAITING, "frames being read")
+        self.speech_work = BoundedWork(1, WAITING, "utterances being recognised")
+        self.prune_logs()
         self._detector = None
         self.recognisers = None
         self.recogniser_error: str | None = None
@@ -141,28 +154,19 @@ class Service:
         return self._detector
 
     def set_frame(self, data: bytes, source: str = "client frame") -> View:
-        """Decode JPEG/PNG bytes, detect, build the scene graph and make it the current view."""
+        """JPEG/PNG bytes through the image gate, decoded, detected and made into the current view."""
+        from perception.vision.camera import ImageError, decode_gated
         from perception.vision.detector import DetectorError
         from perception.vision.image_graph import build_scene_graph
 
         try:
             self.limits.check_bytes("frame", len(data))
-        except ProtocolError as exc:
+            with self.frame_work.slot():
+                image = decode_gated(data, self.limits.max_frame_pixels)
+                with self._detect_lock:
+                    detections = self.detector().detect(image)
+        except (ProtocolError, ImageError, Busy) as exc:
             raise ServiceError(str(exc)) from None
-        buf = np.frombuffer(data, dtype=np.uint8)
-        shape = _image_shape(data)
-        if shape is not None and shape[0] * shape[1] > self.limits.max_frame_pixels:
-            raise ServiceError(f"frame too large: expected at most {self.limits.max_frame_pixels} pixels, "
-                               f"got {shape[0]}x{shape[1]}")
-        image = cv2.imdecode(buf, cv2.IMREAD_COLOR)
-        if image is None:
-            raise ServiceError("frame: expected JPEG or PNG bytes OpenCV can decode, got corrupt or unsupported data")
-        if image.shape[0] * image.shape[1] > self.limits.max_frame_pixels:
-            raise ServiceError(f"frame too large: expected at most {self.limits.max_frame_pixels} pixels, "
-                               f"got {image.shape[1]}x{image.shape[0]}")
-        try:
-            with self._detect_lock:
-                detections = self.detector().detect(image)
         except DetectorError as exc:
             raise ServiceError(str(exc).splitlines()[0]) from None
         scene = build_scene_graph(image, detections, source=source, image_id=f"frame-{self._view.version + 1}")
@@ -181,7 +185,16 @@ class Service:
         finally:
             with self._lock:
                 self._opening -= 1
+        self.prune_logs()
         return sess
+
+    def prune_logs(self) -> int:
+        """Session logs beyond ``log_keep`` deleted (never a live session's); how many."""
+        if self.log_dir is None:
+            return 0
+        with self._lock:
+            live = frozenset(s.log.path for s in self.sessions.values() if s.log.path is not None)
+        return prune_logs(self.log_dir, self.log_keep, live)
 
     def _new_session(self, prompt_audio: bool) -> ServeSession:
         sid = secrets.token_hex(4)
@@ -237,9 +250,9 @@ class Service:
                 raise ServiceError(str(exc).replace(f": {path}", "")) from None
         rec = self.recognisers[1] if expect.kind == "reply" else self.recognisers[0]
         try:
-            with self._asr_lock:   # one decoder at a time; text sessions never wait for it
+            with self.speech_work.slot():   # one decoder at a time; text sessions never wait for it
                 tr = rec.transcribe(samples, expect)
-        except RecogniserError as exc:
+        except (RecogniserError, Busy) as exc:
             raise ServiceError(str(exc)) from None
         return transcript_utterance(tr, expect, self.speech.repair, None)
 
@@ -260,7 +273,7 @@ class Service:
         if sid:
             sess = self.sessions.get(sid)
             if sess is None:
-                raise ServiceError(f"no session {sid!r} (sessions: {', '.join(sorted(self.sessions)) or 'none'})")
+                raise ServiceError("no session with that id (a session's id is in its own ready message)")
             return sess.view, sess
         sess = self.sessions.get(self.last_active) if self.last_active else None
         view = self._view
@@ -293,20 +306,3 @@ class Service:
                 "sessions": len(self.sessions), "models": models, "pid": os.getpid(),
                 "scene": {"version": view.version, "source": view.scene.source, "objects": len(view.scene.objects),
                           "frame": view.image is not None}}
-
-
-def _image_shape(data: bytes) -> tuple[int, int] | None:
-    """(width, height) from a PNG or JPEG header without decoding, to refuse pixel bombs early."""
-    if data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) >= 24:
-        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
-    if data[:2] == b"\xff\xd8":
-        i = 2
-        while i + 9 < len(data):
-            if data[i] != 0xFF:
-                return None
-            marker = data[i + 1]
-            seg = int.from_bytes(data[i + 2:i + 4], "big")
-            if marker in (0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF):
-                return int.from_bytes(data[i + 7:i + 9], "big"), int.from_bytes(data[i + 5:i + 7], "big")
-            i += 2 + seg
-    return None

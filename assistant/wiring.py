@@ -195,11 +195,12 @@ class AnnotatingChannel:
 def speech_options(args: Any):
     from audio import SpeechOptions
 
+    # the live end-pointer's timings are options of a terminal session only (not of ``assistant serve``)
+    live = {k: getattr(args, k) for k in ("silence_s", "no_speech_timeout_s") if getattr(args, k, None) is not None}
     try:
         return SpeechOptions(backend=args.asr, reply_backend=args.reply_asr, model_path=args.asr_model,
-                             vosk_model=args.vosk_model, silence_s=args.silence_s,
-                             no_speech_timeout_s=args.no_speech_timeout_s, voice=args.tts_voice,
-                             rate_wpm=args.tts_rate, repair=not args.no_repair)
+                             vosk_model=args.vosk_model, voice=args.tts_voice, rate_wpm=args.tts_rate,
+                             repair=not args.no_repair, **live)
     except ValueError as exc:
         raise WiringError(str(exc)) from None
 

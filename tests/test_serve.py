@@ -169,13 +169,16 @@ def test_bad_messages_get_one_error_line_and_the_connection_stays(server):
                       ('{"type": "audio", "wav_b64": "aGVsbG8="}', "audio: expected WAV bytes"),
                       ('{"type": "text", "text": "hi", "v": 7}', "expected protocol version 1"),
                       ('{"type": "ping", "v": true}', "expected protocol version 1"),
-                      ("[" * 100_000 + "]" * 100_000, "expected a JSON object, got JSON nested too deeply"),
+                      ("[" * 30_000 + "]" * 30_000, "expected a JSON object, got JSON nested too deeply"),
+                      ("[" * 100_000 + "]" * 100_000, "expected a message over 65536 characters to be a frame"),
                       ('{"type": "text", "text": "\\ud800 cup"}', "text: expected valid Unicode")):
         c.ws.send(bad)
         msg = c.until("error")[-1]
         assert msg["error"].startswith(want) and "\n" not in msg["error"], msg
     c.send_bytes(b"hello there")
     assert "expected WAV, JPEG or PNG" in c.until("error")[-1]["error"]
+    c.send(type="frame", image_b64=b64(b"\xff\xd8\xff" + bytes(1_999_000)))   # at the bound, as base64 in JSON
+    assert c.until("error")[-1]["error"].startswith("frame: a JPEG whose header gives no width and height")
     c.send(type="frame", image_b64=b64(b"\xff\xd8\xff" + bytes(2_100_000)))   # the same, as base64 in JSON
     assert c.until("error")[-1]["error"].startswith("frame too large: expected at most 2000000 bytes")
     c.send_bytes(b"RIFF\x00\x00\x00\x00WAVEjunk")
@@ -303,7 +306,7 @@ def test_cli_refuses_other_hosts_without_a_token(capsys, monkeypatch):
     monkeypatch.delenv("ASSISTANT_TOKEN", raising=False)
     assert main(["serve", "--host", "0.0.0.0", "--no-log"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "expected --token" in err[0]
+    assert len(err) == 1 and "expected a token (--token-file" in err[0]
     assert main(["serve", "--token", "short", "--no-log"]) == 2
     assert "at least 8 characters" in capsys.readouterr().err
     assert main(["serve", "--live", "--no-log"]) == 2

@@ -18,7 +18,8 @@ from typing import Protocol, runtime_checkable
 import cv2
 import numpy as np
 
-__all__ = ["ImageError", "CameraError", "MAX_IMAGE_PIXELS", "image_size_from_header", "CaptureOptions", "FrameSource", "ImageFileSource", "CaptureSource",
+__all__ = ["ImageError", "CameraError", "MAX_IMAGE_PIXELS", "image_size_from_header", "gate_image_bytes",
+           "check_pixels", "decode_gated", "CaptureOptions", "FrameSource", "ImageFileSource", "CaptureSource",
            "read_image", "open_camera", "open_source", "IMAGE_SUFFIXES", "VIDEO_SUFFIXES"]
 
 IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".jpe", ".png", ".bmp", ".dib", ".tif", ".tiff", ".webp", ".ppm",
@@ -117,6 +118,52 @@ def _jpeg_size(data: bytes) -> tuple[int, int] | None:
             return None
         i += 2 + length
     return None
+
+
+def check_pixels(width: int, height: int, max_pixels: int, what: str = "image") -> None:
+    """:class:`ImageError` for a picture of no pixels or of more than ``max_pixels``."""
+    if width <= 0 or height <= 0:
+        raise ImageError(f"{what}: expected a width and height above 0, got {width}x{height}")
+    if width * height > max_pixels:
+        raise ImageError(f"{what} too large: expected at most {max_pixels} pixels, got {width}x{height}")
+
+
+def gate_image_bytes(data: bytes, max_pixels: int, what: str = "frame") -> tuple[str, int, int]:
+    """The gate for encoded pictures from outside (a client's frame): ``("jpeg"|"png", width,
+    height)``. JPEG or PNG by their magic bytes only (never by a name or a header a client sets);
+    the size is read from the header (a JPEG's SOF of any kind: baseline, progressive, lossless,
+    arithmetic; fill bytes before markers skipped) and checked before anything is decoded."""
+    b = bytes(data[:32])
+    if b[:8] == b"\x89PNG\r\n\x1a\n":
+        if len(b) < 24 or b[12:16] != b"IHDR":
+            raise ImageError(f"{what}: a PNG without its IHDR header (truncated or corrupt)")
+        kind, size = "png", (int.from_bytes(b[16:20], "big"), int.from_bytes(b[20:24], "big"))
+    elif b[:3] == b"\xff\xd8\xff":
+        kind, size = "jpeg", _jpeg_size(data)
+        if size is None:
+            raise ImageError(f"{what}: a JPEG whose header gives no width and height (no frame header before the data)")
+    else:
+        head = b[:4].hex() or "nothing"
+        raise ImageError(f"{what}: expected JPEG or PNG bytes, got {len(data)} bytes starting {head}")
+    check_pixels(size[0], size[1], max_pixels, what)
+    return kind, size[0], size[1]
+
+
+def decode_gated(data: bytes, max_pixels: int, what: str = "frame") -> np.ndarray:
+    """JPEG or PNG bytes through :func:`gate_image_bytes`, then decoded (BGR); the decoded size
+    must be the one the header gave. :class:`ImageError`, one line, for anything else."""
+    kind, width, height = gate_image_bytes(data, max_pixels, what)
+    _quiet_opencv()
+    try:
+        image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
+    except cv2.error as exc:
+        reason = next((ln.strip() for ln in str(exc).splitlines() if "error:" in ln), "decoding failed")
+        raise ImageError(f"{what}: OpenCV cannot decode this {kind.upper()} ({reason[:120]})") from None
+    if image is None or image.size == 0:
+        raise ImageError(f"{what}: expected {kind.upper()} bytes OpenCV can decode, got corrupt or truncated data")
+    if image.shape[1] != width or image.shape[0] != height:
+        raise ImageError(f"{what}: the header says {width}x{height}, the picture is {image.shape[1]}x{image.shape[0]}")
+    return image
 
 
 def read_image(path: str | Path) -> np.ndarray:
