@@ -94,13 +94,20 @@ class Service:
         self.log_keep = log_keep
         self._detect_lock = threading.Lock()
         workers = frame_workers or (2 if (os.cpu_count() or 1) > 2 else 1)
-        self.frame_work = BoundedWork(workers, WAITING, "frames being read")
-        self.speech_work = BoundedWork(1, WAITING, "utterances being recognised")
+        self.frame_work = BoundedWork(workers, WAITING, "frames")
+        self.speech_work = BoundedWork(1, WAITING, "speech recognition")
         self.prune_logs()
         self._detector = None
         self.recognisers = None
         self.recogniser_error: str | None = None
         scene, image = source.next()
+        if image is not None and getattr(source, "live", False):
+            from perception.vision.camera import ImageError, check_pixels
+
+            try:
+                check_pixels(image.shape[1], image.shape[0], limits.max_frame_pixels, "camera frame")
+            except ImageError as exc:
+                raise ServiceError(f"camera: {exc}") from None
         self._view = View(1, scene, image)
         self.words = default_words()   # the parser's and the matcher's words (WordNet read in _warm)
         self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,

@@ -41,7 +41,7 @@ class BoundedWork:
         if not self._admitted.acquire(blocking=False):
             with self._lock:
                 self.refused += 1
-            raise Busy(f"busy: {self.workers} {self.what} running and {self.waiting} waiting; "
+            raise Busy(f"busy: {self.what}: {self.workers} at work and {self.waiting} waiting; "
                        f"this one was not taken (send it again when an answer arrives)")
         with self._lock:
             self.active += 1
@@ -71,7 +71,7 @@ def parse_log_keep(text: str) -> LogKeep:
     m = re.fullmatch(r"([0-9]{1,7})(d?)", t)
     if m is None or int(m.group(1)) < 1:
         raise ValueError(f"expected a number of sessions (e.g. 500) or of days (e.g. 30d), at least 1, got {text!r}")
-    return LogKeep(days=float(m.group(1))) if m.group(2) else LogKeep(sessions=int(m.group(1)))
+    return LogKeep(sessions=None, days=float(m.group(1))) if m.group(2) else LogKeep(sessions=int(m.group(1)))
 
 
 def prune_logs(log_dir: Path, keep: LogKeep, in_use: frozenset[Path] = frozenset(), pattern: str = "serve-*.jsonl",

@@ -15,8 +15,10 @@ def start_server(*extra: str, log_dir: Path | None = None, token: str | None = T
     from assistant.serve import ServerThread, build_app, build_serve_parser
 
     argv = [*(["--token", token] if token else []), *(["--log-dir", str(log_dir)] if log_dir else ["--no-log"]), *extra]
-    app, service, limits = build_app(build_serve_parser().parse_args(argv))
-    return ServerThread(app, limits).start(), service
+    args = build_serve_parser().parse_args(argv)
+    app, service, limits = build_app(args)
+    timeouts = {"header_timeout_s": args.header_timeout_s} if hasattr(args, "header_timeout_s") else {}
+    return ServerThread(app, limits, **timeouts).start(), service
 
 
 class Client:
@@ -59,6 +61,28 @@ class Client:
 
     def close(self) -> None:
         self.ws.close()
+
+
+def raw_http(port: int, request: bytes, timeout: float = 10.0) -> bytes:
+    """Send ``request`` as is on a new socket to 127.0.0.1:``port``; what comes back until close or timeout."""
+    import socket
+
+    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as sock:
+        sock.sendall(request)
+        got = b""
+        try:
+            while chunk := sock.recv(65536):
+                got += chunk
+                if b"\r\n\r\n" in got and request.startswith(b"GET /v1/session"):
+                    break
+        except TimeoutError:
+            pass
+        return got
+
+
+def status_of(response: bytes) -> int:
+    line = response.split(b"\r\n", 1)[0].split()
+    return int(line[1]) if len(line) > 1 and line[1].isdigit() else 0
 
 
 def b64(data: bytes) -> str:
