@@ -1,12 +1,13 @@
 """One WebSocket session of ``assistant serve``: a reader, a worker and an idle watch.
 
-The reader takes every message off the socket as it arrives, so nothing piles up in the
-WebSocket library: a ``ping`` and a malformed short message are answered at once; everything else
-goes into the session's own bounded line (``QUEUE_MESSAGES`` messages, at most ``QUEUE_LARGE``
-of them over ``SMALL_MESSAGE_CHARS``); a message beyond that gets one ``error`` and is dropped.
-The worker handles the line in order, one message at a time: long messages are parsed off the
-event loop, frames, audio and grounding run in worker threads. So a session that floods frames
-waits only for itself. With ``idle_timeout_s``, a session with no command or reply for that long
+The reader takes messages off the socket: a ``ping`` and a malformed short message are answered
+at once; everything else goes into the session's own bounded line (``QUEUE_MESSAGES`` messages,
+at most ``QUEUE_LARGE`` of them over ``SMALL_MESSAGE_CHARS``). While the line is full the reader
+waits, so the sender waits too (TCP back-pressure): nothing piles up in memory, and a flood costs
+the service no more than handling it at its own pace. The worker handles the line in order, one
+message at a time: long messages are parsed off the event loop; frames, audio and grounding run
+in worker threads, frames and audio through the service's shared bounded work (over its line:
+one ``busy`` error). So a session that floods frames waits only for itself. With ``idle_timeout_s``, a session with no command or reply for that long
 (pings do not count) gets a ``bye`` message, a log line, and is closed.
 """
 from __future__ import annotations
@@ -42,8 +43,8 @@ class Connection:
         self.ended = False
         self.connected = True
         self.working = False
-        self.queue: asyncio.Queue = asyncio.Queue()
-        self.large_queued = 0
+        self.queue: asyncio.Queue = asyncio.Queue(QUEUE_MESSAGES)
+        self.large_slots = asyncio.Semaphore(QUEUE_LARGE)
         self._send_lock = asyncio.Lock()
         self._loop = asyncio.get_running_loop()
         self.last_active = self._loop.time()
@@ -54,26 +55,30 @@ class Connection:
 
     async def run(self) -> None:
         sess = self.sess
-        worker = watch = None
+        worker = watch = reader = None
         try:
             await self.send(message("ready", session=sess.id, scene=scene_summary(sess.view.scene, sess.view.version),
                                     expect="command", prompt_audio=sess.prompt_audio, limits=self._limits()))
             await self.say([Prompt(GREETING, "info")], "command")
-            worker = asyncio.create_task(self._work())
+            worker, reader = asyncio.create_task(self._work()), asyncio.create_task(self._read())
             if self.idle_timeout_s:
                 watch = asyncio.create_task(self._watch_idle())
-            await self._read()
+            # the reader ends when the client goes; the worker when the session ends (quit)
+            await asyncio.wait({worker, reader}, return_when=asyncio.FIRST_COMPLETED)
         except _GONE:
             pass   # the client went away (mid-send or mid-question): end its command below
         finally:
             self.connected = False
-            if watch is not None:
-                watch.cancel()
+            for task in (watch, reader):
+                if task is not None:
+                    task.cancel()
             if worker is not None:   # the message being handled finishes; the rest are dropped
                 while not self.queue.empty():
                     self.queue.get_nowait()
                 self.queue.put_nowait(None)
                 await asyncio.gather(worker, return_exceptions=True)
+            if reader is not None:
+                await asyncio.gather(reader, return_exceptions=True)
             if not self.ended:
                 await self.turn(None)      # "input ended": a question left open ends as no_reply
             self.service.close_session(sess)
@@ -102,13 +107,11 @@ class Connection:
                 if item.kind == "ping":
                     await self.send(message("pong"))
                     continue
-            if self.queue.qsize() >= QUEUE_MESSAGES or (large and self.large_queued >= QUEUE_LARGE):
-                what = "binary message" if data is not None else f"{getattr(item, 'kind', 'large')} message"
-                await self._refuse(f"busy: this session already has {self.queue.qsize()} messages waiting; this {what} "
-                                   f"was not taken (send it again when an answer arrives)")
-                continue
-            self.large_queued += large
-            self.queue.put_nowait((item, large))
+            # A full line is not read from: the sender waits (the WebSocket library holds at most a
+            # few messages, TCP the rest), so a flood costs the service no more than its own answers.
+            if large:
+                await self.large_slots.acquire()
+            await self.queue.put((item, large))
 
     async def _refuse(self, line: str) -> None:
         self.sess.log.write("error", {"error": line})
@@ -125,7 +128,8 @@ class Connection:
             if entry is None:
                 return
             item, large = entry
-            self.large_queued -= large
+            if large:
+                self.large_slots.release()
             self.working = True
             try:
                 msg = item if isinstance(item, ClientMessage) else await run_in_threadpool(self._parse, item)

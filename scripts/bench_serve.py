@@ -11,8 +11,13 @@ script is the client (the real ``websockets`` library), so client and server do 
 * **Added RSS per session**: the server's RSS (``/proc/PID/status`` VmRSS) with the concurrent
   sessions open, each after its commands, minus the RSS before they connected, divided by
   their number.
+* **Flood** (``--flood``): another session's typed command ("the bowl" on a COCO photo from
+  ../shared, else a synthesised picture; from the command to its first prompt) ``--rounds`` times
+  while nobody else sends anything, then as many times while one session sends frames as fast as
+  it can (binary JPEG, 640x480, without waiting for answers); p50 / p99 of both, their ratio, and
+  how many of the flood's frames were taken and refused ``busy``.
 
-    .venv/bin/python scripts/bench_serve.py [--quick] [--rounds 30] [--sessions 20] [--json PATH]
+    .venv/bin/python scripts/bench_serve.py [--quick] [--rounds 30] [--sessions 20] [--flood] [--json PATH]
 """
 from __future__ import annotations
 
@@ -140,6 +145,103 @@ def run(rounds: int, sessions: int) -> dict:
             "added_rss_per_session_mb": (rss_open - rss_before) / sessions, "cpus": os.cpu_count()}
 
 
+def flood_frame() -> tuple[bytes, str]:
+    """(a 640x480 JPEG, the command to give in its scene)."""
+    import cv2
+    import numpy as np
+
+    photo = ROOT.parent / "shared" / "data" / "coco" / "images" / "000000000009.jpg"
+    image = cv2.imread(str(photo)) if photo.exists() else None
+    command = "the bowl"
+    if image is None:   # no ../shared: a drawn table of shapes
+        image = np.full((480, 640, 3), 180, np.uint8)
+        for k in range(6):
+            cv2.circle(image, (80 + 95 * k, 240), 35, (40 * k, 90, 200 - 30 * k), -1)
+        command = "the cup"
+    return cv2.imencode(".jpg", cv2.resize(image, (640, 480)), [cv2.IMWRITE_JPEG_QUALITY, 90])[1].tobytes(), command
+
+
+def run_flood(rounds: int) -> dict:
+    from websockets.sync.client import connect
+
+    frame, command = flood_frame()
+    proc, url = start_server()
+    try:
+        flooder = connect(url, max_size=None, open_timeout=30).__enter__()
+        other = Session(url)
+        flooder.send(frame)                               # the scene both measure in: the photo's
+        while json.loads(flooder.recv(timeout=120))["type"] != "scene":
+            pass
+
+        def command_ms() -> float:
+            t0 = time.perf_counter()
+            other.ws.send(json.dumps({"type": "text", "text": command}))
+            q = other.until("prompt")
+            ms = (time.perf_counter() - t0) * 1000
+            if q["expect"] == "reply":
+                other.ws.send(json.dumps({"type": "cancel"}))
+                other.until("result")
+            return ms
+
+        for _ in range(3):
+            command_ms()
+        quiet = [command_ms() for _ in range(rounds)]
+        stop = threading.Event()
+        counts = {"sent": 0, "scene": 0, "busy": 0, "other_error": 0}
+
+        def send_frames() -> None:
+            while not stop.is_set():
+                flooder.send(frame)
+                counts["sent"] += 1
+
+        def drain() -> None:
+            while not stop.is_set() or counts["scene"] + counts["busy"] + counts["other_error"] < counts["sent"]:
+                try:
+                    msg = json.loads(flooder.recv(timeout=30))
+                except Exception:  # noqa: BLE001 - the end of the flood
+                    return
+                key = "scene" if msg["type"] == "scene" else "busy" if msg.get("error", "").startswith("busy") \
+                    else "other_error" if msg["type"] == "error" else None
+                if key:
+                    counts[key] += 1
+
+        threads = [threading.Thread(target=send_frames, daemon=True), threading.Thread(target=drain, daemon=True)]
+        for t in threads:
+            t.start()
+        time.sleep(1.0)                                   # the flood is under way
+        t0 = time.perf_counter()
+        flooded = [command_ms() for _ in range(rounds)]
+        flood_s = time.perf_counter() - t0
+        stop.set()
+        for t in threads:
+            t.join(60)
+        flooder.close()
+        other.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+    return {"rounds": rounds, "command": command, "quiet_p50_ms": pct(quiet, 50), "quiet_p99_ms": pct(quiet, 99),
+            "flood_p50_ms": pct(flooded, 50), "flood_p99_ms": pct(flooded, 99),
+            "p99_ratio": pct(flooded, 99) / pct(quiet, 99), "frames_sent": counts["sent"],
+            "frames_taken": counts["scene"], "frames_busy": counts["busy"], "other_errors": counts["other_error"],
+            "flood_s": flood_s, "cpus": os.cpu_count(), "loadavg": Path("/proc/loadavg").read_text().split()[:3]}
+
+
+def flood_markdown(f: dict) -> str:
+    return "\n".join([
+        f"Another session's typed command (\"{f['command']}\", to its first prompt) while one session floods "
+        f"frames ({f['cpus']} CPUs, load {' '.join(f['loadavg'])} at the end):",
+        "",
+        "| | commands | p50 (ms) | p99 (ms) |",
+        "|---|---:|---:|---:|",
+        f"| no flood | {f['rounds']} | {f['quiet_p50_ms']:.1f} | {f['quiet_p99_ms']:.1f} |",
+        f"| one session flooding frames | {f['rounds']} | {f['flood_p50_ms']:.1f} | {f['flood_p99_ms']:.1f} |",
+        "",
+        f"p99 ratio **{f['p99_ratio']:.2f}x**. The flood sent {f['frames_sent']} frames in {f['flood_s']:.1f} s: "
+        f"{f['frames_taken']} taken, {f['frames_busy']} refused busy, {f['other_errors']} other errors.",
+    ])
+
+
 def markdown(r: dict) -> str:
     one, many = r["one_session"], r["concurrent"]
     return "\n".join([
@@ -165,13 +267,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="10 rounds")
     ap.add_argument("--rounds", type=int, default=None, help="command+reply round trips per session (default 30)")
     ap.add_argument("--sessions", type=int, default=20, help="concurrent sessions (default 20)")
+    ap.add_argument("--flood", action="store_true", help="only the flood: another session's command p99 while "
+                                                         "one session floods frames")
     ap.add_argument("--json", type=Path, help="write the figures as JSON here")
     args = ap.parse_args(argv)
     rounds = args.rounds or (10 if args.quick else 30)
     if rounds < 1 or args.sessions < 1:
         ap.error("expected --rounds and --sessions of at least 1")
-    r = run(rounds, args.sessions)
-    print(markdown(r))
+    if args.flood:
+        r = run_flood(rounds)
+        print(flood_markdown(r))
+    else:
+        r = run(rounds, args.sessions)
+        print(markdown(r))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(r, indent=1) + "\n")

@@ -181,26 +181,43 @@ def test_the_camera_frame_passes_the_same_pixel_bound(tmp_path):
 
 
 # --- fairness -------------------------------------------------------------------------------------
+def _first_answer(c: Client, timeout: float = 120.0) -> dict:
+    while (m := c.recv(timeout))["type"] not in ("scene", "error"):
+        pass
+    return m
+
+
 def test_a_session_flooding_frames_waits_only_for_itself(server):
     srv, _ = server
     flood, other = Client(srv.url), Client(srv.url)
     frame = _png(320, 240)
-    for _ in range(30):
+    for _ in range(12):                     # sent without waiting: the service reads them at its own pace
         flood.send_bytes(frame)
-    flood.send(type="ping")
     other.send(type="text", text="the cup")
-    got_other = other.until("prompt")
-    assert got_other[0]["type"] == "heard"
-    got = flood.until("pong")
-    busy = [m for m in got if m["type"] == "error"]
-    assert busy and all(m["error"].startswith("busy: this session already has") for m in busy)
-    assert len(busy) + sum(m["type"] == "scene" for m in got) < 30      # the ping did not wait for every frame
-    deadline = time.monotonic() + 60
-    while sum(m["type"] in ("scene", "error") for m in flood.seen[2:]) < 30 and time.monotonic() < deadline:
-        flood.recv(60)
-    assert sum(m["type"] in ("scene", "error") for m in flood.seen[2:]) == 30   # every frame answered once
+    assert other.until("prompt")[0]["type"] == "heard"
+    answers = [_first_answer(flood) for _ in range(12)]
+    assert [m["type"] for m in answers] == ["scene"] * 12, answers       # each taken, in order
+    versions = [m["version"] for m in answers if m["type"] == "scene"]
+    assert versions == sorted(versions)
     flood.close()
     other.close()
+
+
+def test_frames_from_many_sessions_at_once_are_bounded_with_one_busy_line_each(server):
+    srv, service = server
+    work = service.frame_work
+    n = work.workers + work.waiting + 3
+    floods = [Client(srv.url) for _ in range(n)]
+    frame = _png(320, 240)
+    for c in floods:
+        c.send_bytes(frame)
+    answers = [_first_answer(c) for c in floods]
+    busy = [m for m in answers if m["type"] == "error"]
+    assert busy and all(m["error"].startswith(f"busy: frames: {work.workers} at work and {work.waiting} waiting")
+                        for m in busy)
+    assert sum(m["type"] == "scene" for m in answers) >= work.workers + work.waiting
+    for c in floods:
+        c.close()
 
 
 def test_a_long_message_of_many_values_is_refused_before_parsing(server):
@@ -227,7 +244,7 @@ def test_a_five_thousand_digit_version_is_the_protocol_error(server):
 def test_an_idle_session_gets_bye_and_is_closed_and_logged(tmp_path):
     from websockets.exceptions import ConnectionClosed
 
-    srv, service = start_server("--idle-timeout-s", "1.5", log_dir=tmp_path)
+    srv, service = start_server("--idle-timeout-s", "1.5", "--lexical", log_dir=tmp_path)
     try:
         c = Client(srv.url)
         sid = c.ready["session"]
@@ -235,16 +252,17 @@ def test_an_idle_session_gets_bye_and_is_closed_and_logged(tmp_path):
         assert c.say("the cup")[-1]["kind"] == "question"
         t0 = time.monotonic()
         msgs = []
-        while time.monotonic() - t0 < 10:        # pings keep the socket alive, not the session
-            c.send(type="ping")
+        while time.monotonic() - t0 < 10 and (not msgs or msgs[-1]["type"] != "bye"):
             try:
+                c.send(type="ping")                  # pings keep the socket alive, not the session
                 msgs.append(c.recv(0.3))
+                time.sleep(0.2)
             except TimeoutError:
                 continue
             except ConnectionClosed:
                 break
-            if msgs[-1]["type"] == "bye":
-                break
+        while msgs[-1]["type"] != "bye":             # what was sent before the close is still read
+            msgs.append(c.recv(5))
         assert msgs[-1] == {"type": "bye", "v": 1, "reason": "idle", "idle_timeout_s": 1.5}
         with pytest.raises(ConnectionClosed):
             for _ in range(20):
@@ -285,12 +303,14 @@ def test_a_slow_body_gets_408(server):
     with socket.create_connection(("127.0.0.1", srv.port), timeout=8) as s:
         s.sendall(f"POST /v1/frame HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Assistant-Token: {TOKEN}\r\n"
                   f"Content-Length: 1000\r\n\r\n".encode() + b"\x89PNG\r\n\x1a\n")
-        reply = s.recv(4096)
+        reply = b""
+        while b"got" not in reply and (chunk := s.recv(4096)):
+            reply += chunk
     assert status_of(reply) == 408 and b"expected the whole body within 1 s" in reply
 
 
 def test_session_logs_are_kept_to_the_newest(tmp_path):
-    srv, service = start_server("--log-keep", "3", log_dir=tmp_path)
+    srv, service = start_server("--log-keep", "3", "--lexical", log_dir=tmp_path)
     (tmp_path / "notes.txt").write_text("not a session log")
     try:
         for _ in range(6):
@@ -339,7 +359,7 @@ def test_the_token_from_a_file_and_never_both(tmp_path):
 
     f = tmp_path / "token"
     f.write_text("file-token-0123456789\n")
-    srv, _ = start_server("--token-file", str(f), token=None)
+    srv, _ = start_server("--token-file", str(f), "--lexical", token=None)
     try:
         assert httpx.get(srv.url + "/healthz").status_code == 401
         assert httpx.get(srv.url + "/healthz", headers={"X-Assistant-Token": "file-token-0123456789"}).status_code == 200
