@@ -35,14 +35,21 @@ class BoundedWork:
         self.active = 0       # admitted: running or waiting
         self.refused = 0
 
+    def busy_line(self) -> str:
+        return (f"busy: {self.what}: {self.workers} at work and {self.waiting} waiting; "
+                f"this one was not taken (send it again when an answer arrives)")
+
+    def full(self) -> bool:
+        """Whether a caller now would be refused (a cheap look, before handing work to a thread)."""
+        return self.active >= self.workers + self.waiting
+
     @contextmanager
     def slot(self) -> Iterator[None]:
         """Run the body in a worker slot (waiting for one); :class:`Busy` when the line is full."""
         if not self._admitted.acquire(blocking=False):
             with self._lock:
                 self.refused += 1
-            raise Busy(f"busy: {self.what}: {self.workers} at work and {self.waiting} waiting; "
-                       f"this one was not taken (send it again when an answer arrives)")
+            raise Busy(self.busy_line())
         with self._lock:
             self.active += 1
         try:

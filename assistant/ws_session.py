@@ -7,7 +7,8 @@ waits, so the sender waits too (TCP back-pressure): nothing piles up in memory, 
 the service no more than handling it at its own pace. The worker handles the line in order, one
 message at a time: long messages are parsed off the event loop; frames, audio and grounding run
 in worker threads, frames and audio through the service's shared bounded work (over its line:
-one ``busy`` error). So a session that floods frames waits only for itself. With ``idle_timeout_s``, a session with no command or reply for that long
+one ``busy`` error, after which that session's next message waits ``BUSY_PAUSE_S``, so that
+refusing costs little). So a session that floods frames waits only for itself. With ``idle_timeout_s``, a session with no command or reply for that long
 (pings do not count) gets a ``bye`` message, a log line, and is closed.
 """
 from __future__ import annotations
@@ -25,11 +26,12 @@ from assistant.protocol import (SMALL_MESSAGE_CHARS, ClientMessage, Limits, Prot
                                 result_message, scene_summary)
 from assistant.service import ServeSession, Service, ServiceError
 
-__all__ = ["Connection", "GREETING", "QUEUE_MESSAGES", "QUEUE_LARGE"]
+__all__ = ["Connection", "GREETING", "QUEUE_MESSAGES", "QUEUE_LARGE", "BUSY_PAUSE_S"]
 
 GREETING = "What should I get? Type or say a command."
 QUEUE_MESSAGES = 8
 QUEUE_LARGE = 2
+BUSY_PAUSE_S = 0.5   # after a "busy" error, this session's next message waits this long
 _GONE = (WebSocketDisconnect, RuntimeError, OSError)   # the client went away mid-send
 
 
@@ -117,11 +119,6 @@ class Connection:
         self.sess.log.write("error", {"error": line})
         await self.send(error_message(line))
 
-    def _parse(self, raw: dict) -> ClientMessage:
-        if raw.get("bytes") is not None:
-            return parse_binary_message(raw["bytes"], self.limits)
-        return parse_text_message(raw.get("text") or "", self.limits)
-
     async def _work(self) -> None:
         while True:
             entry = await self.queue.get()
@@ -132,12 +129,19 @@ class Connection:
                 self.large_slots.release()
             self.working = True
             try:
-                msg = item if isinstance(item, ClientMessage) else await run_in_threadpool(self._parse, item)
+                if isinstance(item, ClientMessage):
+                    msg = item
+                elif item.get("bytes") is not None:     # a binary message is only looked at: no parsing
+                    msg = parse_binary_message(item["bytes"], self.limits)
+                else:                                   # a long JSON message is parsed off the event loop
+                    msg = await run_in_threadpool(parse_text_message, item.get("text") or "", self.limits)
                 if msg.kind in ("text", "audio", "cancel"):
                     self.last_active = self._loop.time()
                 await self.dispatch(msg)
             except (ProtocolError, ServiceError) as exc:   # one line back; the connection stays
                 await self._refuse(str(exc))
+                if str(exc).startswith("busy:"):   # a sender told "busy" is read again only after a pause
+                    await asyncio.sleep(BUSY_PAUSE_S)
             except _GONE:
                 return
             except Exception as exc:  # noqa: BLE001 - a fault on this side: say so in one line, go on
@@ -174,6 +178,8 @@ class Connection:
                 sess.prompt_audio = msg.prompt_audio
             await self.send(message("hello", session=sess.id, prompt_audio=sess.prompt_audio))
         elif msg.kind == "frame":
+            if self.service.frame_work.full():   # refused here, without a trip to a worker thread
+                raise ServiceError(self.service.frame_work.busy_line())
             view = await run_in_threadpool(self.service.set_frame, msg.data)
             sess.log.write("frame", {"version": view.version, "bytes": len(msg.data), "objects": len(view.scene.objects)})
             await self.send(message("scene", **scene_summary(view.scene, view.version)))

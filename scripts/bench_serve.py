@@ -14,8 +14,8 @@ script is the client (the real ``websockets`` library), so client and server do 
 * **Flood** (``--flood``): another session's typed command ("the bowl" on a COCO photo from
   ../shared, else a synthesised picture; from the command to its first prompt) ``--rounds`` times
   while nobody else sends anything, then as many times while one session sends frames as fast as
-  it can (binary JPEG, 640x480, without waiting for answers); p50 / p99 of both, their ratio, and
-  how many of the flood's frames were taken and refused ``busy``.
+  it can (binary JPEG, 640x480, without waiting for answers); 50 ms between commands; p50 / p99
+  of both, their ratio, and how many of the flood's frames were taken and refused ``busy``.
 
     .venv/bin/python scripts/bench_serve.py [--quick] [--rounds 30] [--sessions 20] [--flood] [--json PATH]
 """
@@ -34,6 +34,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND, REPLY = "the cup", "the second one"
+PAUSE_S = 0.05   # --flood: between the other session's commands
 
 
 def python_exe() -> str:
@@ -161,19 +162,24 @@ def flood_frame() -> tuple[bytes, str]:
     return cv2.imencode(".jpg", cv2.resize(image, (640, 480)), [cv2.IMWRITE_JPEG_QUALITY, 90])[1].tobytes(), command
 
 
-def run_flood(rounds: int) -> dict:
+def run_flood(rounds: int, flooders: int = 1) -> dict:
+    import logging
+
     from websockets.sync.client import connect
+
+    logging.getLogger("websockets").setLevel(logging.CRITICAL)   # the flood's own closing is not news
 
     frame, command = flood_frame()
     proc, url = start_server()
     try:
-        flooder = connect(url, max_size=None, open_timeout=30).__enter__()
+        floods = [connect(url, max_size=None, open_timeout=30).__enter__() for _ in range(flooders)]
         other = Session(url)
-        flooder.send(frame)                               # the scene both measure in: the photo's
-        while json.loads(flooder.recv(timeout=120))["type"] != "scene":
+        floods[0].send(frame)                             # the scene both measure in: the photo's
+        while json.loads(floods[0].recv(timeout=120))["type"] != "scene":
             pass
 
         def command_ms() -> float:
+            time.sleep(PAUSE_S)                           # a person's pace, and the flood gets the CPU between
             t0 = time.perf_counter()
             other.ws.send(json.dumps({"type": "text", "text": command}))
             q = other.until("prompt")
@@ -188,24 +194,30 @@ def run_flood(rounds: int) -> dict:
         quiet = [command_ms() for _ in range(rounds)]
         stop = threading.Event()
         counts = {"sent": 0, "scene": 0, "busy": 0, "other_error": 0}
+        lock = threading.Lock()
 
-        def send_frames() -> None:
+        def send_frames(ws) -> None:
             while not stop.is_set():
-                flooder.send(frame)
-                counts["sent"] += 1
-
-        def drain() -> None:
-            while not stop.is_set() or counts["scene"] + counts["busy"] + counts["other_error"] < counts["sent"]:
                 try:
-                    msg = json.loads(flooder.recv(timeout=30))
+                    ws.send(frame)
+                except Exception:  # noqa: BLE001 - the end of the flood
+                    return
+                with lock:
+                    counts["sent"] += 1
+
+        def drain(ws) -> None:
+            while True:
+                try:
+                    msg = json.loads(ws.recv(timeout=2 if stop.is_set() else 60))
                 except Exception:  # noqa: BLE001 - the end of the flood
                     return
                 key = "scene" if msg["type"] == "scene" else "busy" if msg.get("error", "").startswith("busy") \
                     else "other_error" if msg["type"] == "error" else None
                 if key:
-                    counts[key] += 1
+                    with lock:
+                        counts[key] += 1
 
-        threads = [threading.Thread(target=send_frames, daemon=True), threading.Thread(target=drain, daemon=True)]
+        threads = [threading.Thread(target=f, args=(ws,), daemon=True) for ws in floods for f in (send_frames, drain)]
         for t in threads:
             t.start()
         time.sleep(1.0)                                   # the flood is under way
@@ -215,12 +227,13 @@ def run_flood(rounds: int) -> dict:
         stop.set()
         for t in threads:
             t.join(60)
-        flooder.close()
+        for ws in floods:
+            ws.close()
         other.close()
     finally:
         proc.terminate()
         proc.wait(timeout=20)
-    return {"rounds": rounds, "command": command, "quiet_p50_ms": pct(quiet, 50), "quiet_p99_ms": pct(quiet, 99),
+    return {"rounds": rounds, "flooders": flooders, "command": command, "quiet_p50_ms": pct(quiet, 50), "quiet_p99_ms": pct(quiet, 99),
             "flood_p50_ms": pct(flooded, 50), "flood_p99_ms": pct(flooded, 99),
             "p99_ratio": pct(flooded, 99) / pct(quiet, 99), "frames_sent": counts["sent"],
             "frames_taken": counts["scene"], "frames_busy": counts["busy"], "other_errors": counts["other_error"],
@@ -229,13 +242,13 @@ def run_flood(rounds: int) -> dict:
 
 def flood_markdown(f: dict) -> str:
     return "\n".join([
-        f"Another session's typed command (\"{f['command']}\", to its first prompt) while one session floods "
+        f"Another session's typed command (\"{f['command']}\", to its first prompt) while {f['flooders']} session(s) flood "
         f"frames ({f['cpus']} CPUs, load {' '.join(f['loadavg'])} at the end):",
         "",
         "| | commands | p50 (ms) | p99 (ms) |",
         "|---|---:|---:|---:|",
         f"| no flood | {f['rounds']} | {f['quiet_p50_ms']:.1f} | {f['quiet_p99_ms']:.1f} |",
-        f"| one session flooding frames | {f['rounds']} | {f['flood_p50_ms']:.1f} | {f['flood_p99_ms']:.1f} |",
+        f"| {f['flooders']} session(s) flooding frames | {f['rounds']} | {f['flood_p50_ms']:.1f} | {f['flood_p99_ms']:.1f} |",
         "",
         f"p99 ratio **{f['p99_ratio']:.2f}x**. The flood sent {f['frames_sent']} frames in {f['flood_s']:.1f} s: "
         f"{f['frames_taken']} taken, {f['frames_busy']} refused busy, {f['other_errors']} other errors.",
@@ -269,13 +282,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sessions", type=int, default=20, help="concurrent sessions (default 20)")
     ap.add_argument("--flood", action="store_true", help="only the flood: another session's command p99 while "
                                                          "one session floods frames")
+    ap.add_argument("--flooders", type=int, default=1, help="--flood: sessions flooding at once (default 1)")
     ap.add_argument("--json", type=Path, help="write the figures as JSON here")
     args = ap.parse_args(argv)
     rounds = args.rounds or (10 if args.quick else 30)
     if rounds < 1 or args.sessions < 1:
         ap.error("expected --rounds and --sessions of at least 1")
     if args.flood:
-        r = run_flood(rounds)
+        r = run_flood(rounds, max(1, args.flooders))
         print(flood_markdown(r))
     else:
         r = run(rounds, args.sessions)
