@@ -20,7 +20,7 @@ from urllib.parse import urlsplit
 
 from starlette.requests import HTTPConnection
 
-__all__ = ["AccessPolicy", "host_name", "WILDCARD_HOSTS"]
+__all__ = ["AccessPolicy", "host_name", "is_ip", "WILDCARD_HOSTS"]
 
 WILDCARD_HOSTS = ("0.0.0.0", "::", "")
 
@@ -41,7 +41,8 @@ def host_name(header: str) -> str | None:
     return name.rstrip(".")
 
 
-def _is_ip(name: str) -> bool:
+def is_ip(name: str) -> bool:
+    """Whether ``name`` is an IPv4 or IPv6 address (no brackets)."""
     try:
         ipaddress.ip_address(name)
         return True
@@ -69,7 +70,7 @@ class AccessPolicy:
             return True
         if bound in ("127.0.0.1", "::1", "localhost"):
             return name in ("127.0.0.1", "::1")
-        return bound in WILDCARD_HOSTS and _is_ip(name)
+        return bound in WILDCARD_HOSTS and is_ip(name)
 
     def token_ok(self, conn: HTTPConnection) -> bool:
         if not self.token:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import socket
 import sys
 import threading
@@ -26,6 +27,7 @@ __all__ = ["main", "build_serve_parser", "ServerThread", "build_app", "ServeErro
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 TOKEN_ENV = "ASSISTANT_TOKEN"
 HEADER_TIMEOUT_S = 10.0
+_HOST_NAME = re.compile(r"(?i)[a-z0-9_]([a-z0-9_-]{0,61}[a-z0-9_])?(\.[a-z0-9_]([a-z0-9_-]{0,61}[a-z0-9_])?)*\.?")
 # the terminal session's options: refused by serve with a line saying so (hidden from --help)
 _NOT_FOR_SERVE = {"--live": 0, "--recorded": 1, "--audio-out": 1, "--output": 1, "--annotate": 1, "--log": 1,
                   "--quiet": 0, "--silence-s": 1, "--no-speech-timeout-s": 1}
@@ -116,7 +118,7 @@ def build_app(args: argparse.Namespace):
     """(Starlette app, Service, Limits) from parsed ``assistant serve`` arguments."""
     from perception.vision.detector import DetectorOptions, parse_class_thresholds
 
-    from assistant.access import AccessPolicy
+    from assistant.access import AccessPolicy, is_ip
     from assistant.paths import default_log_path
     from assistant.service import Service, ServiceError
     from assistant.web_app import create_app
@@ -139,8 +141,8 @@ def build_app(args: argparse.Namespace):
     if not 0 <= args.port <= 65535:
         raise ServeError(f"expected a port in 0..65535, got {args.port}")
     for name in args.allow_host:
-        if not name.strip() or any(c.isspace() or c in "/:@" for c in name.strip().strip("[]")) and "[" not in name:
-            raise ServeError(f"--allow-host: expected a host name such as robot.local, got {name!r}")
+        if not _HOST_NAME.fullmatch(name.strip()) and not is_ip(name.strip().strip("[]")):
+            raise ServeError(f"--allow-host: expected a host name such as robot.local (no port), got {name!r}")
     limits = _limits(args)
     try:
         log_keep = parse_log_keep(args.log_keep)

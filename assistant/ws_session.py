@@ -128,6 +128,7 @@ class Connection:
             if large:
                 self.large_slots.release()
             self.working = True
+            spoke = False    # a command or reply (not a frame, hello or ping) keeps the session from idling
             try:
                 if isinstance(item, ClientMessage):
                     msg = item
@@ -135,7 +136,8 @@ class Connection:
                     msg = parse_binary_message(item["bytes"], self.limits)
                 else:                                   # a long JSON message is parsed off the event loop
                     msg = await run_in_threadpool(parse_text_message, item.get("text") or "", self.limits)
-                if msg.kind in ("text", "audio", "cancel"):
+                spoke = msg.kind in ("text", "audio", "cancel")
+                if spoke:
                     self.last_active = self._loop.time()
                 await self.dispatch(msg)
             except (ProtocolError, ServiceError) as exc:   # one line back; the connection stays
@@ -148,7 +150,8 @@ class Connection:
                 await self._refuse(f"internal error ({type(exc).__name__}): {(str(exc).splitlines() or [''])[0]}")
             finally:
                 self.working = False
-                self.last_active = self._loop.time()
+                if spoke:    # the idle time runs from the answer, not from the question
+                    self.last_active = self._loop.time()
             if self.ended:
                 await self.ws.close(code=1000)
                 return

@@ -254,7 +254,7 @@ def test_an_idle_session_gets_bye_and_is_closed_and_logged(tmp_path):
         msgs = []
         while time.monotonic() - t0 < 10 and (not msgs or msgs[-1]["type"] != "bye"):
             try:
-                c.send(type="ping")                  # pings keep the socket alive, not the session
+                c.send(type="ping" if len(msgs) % 2 else "hello")   # neither keeps the session alive
                 msgs.append(c.recv(0.3))
                 time.sleep(0.2)
             except TimeoutError:
@@ -422,3 +422,14 @@ def test_every_result_status_bound_and_option_is_in_the_protocol_doc():
         assert action.option_strings[0] in doc, action.option_strings[0]
     for word in ("`bye`", "421", "408", "busy:", "64 KiB", "--max-sessions"):
         assert word in doc, word
+
+
+def test_allow_host_takes_names_and_addresses_not_urls():
+    from assistant.serve import ServeError, build_app, build_serve_parser
+
+    for bad in ("robot.local:8080", "http://robot.local", "a b", "", "evil/x"):
+        with pytest.raises(ServeError, match="--allow-host: expected a host name"):
+            build_app(build_serve_parser().parse_args(["--no-log", "--lexical", "--allow-host", bad]))
+    app, _, _ = build_app(build_serve_parser().parse_args(["--no-log", "--lexical", "--allow-host", "robot.local",
+                                                           "--allow-host", "[fe80::1]", "--allow-host", "10.0.0.7"]))
+    assert app is not None

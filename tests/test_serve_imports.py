@@ -27,8 +27,9 @@ def _imports() -> dict[str, list[tuple[str, list[str]]]]:
 def test_cli_and_serve_do_not_import_each_other():
     imports = _imports()
     assert not any(m == "assistant.cli" for m, _ in imports["assistant.serve"])
-    assert not any(m == "assistant.serve" for m, _ in imports["assistant.cli"]) or \
-        all(names == ["main"] for m, names in imports["assistant.cli"] if m == "assistant.serve")
+    # the command line hands "assistant serve ..." over to serve's main, and takes nothing else from it
+    assert all(names == ["main"] for m, names in imports["assistant.cli"] if m == "assistant.serve")
+    assert any(m == "assistant.options" for m, _ in imports["assistant.serve"])
 
 
 SERVE_SIDE = {"assistant.cli", "assistant.serve", "assistant.options", "assistant.service", "assistant.web_app",
