@@ -278,4 +278,5 @@ def test_any_recorded_script_runs_or_is_one_line(scratch, entries, suffix, wav):
         if ch.hear(Expectation()) is None:
             break
     ch.close()
-    assert len(err.getvalue().splitlines()) <= 1 and err.getvalue().rstrip("\n").isprintable()
+    lines = err.getvalue().splitlines()   # one line for each item that cannot be read (the script goes on)
+    assert len(lines) <= len(ch.files) and all(line.isprintable() for line in lines)
