@@ -24,9 +24,8 @@ from typing import Any
 from perception.language.lexicon import normalise_name, normalise_predicate
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
-__all__ = ["SceneError", "load_scene", "load_json_file", "scene_from_dict", "scene_to_dict", "parse_image_id",
-           "MAX_SCENE_BYTES", "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX", "MAX_WORDS_PER_OBJECT",
-           "MAX_SCENE_WORDS"]
+__all__ = ["SceneError", "load_scene", "load_json_file", "scene_from_dict", "scene_to_dict", "parse_image_id", "MAX_SCENE_BYTES",
+           "MAX_OBJECTS", "MAX_ID_DIGITS", "MAX_IMAGE_SIDE_PX", "MAX_WORDS_PER_OBJECT", "MAX_SCENE_WORDS"]
 
 MAX_SCENE_BYTES = 1 << 30        # a scene file larger than 1 GiB is refused before reading
 MAX_OBJECTS = 10_000             # matching is interactive up to here (scripts/bench_grounding.py); beyond, refused
@@ -375,8 +374,7 @@ def _finish(objects: list[SceneObject], relations: list[Relation], entry: dict, 
                          f"(each command would take seconds to minutes)")
     words = {w for o in objects for w in (o.name, *o.aliases, *o.attributes)} | {r.predicate for r in relations}
     if len(words) > MAX_SCENE_WORDS:
-        raise SceneError(f"{where}: holds {len(words)} distinct names, attributes and predicates; "
-                         f"at most {MAX_SCENE_WORDS} are supported (each is embedded once)")
+        raise SceneError(f"{where}: holds {len(words)} distinct names, attributes and predicates; at most {MAX_SCENE_WORDS}")
     ids = {o.id for o in objects}
     if len(ids) != len(objects):
         raise SceneError(f"{where}: object ids are not unique")

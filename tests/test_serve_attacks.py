@@ -398,7 +398,7 @@ def test_scene_files_bound_words_per_object_and_per_scene(tmp_path):
     wide = tmp_path / "wide.json"
     wide.write_text(json.dumps({"objects": [{"id": k, "name": f"thing{k}", "box_xywh": box,
                                              "attributes": [f"w{k}x{i}" for i in range(20)]} for k in range(1100)]}))
-    with pytest.raises(SceneError, match=f"distinct names, attributes and predicates; at most {MAX_SCENE_WORDS}"):
+    with pytest.raises(SceneError, match=f"holds 23100 distinct names, attributes and predicates; at most {MAX_SCENE_WORDS}"):
         load_scene(wide)
 
 
