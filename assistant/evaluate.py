@@ -261,6 +261,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--score-min", type=float, default=None, help="detector score threshold for photo cases")
     p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                    help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
+    from perception.vision.fusion import add_detector_arguments
+
+    add_detector_arguments(p)
     add_look_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
@@ -295,9 +298,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"assistant eval: --spoken is unavailable: {str(exc).splitlines()[0]}", file=sys.stderr)
             return 2
     try:
-        detector = _detector(args.score_min, args.class_score_min)
+        detector = _detector(args)
         look_options(args)
-    except ValueError as exc:
+    except (ValueError, RuntimeError) as exc:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2
     t0 = time.monotonic()
@@ -311,7 +314,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2
     ev.settings["spoken"] = bool(args.spoken)
-    ev.settings["detector"] = {"score_min": args.score_min, "class_score_min": args.class_score_min}
+    ev.settings["detector"] = {"score_min": args.score_min, "class_score_min": args.class_score_min,
+                               "detector": args.detector or "default", "yolo_model": args.yolo_model}
     print(markdown_table(ev))
     text = failures_text(ev, args.failures)
     if text:
@@ -355,11 +359,10 @@ def look_options(args):
                        max_crops=base.max_crops if args.max_crops is None else args.max_crops)
 
 
-def _detector(score_min: float | None, class_items: list[str]):
-    if score_min is None and not class_items:
-        return None
-    from perception.vision.detector import CenterNetDetector, DetectorOptions, parse_class_thresholds
+def _detector(args):
+    """The detector ``--detector`` / ``--yolo-model`` / the thresholds name (the default one otherwise)."""
+    from perception.vision.fusion import detector_from_args
 
-    base = DetectorOptions()
-    return CenterNetDetector(options=DetectorOptions(score_min=base.score_min if score_min is None else score_min,
-                                                     class_score_min=parse_class_thresholds(class_items)))
+    if not (args.detector or args.score_min is not None or args.class_score_min or args.yolo_model != "yolo11n"):
+        return None  # the default detector, loaded with the first photo
+    return detector_from_args(args)

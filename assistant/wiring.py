@@ -27,6 +27,7 @@ class SceneSource:
         self.camera = None
         self.image = None
         self.looker = None
+        self.evidence = None  # the latest frame's FrameEvidence (its detections say which detector found what)
         self.on_scene = None
         self.live = args.camera is not None
         frames = getattr(args, "frames", 1)
@@ -101,7 +102,7 @@ class SceneSource:
 
         from perception.vision.camera import CameraError, ImageError, read_image
         from perception.vision.classifier import ClassifierError
-        from perception.vision.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
+        from perception.vision.detector import DetectorError
         from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
 
         try:
@@ -110,16 +111,17 @@ class SceneSource:
             detector = None
         try:
             if detector is None:
-                detector = self._detector = CenterNetDetector(options=DetectorOptions(
-                    score_min=self.args.score_min,
-                    class_score_min=parse_class_thresholds(getattr(self.args, "class_score_min", []))))
+                from perception.vision.fusion import detector_from_args, detector_summary
+
+                detector = self._detector = detector_from_args(self.args)
+                print(f"assistant: {detector_summary(detector, getattr(self.args, 'detector', None))}", file=sys.stderr)
             if self.camera is not None:
                 frames = self.camera.read_frames(getattr(self.args, "frames", 1))
                 source, image_id = f"camera {self.args.camera}", None
             else:
                 frames = [read_image(self.args.image)]
                 source, image_id = str(self.args.image), Path(self.args.image).stem
-            evidence = FrameEvidence(frames, detector, options=self.look or LookOptions(enabled=False))
+            evidence = self.evidence = FrameEvidence(frames, detector, options=self.look or LookOptions(enabled=False))
             scene = replace(evidence.scene(), source=source, image_id=image_id)
             image = evidence.image
             self.looker = None

@@ -47,6 +47,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=1, help="timing runs per image (median over all)")
     ap.add_argument("--second-look", action="store_true",
                     help="also plain / tiles / second look / classifier side by side (bench_second_look.py)")
+    ap.add_argument("--backends", default="centernet,yolo,yolo-seg,both",
+                    help="backends side by side (centernet, yolo, yolo-seg, both, both-seg; '' for none)")
+    ap.add_argument("--agree-min", type=float, default=None, help="fusion: override agree_min (for measuring)")
     args = ap.parse_args(argv)
     boxes = args.data / "boxes_compact.json"
     if not boxes.is_file():
@@ -58,6 +61,15 @@ def main(argv=None) -> int:
     from perception.vision.image_graph import build_scene_graph
 
     entries = json.loads(boxes.read_text())
+    names = [b.strip() for b in args.backends.split(",") if b.strip()]
+    if names:
+        try:
+            side = backends_part(args.data, entries, names, args.agree_min)
+        except RuntimeError as exc:
+            print(f"bench_detector: {exc}", file=sys.stderr)
+            return 2
+        print(backends_table(side, len(entries)))
+        print()
     det = CenterNetDetector(options=DetectorOptions(score_min=min(THRESHOLDS), max_detections=100))
     default_score = DetectorOptions().score_min
     runs, det_ms, graph_ms, n_objects, n_relations = [], [], [], [], []
@@ -109,8 +121,88 @@ def main(argv=None) -> int:
         print_detector(detector_part(args.data, None))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"thresholds": results, "timing": timing}, indent=1) + "\n")
+        args.json.write_text(json.dumps({"backends": side if names else {}, "thresholds": results, "timing": timing},
+                                        indent=1) + "\n")
     return 0
+
+
+def _backend(name: str, agree_min):
+    from perception.vision.fusion import FusedDetector, make_detector
+
+    kind, _, seg = name.partition("-")
+    det = make_detector(kind, yolo_model="yolo11n-seg" if seg else "yolo11n")
+    if agree_min is not None and isinstance(det, FusedDetector):
+        det.agree_min = agree_min
+    return det
+
+
+def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
+    """All-point interpolated AP (VOC 2010+) from (score, true positive) pairs of one class."""
+    if n_gt == 0:
+        return 0.0
+    scored = sorted(scored, key=lambda x: -x[0])
+    tp = cum = 0
+    rec, prec = [0.0], [1.0]
+    for _, ok in scored:
+        cum += 1
+        tp += ok
+        rec.append(tp / n_gt)
+        prec.append(tp / cum)
+    for i in range(len(prec) - 2, -1, -1):
+        prec[i] = max(prec[i], prec[i + 1])
+    return sum((rec[i] - rec[i - 1]) * prec[i] for i in range(1, len(rec)))
+
+
+def backends_part(data: Path, entries: list, names: list[str], agree_min=None) -> dict:
+    """Each backend (scores on CenterNet's scale) on every photo once at 0.05: R/P at 0.2 and 0.3,
+    AP50 (mean over the ground truth's classes), median ms per frame."""
+    import cv2
+    from perception.vision.detector import DetectorOptions, match_detections
+
+    low = DetectorOptions(score_min=0.05, max_detections=300)
+    out = {}
+    for name in names:
+        det = _backend(name, agree_min)
+        per_image, ms = [], []
+        for e in entries:
+            image = cv2.imread(str(data / "images" / e["file_name"]))
+            t0 = time.perf_counter()
+            dets = det.detect_with(image, low)
+            ms.append((time.perf_counter() - t0) * 1000)
+            per_image.append((e, dets))
+        row = {"ms_per_frame": round(statistics.median(ms), 1), "detector": getattr(det, "name", name)}
+        for th in (0.2, 0.3):
+            hit = n_gt = n_det = 0
+            for e, dets in per_image:
+                objs = [o for o in e["objects"] if not o.get("iscrowd")]
+                kept = [d for d in dets if d.score >= th]
+                pairs = match_detections(kept, [(o["category"], o["bbox_xywh"]) for o in objs])
+                hit, n_gt, n_det = hit + len(pairs), n_gt + len(objs), n_det + len(kept)
+            row[f"recall@{th}"], row[f"precision@{th}"] = round(hit / max(1, n_gt), 3), round(hit / max(1, n_det), 3)
+        scored: dict[str, list] = {}
+        gt_count: dict[str, int] = {}
+        for e, dets in per_image:
+            objs = [o for o in e["objects"] if not o.get("iscrowd")]
+            for o in objs:
+                gt_count[o["category"]] = gt_count.get(o["category"], 0) + 1
+            pairs = match_detections(dets, [(o["category"], o["bbox_xywh"]) for o in objs])
+            for k, d in enumerate(dets):
+                scored.setdefault(d.class_name, []).append((d.score, k in pairs))
+        row["ap50"] = round(sum(average_precision(scored.get(c, []), n) for c, n in gt_count.items()) / len(gt_count), 3)
+        out[name] = row
+    return out
+
+
+def backends_table(side: dict, images: int) -> str:
+    lines = [f"Detector backends on {images} COCO photos (IoU 0.5; scores on CenterNet's scale; AP50 all-point "
+             "over the ground truth's classes, from detections >= 0.05):", "",
+             "| backend | R / P @0.2 | R / P @0.3 | AP50 | ms per frame | vs CenterNet |", "|---|---|---|---|---|---|"]
+    base = side.get("centernet", {}).get("ms_per_frame")
+    for name, r in side.items():
+        ratio = f"{r['ms_per_frame'] / base:.2f}x" if base else "-"
+        lines.append(f"| {name} ({r['detector']}) | {r['recall@0.2']:.2f} / {r['precision@0.2']:.2f} | "
+                     f"{r['recall@0.3']:.2f} / {r['precision@0.3']:.2f} | {r['ap50']:.3f} | {r['ms_per_frame']:.0f} | {ratio} |")
+    return "\n".join(lines)
 
 
 def table(results, timing) -> str:

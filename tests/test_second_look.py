@@ -15,6 +15,7 @@ from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.honest import unknown_noun_text
 from perception.vision.detector import Detection, DetectorOptions
+from perception.vision.detector import CenterNetDetector
 from perception.vision.image_graph import default_detector
 from perception.language.parser import parse
 from perception.vision.proposals import class_agnostic, peaks, select, tile_boxes, tile_peaks, vote
@@ -214,7 +215,7 @@ def test_views_are_fused_weighted_box_and_noisy_or():
 def test_classifier_confirms_weak_peaks_of_a_class_the_frame_lacks():
     coco = SHARED / "data" / "coco" / "images"
     img = cv2.imread(str(need_shared(coco / "000000000241.jpg")))
-    det = default_detector()
+    det = CenterNetDetector()  # CenterNet alone scores this purse weakly (fused with YOLO11n it needs no confirming)
     found = SecondLook(FrameEvidence([img], det)).look_again(parse("the purse on the floor"))
     bags = [e for e in found.log["added"] if e["name"] == "handbag"]
     assert bags and "confirmed by the classifier" in bags[0]["how"]

@@ -18,7 +18,7 @@ from perception.loaders import scene_to_dict
 from perception.scene import ObjectId, SceneGraph
 
 __all__ = ["draw_options", "draw_result", "draw_scene_graph", "write_png", "scene_to_json", "write_scene_json",
-           "AnnotateError", "OPTION_COLOURS_BGR", "HIGHLIGHT_BGR"]
+           "mask_outlines", "outlines_by_object", "source_tag", "AnnotateError", "OPTION_COLOURS_BGR", "HIGHLIGHT_BGR"]
 
 # distinct, colour-blind-friendlier colours (Okabe-Ito), BGR
 OPTION_COLOURS_BGR = ((0, 159, 230), (233, 180, 86), (115, 158, 0), (66, 228, 240), (178, 114, 0),
@@ -71,15 +71,39 @@ def draw_result(image_bgr: np.ndarray, scene: SceneGraph, object_id: ObjectId, l
     return out
 
 
+def mask_outlines(mask) -> list[np.ndarray]:
+    """An instance mask's outline as OpenCV contours (N x 1 x 2 int32, image pixels)."""
+    bits = np.ascontiguousarray(mask.box_pixels().astype(np.uint8))
+    contours, _ = cv2.findContours(bits, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE,
+                                   offset=tuple(int(v) for v in mask.origin_xy))
+    return [c for c in contours if len(c) >= 3]
+
+
+def outlines_by_object(detections: Sequence) -> dict[ObjectId, list[np.ndarray]]:
+    """{object id: mask outline} for the detections behind a scene (ids 1..n in detection order)."""
+    return {k + 1: mask_outlines(d.mask) for k, d in enumerate(detections) if getattr(d, "mask", None) is not None}
+
+
+def source_tag(source: str) -> str:
+    """``centernet+yolo11n`` -> ``C+Y``: which detector found an object, short enough for a badge."""
+    return "+".join(sorted({"Y" if part.startswith("yolo") else part[:1].upper() for part in source.split("+") if part}))
+
+
 def draw_scene_graph(image_bgr: np.ndarray, scene: SceneGraph, max_relations: int = 40,
-                     panel_width_px: int = 420) -> np.ndarray:
-    """Every object's box with "id name attributes", and a panel on the right listing relations."""
+                     panel_width_px: int = 420, outlines: dict | None = None,
+                     sources: dict | None = None) -> np.ndarray:
+    """Every object's box with "id name attributes" (and ``[C+Y]``, which detectors found it, when
+    ``sources`` maps ids to :attr:`Detection.source`), its mask outlined when ``outlines`` has one
+    (:func:`outlines_by_object`), and a panel on the right listing relations."""
     img = as_bgr(image_bgr).copy()
     scale, thick = _text_scale(img)
     for k, o in enumerate(scene.objects):
         colour = OPTION_COLOURS_BGR[k % len(OPTION_COLOURS_BGR)]
         _rect(img, o.box_xywh, colour, max(1, thick))
-        text = f"{o.id} {' '.join(o.attributes)} {o.name}".replace("  ", " ")
+        if outlines and outlines.get(o.id):
+            cv2.polylines(img, outlines[o.id], True, colour, max(2, thick + 1), cv2.LINE_AA)
+        tag = f" [{source_tag(sources[o.id])}]" if sources and sources.get(o.id) else ""
+        text = f"{o.id} {' '.join(o.attributes)} {o.name}{tag}".replace("  ", " ")
         _badge(img, text, o.box_xywh, colour, scale * 0.8, max(1, thick - 1))
     h = img.shape[0]
     line_px = 18

@@ -13,7 +13,7 @@ wrong (questions would offer objects that are not there); at 0.4 four objects in
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Protocol, Sequence, runtime_checkable
@@ -42,11 +42,17 @@ class DetectorError(RuntimeError):
 
 @dataclass(frozen=True)
 class Detection:
-    """One detected object: class name, confidence 0-1 and ``(x, y, w, h)`` in original image pixels."""
+    """One detected object: class name, confidence 0-1 and ``(x, y, w, h)`` in original image pixels.
+
+    ``source``: which detector found it (``centernet``, ``yolo11n``, ``centernet+yolo11n`` when
+    fused); ``mask``: an instance mask (:class:`perception.vision.yolo.InstanceMask`) from a
+    segmentation model, or None."""
 
     class_name: str
     score: float
     box_xywh: tuple[float, float, float, float]
+    source: str = field(default="", compare=False)
+    mask: object | None = field(default=None, compare=False, repr=False)
 
 
 @runtime_checkable
@@ -201,7 +207,7 @@ def decode_centernet(output: np.ndarray, image_size_wh: tuple[int, int], class_n
         box = _clip_xyxy(x1 * sx, y1 * sy, x2 * sx, y2 * sy, w, h)
         if box[2] < options.min_box_px or box[3] < options.min_box_px:
             continue
-        found.append(Detection(class_names[k], float(score), tuple(round(float(v), 2) for v in box)))
+        found.append(Detection(class_names[k], float(score), tuple(round(float(v), 2) for v in box), source="centernet"))
     return merge_detections(found, options.merge_iou)[: options.max_detections]
 
 
@@ -214,6 +220,8 @@ def _read_onnx(path: Path, what: str):
 
 class CenterNetDetector:
     """The packaged COCO-80 CenterNet (or another file of the same layout) on OpenCV dnn."""
+
+    name = "centernet"
 
     def __init__(self, model_path: str | Path | None = None, options: DetectorOptions = DetectorOptions(),
                  class_names: Sequence[str] | None = None) -> None:

@@ -40,7 +40,8 @@ import cv2
 import numpy as np
 
 from perception.vision.camera import read_image
-from perception.vision.detector import CenterNetDetector, Detection, Detector, as_bgr
+from perception.vision.detector import Detection, Detector, as_bgr
+from perception.vision.fusion import make_detector
 from perception.language.lexicon import everyday_names, normalise_name
 from perception.scene import Relation, SceneGraph, SceneObject
 
@@ -92,6 +93,7 @@ class ImageGraphOptions:
     colour_center_frac: float = 0.5      # central 50% of width and height
     colour_min_frac: float = 0.3         # a colour must cover 30% of the central pixels
     max_colours: int = 2
+    mask_colours: bool = True            # an instance mask (YOLO11n-seg) given: colours from its pixels, not the box's centre
     size_ratio: float = 1.6              # area vs the median of the others of its class
     support_names: frozenset = _SUPPORT_NAMES
     container_names: frozenset = _CONTAINER_NAMES
@@ -121,7 +123,8 @@ def build_scene_graph(image_bgr: np.ndarray | None, detections: Sequence[Detecti
     sizes = size_attributes(names, boxes, opts.size_ratio)
     objects = []
     for i, (d, name, box) in enumerate(zip(detections, names, boxes)):
-        attrs = (colour_names(image, box, opts) if image is not None else ()) + sizes[i]
+        mask = getattr(d, "mask", None) if opts.mask_colours else None
+        attrs = (colour_names(image, box, opts, mask) if image is not None else ()) + sizes[i]
         objects.append(SceneObject(id=i + 1, name=name, box_xywh=box, attributes=attrs, aliases=everyday_names(name),
                                    score=round(float(d.score), 4)))
     relations = geometric_relations(objects, opts)
@@ -146,9 +149,10 @@ _DEFAULT: list = []
 
 
 def default_detector() -> Detector:
-    """The packaged CenterNet, loaded once per process."""
+    """The default detector, loaded once per process: CenterNet and YOLO11n fused when set-up installed
+    YOLO11n, else the packaged CenterNet alone (:func:`perception.vision.fusion.make_detector`)."""
     if not _DEFAULT:
-        _DEFAULT.append(CenterNetDetector())
+        _DEFAULT.append(make_detector(None))
     return _DEFAULT[0]
 
 
@@ -270,17 +274,21 @@ def _intersection(a, b) -> float:
 
 # --- attributes --------------------------------------------------------------------------------
 def colour_names(image_bgr: np.ndarray, box_xywh: Sequence[float],
-                 options: ImageGraphOptions | None = None) -> tuple[str, ...]:
+                 options: ImageGraphOptions | None = None, mask=None) -> tuple[str, ...]:
     """Basic colour names covering at least ``colour_min_frac`` of the box's central region.
 
     Pixels are named in HSV (hue in degrees, saturation and value 0-1): value < 0.22 black;
     saturation < 0.22 (or < 0.3 when dark) white (value > 0.78) or gray; otherwise by hue: red
     < 12 or >= 340, orange < 40, yellow < 70, green < 165, blue < 255, purple < 315, pink < 340;
     light low-saturation red is pink, and dark orange/red-orange/dark yellow (hue 12-60, value < 0.6)
-    brown. The most common names come first, at most ``max_colours``.
+    brown. The most common names come first, at most ``max_colours``. With an instance ``mask``
+    (:class:`perception.vision.yolo.InstanceMask`) of enough pixels, its pixels are named instead
+    (a red cup on a white table: the table's pixels in the cup's box no longer count).
     """
     opts = options or ImageGraphOptions()
-    region = _central_region(image_bgr, box_xywh, opts.colour_center_frac)
+    region = _mask_pixels(image_bgr, mask) if mask is not None else None
+    if region is None:
+        region = _central_region(image_bgr, box_xywh, opts.colour_center_frac)
     if region is None:
         return ()
     hsv = cv2.cvtColor(region, cv2.COLOR_BGR2HSV_FULL).reshape(-1, 3).astype(np.float32)
@@ -302,6 +310,17 @@ def colour_names(image_bgr: np.ndarray, box_xywh: Sequence[float],
     counts = np.bincount(labels[labels >= 0], minlength=len(BASIC_COLOURS)) / float(len(labels))
     order = [k for k in np.argsort(-counts) if counts[k] >= opts.colour_min_frac]
     return tuple(BASIC_COLOURS[k] for k in order[: opts.max_colours])
+
+
+def _mask_pixels(image: np.ndarray, mask, min_px: int = 16) -> np.ndarray | None:
+    """The image's pixels under the mask as an N x 1 x 3 array; None when the mask has too few."""
+    bits = mask.box_pixels()
+    x0, y0 = mask.origin_xy
+    crop = image[y0:y0 + bits.shape[0], x0:x0 + bits.shape[1]]
+    bits = bits[:crop.shape[0], :crop.shape[1]]
+    if int(bits.sum()) < min_px:
+        return None
+    return crop[bits].reshape(-1, 1, 3)
 
 
 def _central_region(image: np.ndarray, box: Sequence[float], frac: float) -> np.ndarray | None:

@@ -114,7 +114,8 @@ def fuse_views(views: Sequence[Sequence[Detection]], iou_min: float = 0.5) -> li
     A box seen by one view keeps its box and score."""
     clusters = _cluster(views, iou_min, _weighted_box)
     out = [Detection(c["name"], round(1.0 - float(np.prod([1.0 - s for s in c["scores"]])), 4),
-                     tuple(round(v, 2) for v in _weighted_box(c))) for c in clusters]
+                     tuple(round(v, 2) for v in _weighted_box(c)), source=c["first"].source,
+                     mask=c["first"].mask if len(c["boxes"]) == 1 else None) for c in clusters]
     return sorted(out, key=lambda d: -d.score)
 
 
@@ -132,7 +133,8 @@ def _cluster(groups: Sequence[Sequence[Detection]], iou_min: float, box_of: Call
                     if v >= best_iou:
                         best, best_iou = c, v
             if best is None:
-                clusters.append({"name": d.class_name, "frames": {g}, "boxes": [d.box_xywh], "scores": [d.score]})
+                clusters.append({"name": d.class_name, "frames": {g}, "boxes": [d.box_xywh], "scores": [d.score],
+                                 "first": d})
             else:
                 best["frames"].add(g)
                 best["boxes"].append(d.box_xywh)

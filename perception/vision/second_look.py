@@ -174,7 +174,8 @@ class FrameEvidence:
     def tiles(self) -> list[Detection]:
         if self._tiles is None:
             t0 = time.perf_counter()
-            self._tiles = tile_peaks(self.detector, self.image, self.options.tiles, self.options.tile_overlap) \
+            tiler = getattr(self.detector, "tile_detector", self.detector)  # fused: CenterNet alone on tiles
+            self._tiles = tile_peaks(tiler, self.image, self.options.tiles, self.options.tile_overlap) \
                 if self.options.tiles >= 2 else []
             self.timings_s["tiles"] = round(time.perf_counter() - t0, 4)
         return self._tiles

@@ -1,0 +1,182 @@
+"""CenterNet and YOLO11n fused: calibration, per-class weighted box fusion, the --detector choice,
+the second look over the fused detector, colours from masks, and the pictures.
+
+Real models run on the shipped ``docs/second_look_coco9.png`` (COCO photo 9 three times) and, when
+../shared/data/coco is there, on the 20 COCO photos. Tests that need the YOLO file fail without it
+unless the set-up was ``--permissive`` (then they skip with that reason).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from perception.vision.annotate import draw_scene_graph, outlines_by_object, source_tag
+from perception.vision.detector import CenterNetDetector, Detection, DetectorError, DetectorOptions, match_detections
+from perception.vision.fusion import (IDENTITY, YOLO11N_ON_CENTERNET, FusedDetector, ScoreCalibration,
+                                      add_detector_arguments, detector_from_args, detector_summary,
+                                      fuse_detections, make_detector)
+from perception.vision.image_graph import ImageGraphOptions, build_scene_graph, colour_names
+from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
+from perception.language.parser import parse
+from test_yolo import SHIPPED, yolo_or_skip
+
+COCO = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "coco"
+needs_coco = pytest.mark.skipif(not (COCO / "boxes_compact.json").is_file(),
+                                reason=f"COCO photos with ground truth not found at {COCO}")
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return cv2.imread(str(SHIPPED))
+
+
+@pytest.fixture(scope="module")
+def fused():
+    yolo_or_skip()
+    return make_detector("both")
+
+
+def test_calibration_is_monotone_and_checked():
+    cal = YOLO11N_ON_CENTERNET
+    xs = np.linspace(0, 1, 101)
+    ys = [cal(x) for x in xs]
+    assert all(b >= a for a, b in zip(ys, ys[1:])) and cal(0.0) == 0.0
+    assert cal(0.1) > 0.1 and cal(0.9) < 0.9  # YOLO's low scores are worth more, its high ones less
+    assert IDENTITY(0.37) == pytest.approx(0.37)
+    with pytest.raises(ValueError, match="increasing"):
+        ScoreCalibration((0.0, 0.5, 0.4), (0.0, 0.1, 0.2))
+    with pytest.raises(ValueError, match="equally long"):
+        ScoreCalibration((0.0, 1.0), (0.0,))
+
+
+def test_fusion_averages_agreeing_boxes_and_keeps_lone_ones():
+    a = [Detection("cup", 0.4, (10.0, 10.0, 20.0, 20.0), source="centernet"),
+         Detection("bowl", 0.5, (100.0, 100.0, 40.0, 20.0), source="centernet"),
+         Detection("chair", 0.12, (0.0, 50.0, 30.0, 30.0), source="centernet")]
+    b = [Detection("cup", 0.6, (12.0, 10.0, 20.0, 20.0), source="yolo11n"),
+         Detection("cup", 0.3, (200.0, 10.0, 20.0, 20.0), source="yolo11n"),
+         Detection("chair", 0.4, (1.0, 50.0, 30.0, 30.0), source="yolo11n"),
+         Detection("wine glass", 0.5, (100.0, 100.0, 40.0, 20.0), source="yolo11n")]
+    out = {(d.class_name, round(d.box_xywh[0])): d for d in fuse_detections([a, b], 0.55, agree_min=0.2)}
+    cup = out[("cup", 11)]
+    assert cup.score == pytest.approx(1 - 0.6 * 0.4) and cup.source == "centernet+yolo11n"
+    assert cup.box_xywh[0] == pytest.approx((10 * 0.4 + 12 * 0.6) / 1.0)
+    assert out[("cup", 200)].score == 0.3 and out[("cup", 200)].source == "yolo11n"
+    # a weak peak agreeing with a box does not raise it: the best member's score stands
+    assert out[("chair", 1)].score == pytest.approx(0.4)
+    # other classes are never fused, however much they overlap
+    assert out[("bowl", 100)].source == "centernet" and out[("wine glass", 100)].source == "yolo11n"
+    assert [d.score for d in fuse_detections([a, b])] == sorted((d.score for d in fuse_detections([a, b])), reverse=True)
+
+
+def test_make_detector_choices_and_lines(tmp_path, monkeypatch):
+    cn = make_detector("centernet")
+    assert isinstance(cn, CenterNetDetector) and detector_summary(cn, "centernet") == "detector: centernet"
+    assert "CenterNet alone" in detector_summary(cn, None) and "scripts/setup.sh" in detector_summary(cn, None)
+    with pytest.raises(DetectorError, match="expected one of centernet, yolo, both"):
+        make_detector("ssd")
+    monkeypatch.setenv("ASSISTANT_MODELS_DIR", str(tmp_path))  # nothing installed there
+    assert isinstance(make_detector(None), CenterNetDetector)
+    with pytest.raises(DetectorError, match="not installed"):
+        make_detector("both")
+    p = argparse.ArgumentParser()
+    add_detector_arguments(p)
+    args = p.parse_args(["--detector", "centernet"])
+    args.score_min, args.class_score_min = 0.4, ["dining table=0.2"]
+    det = detector_from_args(args)
+    assert det.options.score_min == 0.4 and det.options.threshold("dining table") == 0.2
+
+
+def test_fused_detector_on_a_shipped_photo(fused, shipped):
+    assert isinstance(fused, FusedDetector) and fused.name == "centernet+yolo11n"
+    assert detector_summary(fused, None) == "detector: centernet+yolo11n (fused)"
+    dets = fused.detect(shipped)
+    assert all(d.score >= 0.3 for d in dets) and dets == sorted(dets, key=lambda d: -d.score)
+    sources = {d.source for d in dets}
+    assert "centernet+yolo11n" in sources, sources
+    bowls = [d for d in dets if d.class_name == "bowl"]
+    cn_bowls = [d for d in CenterNetDetector().detect(shipped) if d.class_name == "bowl"]
+    assert len(bowls) >= max(3, len(cn_bowls))
+    yolo_alone = make_detector("yolo").detect(shipped)
+    assert yolo_alone and {d.source for d in yolo_alone} == {"yolo11n"}
+
+
+def test_second_look_over_the_fused_detector_reuses_the_frame_and_tiles_with_centernet(fused, shipped, monkeypatch):
+    runs = []
+    for d in fused.detectors:  # a spy on each backend: which one runs, on what size of image
+        real = d.detect_with
+        monkeypatch.setattr(d, "detect_with", lambda image, options, real=real, name=d.name:
+                            (runs.append((name, image.shape[:2])), real(image, options))[1])
+    ev = FrameEvidence([shipped], fused, options=LookOptions())
+    assert sorted(runs) == [("centernet", shipped.shape[:2]), ("yolo11n", shipped.shape[:2])]  # once each
+    scene = ev.scene()
+    look = SecondLook(ev, scene)
+    result = look.look_again(parse("the broccoli on the left"), scene)
+    frame_runs = [r for r in runs if r[1] == shipped.shape[:2]]
+    assert len(frame_runs) == 2, "the second look reads the frame's pass again, it does not rerun it"
+    assert {name for name, size in runs if size != shipped.shape[:2]} == {"centernet"}, "tiles: CenterNet alone"
+    assert "broccoli" in [o.name for o in result.scene.objects]
+    assert all(d.source for d in look.detections)
+
+
+def test_colour_comes_from_the_mask_when_there_is_one():
+    image = np.full((100, 100, 3), 255, np.uint8)                  # a white table ...
+    cv2.circle(image, (25, 25), 18, (0, 0, 230), -1)               # ... and a red cup in the box's corner
+
+    class DiscMask:  # a mask as InstanceMask gives it: bits over the box from its top-left corner
+        origin_xy = (0, 0)
+
+        def box_pixels(self):
+            yy, xx = np.mgrid[0:80, 0:80]
+            return (xx - 25) ** 2 + (yy - 25) ** 2 <= 17 ** 2
+
+    box = (0.0, 0.0, 80.0, 80.0)
+    assert colour_names(image, box) == ("white",)
+    assert colour_names(image, box, mask=DiscMask()) == ("red",)
+    det = Detection("cup", 0.9, box, mask=DiscMask())
+    assert build_scene_graph(image, [det]).objects[0].attributes == ("red",)
+    off = ImageGraphOptions(mask_colours=False)
+    assert build_scene_graph(image, [det], off).objects[0].attributes == ("white",)
+
+
+def test_the_scene_picture_outlines_masks_and_says_who_found_what(shipped):
+    seg = yolo_or_skip("yolo11n-seg")
+    det = FusedDetector([CenterNetDetector(), seg], [IDENTITY, YOLO11N_ON_CENTERNET])
+    dets = det.detect(shipped)
+    scene = build_scene_graph(shipped, dets)
+    outlines = outlines_by_object(dets)
+    assert outlines and all(len(c) >= 1 for c in outlines.values())
+    plain = draw_scene_graph(shipped, scene)
+    drawn = draw_scene_graph(shipped, scene, outlines=outlines, sources={k + 1: d.source for k, d in enumerate(dets)})
+    assert drawn.shape == plain.shape and (drawn != plain).any()
+    assert source_tag("centernet+yolo11n-seg") == "C+Y" and source_tag("yolo11n") == "Y"
+
+
+@needs_coco
+def test_fused_recall_beats_each_detector_on_the_coco_photos(fused):
+    entries = json.loads((COCO / "boxes_compact.json").read_text())
+    totals = {"centernet": [0, 0], "both": [0, 0]}
+    cn = CenterNetDetector()
+    gt_n = tables = 0
+    for e in entries:
+        image = cv2.imread(str(COCO / "images" / e["file_name"]))
+        truths = [(o["category"], o["bbox_xywh"]) for o in e["objects"] if not o.get("iscrowd")]
+        gt_n += len(truths)
+        for name, d in (("centernet", cn), ("both", fused)):
+            dets = d.detect(image)
+            pairs = match_detections(dets, truths)
+            totals[name][0] += len(pairs)
+            totals[name][1] += len(dets)
+            if name == "both":
+                tables += sum(truths[i][0] == "dining table" for i in pairs.values())
+    recall = {k: v[0] / gt_n for k, v in totals.items()}
+    precision = {k: v[0] / v[1] for k, v in totals.items()}
+    # measured: CenterNet 0.34 / 0.63, fused 0.55 / 0.61 at 0.3
+    assert recall["both"] >= recall["centernet"] + 0.12, recall
+    assert precision["both"] >= 0.55, precision
+    assert tables >= 3, "CenterNet finds no dining table at 0.3; the fused detector finds most"
