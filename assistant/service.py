@@ -13,7 +13,7 @@ import secrets
 import tempfile
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +44,7 @@ class View:
     version: int
     scene: SceneGraph
     image: Any = None
+    evidence: Any = None  # the frame's FrameEvidence: each session's second look starts from it (None: no look)
 
 
 @dataclass
@@ -88,7 +89,7 @@ class Service:
         self.recognisers = None
         self.recogniser_error: str | None = None
         scene, image = source.next()
-        self._view = View(1, scene, image)
+        self._view = View(1, scene, image, self._source_evidence())
         self.words = default_words()   # the parser's and the matcher's words (WordNet read in _warm)
         self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
                               words=self.words)
@@ -115,10 +116,46 @@ class Service:
     def view(self) -> View:
         return self._view
 
-    def _set_view(self, scene: SceneGraph, image) -> View:
+    def _set_view(self, scene: SceneGraph, image, evidence=None) -> View:
         with self._lock:
-            self._view = View(self._view.version + 1, scene, image)
+            self._view = View(self._view.version + 1, scene, image, evidence)
             return self._view
+
+    def _source_evidence(self):
+        """The source's latest frame evidence when it has a second look (photo, camera), else None."""
+        return getattr(self.source, "evidence", None) if getattr(self.source, "look", None) is not None else None
+
+    def _look_options(self):
+        """The second look for client frames: the source's, else the default (None with --second-look off)."""
+        args = getattr(self.source, "args", None)
+        if args is not None and getattr(args, "second_look", "on") == "off":
+            return None
+        if getattr(self.source, "look", None) is not None:
+            return self.source.look
+        from perception.vision.classifier import ClassifierError, locate_classifier_weights
+        from perception.vision.second_look import LookOptions
+
+        try:
+            locate_classifier_weights()
+            return LookOptions()
+        except ClassifierError:  # weak peaks go unconfirmed, as in the CLI
+            return LookOptions(verify=False)
+
+    def _engine(self, view: View) -> DialogueEngine:
+        """A session's engine over ``view``, with its own second look of the view's frame."""
+        looker = None
+        if view.evidence is not None:
+            from perception.vision.second_look import SecondLook
+
+            looker = _Locked(SecondLook(view.evidence, view.scene), self._detect_lock)
+        return DialogueEngine(view.scene, self.options, sim=self.sim, warm_now=False, looker=looker)
+
+    def _follow_looks(self, sess: ServeSession) -> None:
+        """What a session's second look adds joins that session's view (same version), so that its
+        questions, boxes and pictures name the added objects."""
+        looker = getattr(sess.engine, "looker", None)
+        if isinstance(looker, _Locked):
+            looker.inner.on_scene = lambda scene: setattr(sess, "view", replace(sess.view, scene=scene))
 
     def refresh(self) -> View:
         """With a camera, a fresh frame per command (as in the CLI); otherwise the current view."""
@@ -131,19 +168,21 @@ class Service:
                 scene, image = self.source.next()
             except WiringError as exc:
                 raise ServiceError(f"camera: {exc}") from None
-        return self._set_view(scene, image)
+        return self._set_view(scene, image, self._source_evidence())
 
     def detector(self):
         if self._detector is None:
-            from perception.vision.detector import CenterNetDetector, DetectorOptions
+            from perception.vision.detector import DetectorOptions
+            from perception.vision.fusion import make_detector
 
-            self._detector = CenterNetDetector(options=self.detector_options or DetectorOptions())
+            args = getattr(self.source, "args", None)
+            self._detector = make_detector(getattr(args, "detector", None), self.detector_options or DetectorOptions(),
+                                           getattr(args, "yolo_model", None) or "yolo11n")
         return self._detector
 
     def set_frame(self, data: bytes, source: str = "client frame") -> View:
         """Decode JPEG/PNG bytes, detect, build the scene graph and make it the current view."""
         from perception.vision.detector import DetectorError
-        from perception.vision.image_graph import build_scene_graph
 
         try:
             self.limits.check_bytes("frame", len(data))
@@ -160,13 +199,17 @@ class Service:
         if image.shape[0] * image.shape[1] > self.limits.max_frame_pixels:
             raise ServiceError(f"frame too large: expected at most {self.limits.max_frame_pixels} pixels, "
                                f"got {image.shape[1]}x{image.shape[0]}")
+        from perception.vision.second_look import FrameEvidence, LookOptions
+
+        look = self._look_options()
         try:
             with self._detect_lock:
-                detections = self.detector().detect(image)
+                evidence = FrameEvidence([image], self.detector(), options=look or LookOptions(enabled=False),
+                                         words=self.words)
         except DetectorError as exc:
             raise ServiceError(str(exc).splitlines()[0]) from None
-        scene = build_scene_graph(image, detections, source=source, image_id=f"frame-{self._view.version + 1}")
-        return self._set_view(scene, image)
+        scene = evidence.scene(source=source, image_id=f"frame-{self._view.version + 1}")
+        return self._set_view(scene, image, evidence if look is not None else None)
 
     # --- sessions ------------------------------------------------------------------------------------
     def open_session(self, prompt_audio: bool = False) -> ServeSession:
@@ -191,8 +234,9 @@ class Service:
         except OSError as exc:
             raise ServiceError(f"cannot write the session log {path}: {exc.strerror or exc}") from None
         view = self._view
-        engine = DialogueEngine(view.scene, self.options, sim=self.sim, warm_now=False)
+        engine = self._engine(view)
         sess = ServeSession(sid, view, engine, log, engine.expect_command(), prompt_audio=prompt_audio)
+        self._follow_looks(sess)
         log.write("session", {"policy": self.options.policy, "scene": view.scene.source, "session": sid,
                               "image_id": view.scene.image_id, "objects": len(view.scene.objects),
                               "settings": self.options.as_dict(), "service": True})
@@ -203,7 +247,8 @@ class Service:
         view = self.refresh() if getattr(self.source, "live", False) else self._view
         if view.version != sess.view.version:
             sess.view = view
-            sess.engine = DialogueEngine(view.scene, self.options, sim=self.sim, warm_now=False)
+            sess.engine = self._engine(view)
+            self._follow_looks(sess)
             sess.expect = sess.engine.expect_command()
             sess.option_ids, sess.option_numbers, sess.grounded_id = (), (), None
             sess.log.write("scene", {"version": view.version, "scene": view.scene.source,
@@ -264,7 +309,9 @@ class Service:
             return sess.view, sess
         sess = self.sessions.get(self.last_active) if self.last_active else None
         view = self._view
-        return view, (sess if sess is not None and sess.view.version == view.version else None)
+        if sess is not None and sess.view.version == view.version:
+            return sess.view, sess  # with what its second look added
+        return view, None
 
     def frame_png(self, sid: str | None = None) -> bytes:
         """The frame annotated: every detection, the open question's numbered options, or the
@@ -293,6 +340,17 @@ class Service:
                 "sessions": len(self.sessions), "models": models, "pid": os.getpid(),
                 "scene": {"version": view.version, "source": view.scene.source, "objects": len(view.scene.objects),
                           "frame": view.image is not None}}
+
+
+class _Locked:
+    """A session's second look run under the service's detector lock (OpenCV nets are not thread-safe)."""
+
+    def __init__(self, inner, lock) -> None:
+        self.inner, self.lock = inner, lock
+
+    def look_again(self, graph, scene=None):
+        with self.lock:
+            return self.inner.look_again(graph, scene)
 
 
 def _image_shape(data: bytes) -> tuple[int, int] | None:

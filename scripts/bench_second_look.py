@@ -185,7 +185,7 @@ def vg_part(vg: Path, max_crops_all: int = 200) -> dict:
     return out
 
 
-def latency_part(suite: Path, limit: int | None) -> dict:
+def latency_part(suite: Path, limit: int | None, detector: str | None = None, modes: str = "") -> dict:
     from dataclasses import replace
 
     from dialogue.channel import Utterance
@@ -202,17 +202,22 @@ def latency_part(suite: Path, limit: int | None) -> dict:
     cases = cases[::step][:limit]
     sim = Similarity()
     sim.warm({"cup", "warm"})
-    modes = {"second look off": None,
-             "second look, best box, no classifier (before)": LookOptions(fuse_iou=1.0, verify=False),
-             "second look on (default: fused views, classifier confirms)": LookOptions(),
-             "with --classifier (also nouns beyond COCO)": LookOptions(classifier=True)}
+    all_modes = {"second look off": None,
+                 "second look, best box, no classifier (before)": LookOptions(fuse_iou=1.0, verify=False),
+                 "second look on (default: fused views, classifier confirms)": LookOptions(),
+                 "with --classifier (also nouns beyond COCO)": LookOptions(classifier=True)}
+    wanted = [m.strip() for m in modes.split(",") if m.strip()]
+    chosen = {m: v for m, v in all_modes.items() if not wanted or any(w in m for w in wanted)}
+    from perception.vision.fusion import make_detector
+
+    det = default_detector() if detector is None else make_detector(detector)
     out: dict = {}
-    for mode, look in modes.items():
+    for mode, look in chosen.items():
         typical, other, cpu = [], [], []
         for case in cases:
             image = read_image(case.image)
             t0, c0 = time.perf_counter(), time.process_time()  # a fresh frame: detect, build, look, ground
-            ev = FrameEvidence([image], default_detector(), options=look or LookOptions(enabled=False))
+            ev = FrameEvidence([image], det, options=look or LookOptions(enabled=False))
             scene = replace(ev.scene(), source=str(case.image))
             engine = DialogueEngine(scene, sim=sim, looker=SecondLook(ev, scene) if look else None)
             engine.handle(Utterance(case.command))
@@ -236,6 +241,9 @@ def main(argv=None) -> int:
     ap.add_argument("--commands", type=int, default=30, help="commands timed per mode, spread over the suite (30)")
     ap.add_argument("--vg", type=Path, default=ROOT.parent / "shared" / "data" / "vg")
     ap.add_argument("--parts", default="detector,classifier,vg,latency", help="which parts to run (comma-separated)")
+    ap.add_argument("--detector", choices=("centernet", "yolo", "both"), default=None,
+                    help="latency: this detector (default: the default one, both fused when YOLO11n is installed)")
+    ap.add_argument("--modes", default="", help="latency: only the modes whose names contain these words (comma-separated)")
     args = ap.parse_args(argv)
     if not (args.data / "boxes_compact.json").is_file():
         print(f"bench_second_look: shared COCO data not found at {args.data}", file=sys.stderr)
@@ -256,8 +264,11 @@ def main(argv=None) -> int:
         out["vg"] = vgr = vg_part(args.vg)
         print_vg(vgr)
     if "latency" in parts:
-        out["latency"] = lat = latency_part(args.suite, 8 if args.quick else args.commands)
-        print_latency(lat)
+        out["latency"] = lat = latency_part(args.suite, 8 if args.quick else args.commands, args.detector, args.modes)
+        from perception.vision.fusion import default_choice
+
+        out["latency_detector"] = name = args.detector or f"{default_choice()} (the default)"
+        print_latency(lat, name)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=1) + "\n")
@@ -294,7 +305,9 @@ def print_vg(vgr: dict) -> None:
     print()
 
 
-def print_latency(lat: dict) -> None:
+def print_latency(lat: dict, detector: str | None = None) -> None:
+    if detector:
+        print(f"Detector: {detector}\n")
     print("| latency per command on a fresh photo | typical (detector class), median s | other nouns, median s "
           "| CPU s per command (all), median |\n|---|---|---|---|")
     for m, r in lat.items():

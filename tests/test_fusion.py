@@ -180,3 +180,28 @@ def test_fused_recall_beats_each_detector_on_the_coco_photos(fused):
     assert recall["both"] >= recall["centernet"] + 0.12, recall
     assert precision["both"] >= 0.55, precision
     assert tables >= 3, "CenterNet finds no dining table at 0.3; the fused detector finds most"
+
+
+def test_serve_sessions_look_again_at_the_photo_and_at_client_frames(shipped, tmp_path):
+    """``assistant serve --image``: each session's engine has its own second look of the frame, and
+    what it adds joins that session's view (so its questions and pictures name the added objects)."""
+    from assistant.serve import build_app, build_serve_parser
+    from dialogue.channel import Utterance
+
+    photo = tmp_path / "coco9.png"  # the first of the three panels: the photo itself
+    cv2.imwrite(str(photo), shipped[:, : shipped.shape[1] // 3])
+    _, service, _ = build_app(build_serve_parser().parse_args(["--no-log", "--image", str(photo), "--detector", "centernet"]))
+    assert service.view.evidence is not None
+    sess = service.open_session()
+    assert sess.engine.looker is not None and sess.engine.looker.inner.evidence is service.view.evidence
+    before = len(sess.view.scene.objects)
+    sess.engine.handle(Utterance("the bowl on the left"))
+    assert len(sess.engine.scene.objects) > before, "the second look adds the weak bowls of the frame"
+    assert sess.view.scene is sess.engine.scene and sess.view.version == service.view.version
+    assert len(service.view.scene.objects) == before, "other sessions start from the frame's own scene"
+    ok, png = cv2.imencode(".png", shipped)
+    view = service.set_frame(png.tobytes())
+    assert view.evidence is not None and view.scene.source == "client frame"
+    service.renew_engine(sess)
+    assert sess.engine.looker.inner.evidence is view.evidence
+    service.close_session(sess)
