@@ -40,11 +40,15 @@ def _detections(image: np.ndarray, scene: SceneGraph, names: bool) -> None:
 
 
 def annotated_frame(scene: SceneGraph, image, option_ids: Sequence[ObjectId] = (), numbers: Sequence[int] = (),
-                    grounded_id: ObjectId | None = None) -> np.ndarray:
-    """A new BGR picture (the input is not changed)."""
+                    grounded_id: ObjectId | None = None, outlines: dict | None = None) -> np.ndarray:
+    """A new BGR picture (the input is not changed). ``outlines``: {object id: mask contours}
+    (:func:`perception.vision.annotate.outlines_by_object`), drawn around the objects that have one."""
     plain = image is None
     out = canvas_for(scene) if plain else np.ascontiguousarray(image).copy()
     _detections(out, scene, names=plain)
+    for oid, contours in (outlines or {}).items():
+        if scene.has(oid) and contours:
+            cv2.polylines(out, contours, True, (255, 255, 255), 2, cv2.LINE_AA)
     known = [oid for oid in option_ids if scene.has(oid)]
     if grounded_id is not None and scene.has(grounded_id):
         return draw_result(out, scene, grounded_id, dim=0.8 if plain else 0.45)

@@ -320,11 +320,24 @@ class Service:
 
         view, sess = self.session_for_picture(sid)
         picture = annotated_frame(view.scene, view.image, sess.option_ids if sess else (),
-                                  sess.option_numbers if sess else (), sess.grounded_id if sess else None)
+                                  sess.option_numbers if sess else (), sess.grounded_id if sess else None,
+                                  outlines=self._outlines(view, sess))
         ok, buf = cv2.imencode(".png", picture)
         if not ok:
             raise ServiceError("cannot encode the frame as PNG")
         return buf.tobytes()
+
+    @staticmethod
+    def _outlines(view: View, sess: ServeSession | None) -> dict | None:
+        """Mask outlines of the picture's objects (YOLO11n-seg), from the detections behind its scene."""
+        looker = getattr(sess.engine, "looker", None) if sess is not None else None
+        dets = looker.inner.detections if isinstance(looker, _Locked) else \
+            (view.evidence.detections if view.evidence is not None else [])
+        if not any(getattr(d, "mask", None) is not None for d in dets):
+            return None
+        from perception.vision.annotate import outlines_by_object
+
+        return outlines_by_object(dets)
 
     def health(self) -> dict:
         models: dict = {"sentence": "lexicon only" if not self.options.use_embeddings else

@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
 """Detector benchmark on the COCO photos in ../shared/data/coco.
 
+First each backend alone and fused (``--backends``, default centernet, yolo, yolo-seg, both; scores
+on CenterNet's scale, see ``perception/vision/fusion.py``): recall and precision at 0.2 and 0.3, AP50
+(all-point, mean over the ground truth's classes, detections >= 0.05) and median ms per frame. Then:
 Per-category recall and precision at IoU 0.5 at score thresholds 0.2 / 0.3 / 0.4 (one run at the
 lowest threshold, filtered for the others), and median milliseconds per frame for detection and for
 building the scene graph (relations + attributes). Prints a Markdown table; ``--json PATH`` also
 writes the figures. Exits 2 with one line when the shared data is absent.
 
     .venv/bin/python scripts/bench_detector.py [--data DIR] [--json out.json] [--repeat 1] [--second-look]
+        [--backends centernet,yolo,yolo-seg,both] [--per-class centernet|yolo|both]
 
 ``--second-look`` adds the side-by-side table of ``bench_second_look.py``'s detector part: plain,
 tiles, the second look before and after its fused views, and with the classifier confirming weak
@@ -49,6 +53,8 @@ def main(argv=None) -> int:
                     help="also plain / tiles / second look / classifier side by side (bench_second_look.py)")
     ap.add_argument("--backends", default="centernet,yolo,yolo-seg,both",
                     help="backends side by side (centernet, yolo, yolo-seg, both, both-seg; '' for none)")
+    ap.add_argument("--per-class", choices=("centernet", "yolo", "both"), default=None,
+                    help="backend of the per-class table (default: the default detector)")
     ap.add_argument("--agree-min", type=float, default=None, help="fusion: override agree_min (for measuring)")
     args = ap.parse_args(argv)
     boxes = args.data / "boxes_compact.json"
@@ -57,7 +63,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     import cv2
-    from perception.vision.detector import CenterNetDetector, DetectorOptions
+    from perception.vision.detector import DetectorOptions
     from perception.vision.image_graph import build_scene_graph
 
     entries = json.loads(boxes.read_text())
@@ -70,7 +76,14 @@ def main(argv=None) -> int:
             return 2
         print(backends_table(side, len(entries)))
         print()
-    det = CenterNetDetector(options=DetectorOptions(score_min=min(THRESHOLDS), max_detections=100))
+    from perception.vision.fusion import make_detector
+
+    try:  # the per-class table: the --per-class backend (default: the default detector)
+        det = make_detector(args.per_class, DetectorOptions(score_min=min(THRESHOLDS), max_detections=100))
+    except RuntimeError as exc:
+        print(f"bench_detector: {exc}", file=sys.stderr)
+        return 2
+    print(f"Per class, {getattr(det, 'name', args.per_class)}:\n")
     default_score = DetectorOptions().score_min
     runs, det_ms, graph_ms, n_objects, n_relations = [], [], [], [], []
     for e in entries:

@@ -205,3 +205,18 @@ def test_serve_sessions_look_again_at_the_photo_and_at_client_frames(shipped, tm
     service.renew_engine(sess)
     assert sess.engine.looker.inner.evidence is view.evidence
     service.close_session(sess)
+
+
+def test_the_served_frame_outlines_the_seg_model_masks(shipped, tmp_path):
+    from assistant.serve import build_app, build_serve_parser
+
+    yolo_or_skip("yolo11n-seg")
+    photo = tmp_path / "coco9.png"
+    cv2.imwrite(str(photo), shipped[:, : shipped.shape[1] // 3])
+    common = ["--no-log", "--image", str(photo), "--detector", "yolo"]
+    _, seg, _ = build_app(build_serve_parser().parse_args([*common, "--yolo-model", "yolo11n-seg"]))
+    _, boxes, _ = build_app(build_serve_parser().parse_args(common))
+    assert seg._outlines(seg.view, None) and boxes._outlines(boxes.view, None) is None
+    with_masks = cv2.imdecode(np.frombuffer(seg.frame_png(), np.uint8), cv2.IMREAD_COLOR)
+    assert with_masks.shape[:2] == (shipped.shape[0], shipped.shape[1] // 3)
+    assert (with_masks == 255).all(axis=2).sum() > (cv2.imread(str(photo)) == 255).all(axis=2).sum() + 100
