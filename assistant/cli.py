@@ -43,7 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold (default 0.3)")
     src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                      help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
-    from perception.vision.fusion import add_detector_arguments
+    from perception.vision.choice import add_detector_arguments
 
     add_detector_arguments(src)
     src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")

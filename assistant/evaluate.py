@@ -261,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--score-min", type=float, default=None, help="detector score threshold for photo cases")
     p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                    help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
-    from perception.vision.fusion import add_detector_arguments
+    from perception.vision.choice import add_detector_arguments
 
     add_detector_arguments(p)
     add_look_arguments(p)

@@ -18,7 +18,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold")
     p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                    help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
-    from perception.vision.fusion import add_detector_arguments
+    from perception.vision.choice import add_detector_arguments
 
     add_detector_arguments(p)
     p.add_argument("--json", help="write the scene graph here (project format; loads back with --scene)")

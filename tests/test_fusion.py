@@ -17,9 +17,9 @@ import pytest
 
 from perception.vision.annotate import draw_scene_graph, outlines_by_object, source_tag
 from perception.vision.detector import CenterNetDetector, Detection, DetectorError, DetectorOptions, match_detections
+from perception.vision.choice import add_detector_arguments
 from perception.vision.fusion import (IDENTITY, YOLO11N_ON_CENTERNET, FusedDetector, ScoreCalibration,
-                                      add_detector_arguments, detector_from_args, detector_summary,
-                                      fuse_detections, make_detector)
+                                      detector_from_args, detector_summary, fuse_detections, make_detector)
 from perception.vision.image_graph import ImageGraphOptions, build_scene_graph, colour_names
 from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
 from perception.language.parser import parse

@@ -1,6 +1,7 @@
 """The vision wing: pixels to an image scene graph.
 
-Owns the detector backends (``detector``), detection proposals and the second look
+Owns the detector backends (``detector``: CenterNet; ``yolo``: YOLO11n / -seg; ``fusion``: both
+fused; ``choice``: the ``--detector`` options), detection proposals and the second look
 (``proposals``, ``second_look``), the image scene graph builder (``image_graph``), camera and
 image sources (``camera``), the ImageNet region classifier (``classifier``) and the pictures a
 person sees (``annotate``).
@@ -10,4 +11,5 @@ and the language wing's lexicon (canonical names and colours); never the dialogu
 assistant. Nothing is imported here: each module loads OpenCV or torch models on use, so import
 the module you need (``from perception.vision.detector import CenterNetDetector``).
 """
-__all__ = ["annotate", "camera", "classifier", "detector", "image_graph", "proposals", "second_look"]
+__all__ = ["annotate", "camera", "choice", "classifier", "detector", "fusion", "image_graph", "proposals", "second_look",
+           "yolo"]

@@ -23,12 +23,11 @@ import numpy as np
 from perception.vision.detector import (CenterNetDetector, Detection, DetectorError, DetectorOptions, as_bgr,
                                         merge_detections)
 from perception.scene import iou
+from perception.vision.choice import DETECTOR_CHOICES
 
 __all__ = ["ScoreCalibration", "IDENTITY", "YOLO11N_ON_CENTERNET", "FusedDetector", "fuse_detections",
-           "make_detector", "default_choice", "DETECTOR_CHOICES", "detector_summary", "add_detector_arguments",
-           "detector_from_args"]
+           "make_detector", "default_choice", "detector_summary", "detector_from_args"]
 
-DETECTOR_CHOICES = ("centernet", "yolo", "both")
 
 
 @dataclass(frozen=True)
@@ -183,15 +182,6 @@ def detector_summary(detector, requested: str | None) -> str:
         return ("detector: CenterNet alone (YOLO11n is not installed: scripts/setup.sh installs it; "
                 "--detector centernet keeps every model permissive)")
     return f"detector: {name}" + (" (fused)" if "+" in name else "")
-
-
-def add_detector_arguments(group) -> None:
-    """``--detector`` and ``--yolo-model`` on an argparse parser or group (the CLI, serve, scene, eval)."""
-    group.add_argument("--detector", choices=DETECTOR_CHOICES, default=None,
-                       help="object detector: centernet (MIT), yolo (YOLO11n, AGPL-3.0 weights) or both fused "
-                            "(default: both when scripts/setup.sh installed YOLO11n, else centernet)")
-    group.add_argument("--yolo-model", default="yolo11n",
-                       help="yolo11n, yolo11n-seg (instance masks) or a path to an Ultralytics ONNX export with NMS")
 
 
 def detector_from_args(args, options: DetectorOptions | None = None):
