@@ -111,10 +111,9 @@ class SceneSource:
             detector = None
         try:
             if detector is None:
-                from perception.vision.fusion import detector_from_args, detector_summary
+                from perception.vision.fusion import detector_from_args
 
                 detector = self._detector = detector_from_args(self.args)
-                print(f"assistant: {detector_summary(detector, getattr(self.args, 'detector', None))}", file=sys.stderr)
             if self.camera is not None:
                 frames = self.camera.read_frames(getattr(self.args, "frames", 1))
                 source, image_id = f"camera {self.args.camera}", None
@@ -122,6 +121,13 @@ class SceneSource:
                 frames = [read_image(self.args.image)]
                 source, image_id = str(self.args.image), Path(self.args.image).stem
             evidence = self.evidence = FrameEvidence(frames, detector, options=self.look or LookOptions(enabled=False))
+            if not getattr(self, "_said_detector", False):  # once, and only after a frame was read (errors stay one line)
+                from perception.vision.fusion import detector_summary
+
+                self._said_detector = True
+                line = detector_summary(detector, getattr(self.args, "detector", None))
+                if "alone" in line:
+                    print(f"assistant: {line}", file=sys.stderr)
             scene = replace(evidence.scene(), source=source, image_id=image_id)
             image = evidence.image
             self.looker = None
