@@ -21,7 +21,8 @@ from typing import Sequence
 import numpy as np
 
 from perception.vision.detector import (CenterNetDetector, Detection, DetectorError, DetectorOptions, as_bgr,
-                                        merge_detections)
+                                        merge_detections, parse_class_thresholds)
+from perception.vision.yolo import UltralyticsNmsDetector, yolo_installed
 from perception.scene import iou
 from perception.vision.choice import DETECTOR_CHOICES
 
@@ -136,16 +137,12 @@ class FusedDetector:
 
 def default_choice() -> str:
     """``both`` when the YOLO11n file is installed, else ``centernet``."""
-    from perception.vision.yolo import yolo_installed
-
     return "both" if yolo_installed() else "centernet"
 
 
 def make_detector(choice: str | None = None, options: DetectorOptions = DetectorOptions(), yolo_model: str = "yolo11n"):
     """The detector ``--detector`` names (``None``: :func:`default_choice`). ``yolo_model``: yolo11n,
     yolo11n-seg or a path to an Ultralytics ONNX export with NMS. DetectorError when a file is missing."""
-    from perception.vision.yolo import UltralyticsNmsDetector
-
     choice = choice or default_choice()
     if choice not in DETECTOR_CHOICES:
         raise DetectorError(f"--detector: expected one of {', '.join(DETECTOR_CHOICES)}, got {choice!r}")
@@ -186,8 +183,6 @@ def detector_summary(detector, requested: str | None) -> str:
 
 def detector_from_args(args, options: DetectorOptions | None = None):
     """The detector the arguments name (``--detector``, ``--yolo-model``, thresholds); DetectorError when missing."""
-    from perception.vision.detector import parse_class_thresholds
-
     if options is None:
         base = DetectorOptions()
         score_min = getattr(args, "score_min", None)
