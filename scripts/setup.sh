@@ -63,6 +63,7 @@ setup_yolo() {
   local dir="${ASSISTANT_MODELS_DIR:-perception/models}"
   if [ "$PERMISSIVE" = 1 ]; then  # the marker tells the tests that a missing YOLO11n is a choice
     mkdir -p "$dir" && echo "scripts/setup.sh --permissive: no AGPL-3.0 models" > "$dir/PERMISSIVE"
+    rm -f "$dir/yolo11n.onnx" "$dir/yolo11n-seg.onnx"
     echo "setup: --permissive: no YOLO11n (AGPL-3.0 weights); the detector is CenterNet alone" >&2
     return 0
   fi

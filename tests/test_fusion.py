@@ -82,6 +82,10 @@ def test_make_detector_choices_and_lines(tmp_path, monkeypatch):
         make_detector("ssd")
     monkeypatch.setenv("ASSISTANT_MODELS_DIR", str(tmp_path))  # nothing installed there
     assert isinstance(make_detector(None), CenterNetDetector)
+    (tmp_path / "yolo11n.onnx").write_bytes(b"x")  # a file left behind by an earlier set-up ...
+    (tmp_path / "PERMISSIVE").write_text("x")     # ... does not count after a --permissive one
+    assert isinstance(make_detector(None), CenterNetDetector)
+    (tmp_path / "yolo11n.onnx").unlink()
     with pytest.raises(DetectorError, match="not installed"):
         make_detector("both")
     p = argparse.ArgumentParser()

@@ -22,7 +22,7 @@ import numpy as np
 
 from perception.vision.detector import (CenterNetDetector, Detection, DetectorError, DetectorOptions, as_bgr,
                                         merge_detections, parse_class_thresholds)
-from perception.vision.yolo import UltralyticsNmsDetector, yolo_installed
+from perception.vision.yolo import UltralyticsNmsDetector, permissive_setup, yolo_installed
 from perception.scene import iou
 from perception.vision.choice import DETECTOR_CHOICES
 
@@ -136,8 +136,8 @@ class FusedDetector:
 
 
 def default_choice() -> str:
-    """``both`` when the YOLO11n file is installed, else ``centernet``."""
-    return "both" if yolo_installed() else "centernet"
+    """``both`` when the YOLO11n file is installed (and the set-up was not ``--permissive``), else ``centernet``."""
+    return "both" if yolo_installed() and not permissive_setup() else "centernet"
 
 
 def make_detector(choice: str | None = None, options: DetectorOptions = DetectorOptions(), yolo_model: str = "yolo11n"):
