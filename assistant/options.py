@@ -29,6 +29,7 @@ def add_session_arguments(p: argparse.ArgumentParser, *, local: bool) -> None:
     from dialogue.options import POLICIES
 
     from assistant.evaluate import add_look_arguments
+    from perception.vision.choice import add_detector_arguments
 
     src = p.add_argument_group("what it looks at (default: the bundled demo scene)")
     src.add_argument("--scene", help="scene file (project JSON or Visual Genome)")
@@ -44,6 +45,7 @@ def add_session_arguments(p: argparse.ArgumentParser, *, local: bool) -> None:
     src.add_argument("--score-min", type=unit_float, default=0.3, help="detector score threshold (default 0.3)")
     src.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
                      help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
+    add_detector_arguments(src)
     if local:
         src.add_argument("--annotate", help="folder for pictures: each question's options numbered, each result highlighted")
     src.add_argument("--frames", type=int, default=3,
