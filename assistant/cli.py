@@ -155,7 +155,7 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
         scene, image = source.next()
         words = default_words()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
-                         words=words)
+                         words=words, embeddings=options.embeddings)
         engine = DialogueEngine(scene, options, sim=sim, warm_now=False, looker=source.looker)
         channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:

@@ -219,7 +219,7 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
     from dialogue.grounding.similarity import Similarity
 
     base = base or DialogueOptions()
-    sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
+    sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings, embeddings=base.embeddings)
     scenes = _Scenes(detector, look)
     results: list[CaseResult] = []
     total = len(cases) * len(policies)
@@ -253,6 +253,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default="eval-out/questions_histogram.png", help="histogram PNG of questions per command")
     p.add_argument("--threshold", type=float, default=0.8)
     p.add_argument("--max-questions", type=int, default=5)
+    p.add_argument("--embeddings", default="fast", choices=("fast", "reference"),
+                   help="sentence embeddings: fast (numpy, default) or reference (sentence-transformers)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--category", action="append", help="only cases of this category (repeatable)")
     p.add_argument("--limit", type=int, help="only the first N cases")
@@ -277,7 +279,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         cases = [c for s in args.suites for c in load_suite(s, args.scenes)]
-        base = DialogueOptions(similarity_threshold=args.threshold, max_questions=args.max_questions)
+        base = DialogueOptions(similarity_threshold=args.threshold, max_questions=args.max_questions,
+                               embeddings=args.embeddings)
     except (SuiteError, ValueError) as exc:
         print(f"assistant eval: {exc}", file=sys.stderr)
         return 2

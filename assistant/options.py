@@ -55,6 +55,9 @@ def add_session_arguments(p: argparse.ArgumentParser, *, local: bool) -> None:
     g.add_argument("--max-questions", type=positive_int, default=5, help="questions per command before giving up")
     g.add_argument("--sentence-model", default="", help="sentence-transformers model directory (default: packaged MiniLM)")
     g.add_argument("--lexical", action="store_true", help="match by the lexicon only, without sentence embeddings")
+    g.add_argument("--embeddings", default="fast", choices=("fast", "reference"),
+                   help="sentence embeddings: fast (the model in numpy, no torch; default) or reference "
+                        "(sentence-transformers, the same cosines within 1e-4, seconds more at start)")
     io = p.add_argument_group("hearing and speaking" + (" (default: text over stdin/stdout)" if local else ""))
     if local:
         io.add_argument("--live", action="store_true", help="microphone in, questions spoken; falls back to text")
@@ -63,7 +66,8 @@ def add_session_arguments(p: argparse.ArgumentParser, *, local: bool) -> None:
         io.add_argument("--audio-out", help="folder for spoken prompts (WAV) and the transcript in recorded mode")
     io.add_argument("--asr", default="whisper", help="recogniser: whisper (default), pocketsphinx, vosk")
     io.add_argument("--reply-asr", help="recogniser for answers (default: the same)")
-    io.add_argument("--asr-model", help="model directory for the recogniser")
+    io.add_argument("--asr-model", help="model directory for the recogniser, or 'base' for Whisper base "
+                    "(set up with ASSISTANT_ASR_MODELS=base scripts/setup.sh; default: Whisper tiny.en)")
     io.add_argument("--vosk-model", help="Vosk model directory (or $ASSISTANT_VOSK_MODEL)")
     if local:
         io.add_argument("--silence-s", type=positive_float, default=0.6, help="live: silence that ends an utterance")
@@ -87,6 +91,7 @@ def dialogue_options(args: argparse.Namespace):
 
     try:
         return DialogueOptions(policy=args.policy, similarity_threshold=args.threshold, max_questions=args.max_questions,
-                               sentence_model=args.sentence_model, use_embeddings=not args.lexical)
+                               sentence_model=args.sentence_model, use_embeddings=not args.lexical,
+                               embeddings=args.embeddings)
     except ValueError as exc:
         raise OptionsError(str(exc)) from None

@@ -111,7 +111,7 @@ class Service:
         self._view = View(1, scene, image)
         self.words = default_words()   # the parser's and the matcher's words (WordNet read in _warm)
         self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
-                              words=self.words)
+                              words=self.words, embeddings=options.embeddings)
         self.sentence_ready = threading.Event()
         threading.Thread(target=self._warm, args=(scene,), name="serve-warm", daemon=True).start()
         try:

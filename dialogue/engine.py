@@ -58,7 +58,7 @@ class DialogueEngine:
         self.scene = scene
         self.options = options or DialogueOptions()
         self.sim = sim or Similarity(self.options.similarity_threshold, self.options.sentence_model or None,
-                                     self.options.use_embeddings)
+                                     self.options.use_embeddings, embeddings=self.options.embeddings)
         self.parse = parse
         self.policy = make_policy(self.options)
         self._model = MachineModel()

@@ -6,9 +6,10 @@ from typing import get_args
 
 from dialogue.policy import PolicyName, policy_names
 
-__all__ = ["DialogueOptions", "POLICIES"]
+__all__ = ["DialogueOptions", "EMBEDDINGS", "POLICIES"]
 
 POLICIES: tuple[str, ...] = get_args(PolicyName)  # the built-in policies
+EMBEDDINGS: tuple[str, ...] = ("fast", "reference")  # how sentence embeddings are computed
 
 
 @dataclass(frozen=True)
@@ -20,7 +21,9 @@ class DialogueOptions:
     ``max_questions``: questions per command before it ends as not grounded.
     ``max_options``: options in one choice question. ``duplicate_iou``: boxes this close with the
     same or a synonym name are one object. ``sentence_model``: a model directory, or "" for the
-    packaged all-MiniLM-L6-v2; ``use_embeddings=False`` matches by the lexicon alone."""
+    packaged all-MiniLM-L6-v2; ``use_embeddings=False`` matches by the lexicon alone.
+    ``embeddings``: ``fast`` (the model run in numpy, :mod:`dialogue.grounding.encoder`: no torch
+    on the path of an answer) or ``reference`` (sentence-transformers; the same cosines within 1e-4)."""
 
     policy: PolicyName = "default"
     similarity_threshold: float = 0.8
@@ -29,12 +32,15 @@ class DialogueOptions:
     duplicate_iou: float = 0.7
     sentence_model: str = ""
     use_embeddings: bool = True
+    embeddings: str = "fast"
 
     def __post_init__(self) -> None:
         if self.policy not in policy_names():
             raise ValueError(f"expected a policy among {', '.join(policy_names())}, got {self.policy!r}")
         if not 0.0 < self.similarity_threshold <= 1.0:
             raise ValueError(f"expected a similarity threshold in (0, 1], got {self.similarity_threshold}")
+        if self.embeddings not in EMBEDDINGS:
+            raise ValueError(f"expected embeddings among {', '.join(EMBEDDINGS)}, got {self.embeddings!r}")
         if self.max_questions < 1:
             raise ValueError(f"expected max_questions >= 1, got {self.max_questions}")
         if not 2 <= self.max_options <= 6:

@@ -48,7 +48,7 @@ def locate_sentence_model(path: str | os.PathLike | None = None) -> Path:
 
 
 _EMBED_CACHE: dict[str, np.ndarray] = {}
-_MODELS: dict[str, object] = {}
+_MODELS: dict[tuple[str, str], object] = {}  # (model path, fast/reference) -> encoder
 _LOAD_LOCK = threading.Lock()
 
 
@@ -57,10 +57,12 @@ class Similarity:
     which two words match (the paper's 0.8); ``use_embeddings=False`` keeps to the lexicon and
     WordNet; ``use_wordnet=False`` leaves WordNet out (it is also left out when not installed).
     ``words`` are the lexicon and WordNet it reads (:func:`perception.language.words.default_words`
-    when none is given)."""
+    when none is given); ``embeddings``: ``fast`` (the model in numpy, no torch) or ``reference``
+    (sentence-transformers)."""
 
     def __init__(self, threshold: float = 0.8, model_path: str | None = None, use_embeddings: bool = True,
-                 predicate_threshold: float | None = None, use_wordnet: bool = True, words: Words | None = None) -> None:
+                 predicate_threshold: float | None = None, use_wordnet: bool = True, words: Words | None = None,
+                 embeddings: str = "fast") -> None:
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"expected a similarity threshold in (0, 1], got {threshold}")
         self.threshold = threshold
@@ -68,14 +70,18 @@ class Similarity:
         self.use_embeddings = use_embeddings
         self.use_wordnet = use_wordnet
         self.words = words if words is not None else default_words()
+        if embeddings not in ("fast", "reference"):
+            raise ValueError(f"expected embeddings 'fast' or 'reference', got {embeddings!r}")
+        self.embeddings = embeddings
         self.model_path = str(locate_sentence_model(model_path)) if use_embeddings else ""
         self._pair_cache: dict[tuple[str, str], float] = {}
 
     # --- embeddings ---------------------------------------------------------------------------
     def preload(self) -> None:
-        """Start loading the sentence model in the background (importing sentence-transformers
-        takes seconds); the first embedding waits for it, and a failure is raised there."""
-        if self.use_embeddings and self.model_path not in _MODELS:
+        """Start loading the sentence model in the background (the reference's import of
+        sentence-transformers takes seconds); the first embedding waits for it, and a failure is
+        raised there."""
+        if self.use_embeddings and (self.model_path, self.embeddings) not in _MODELS:
             threading.Thread(target=preload_disk_cache, args=(self.model_path,), name="embedding-cache",
                              daemon=True).start()
             threading.Thread(target=self._preload, name="sentence-model", daemon=True).start()
@@ -87,30 +93,21 @@ class Similarity:
             pass  # raised again, in the caller's thread, by the first embedding
 
     def _model(self):
-        model = _MODELS.get(self.model_path)
+        key = (self.model_path, self.embeddings)
+        model = _MODELS.get(key)
         if model is not None:
             return model
         with _LOAD_LOCK:
-            model = _MODELS.get(self.model_path)
+            model = _MODELS.get(key)
             if model is not None:
                 return model
-            for key, value in (("HF_HUB_OFFLINE", "1"), ("TRANSFORMERS_OFFLINE", "1"), ("TOKENIZERS_PARALLELISM", "false"),
-                               ("HF_HUB_DISABLE_PROGRESS_BARS", "1"), ("TRANSFORMERS_VERBOSITY", "error")):
-                os.environ.setdefault(key, value)
-            try:   # torch and sentence-transformers (seconds) only when the model is first wanted
-                import torch
+            from dialogue.grounding.encoder import EncoderError, load_encoder
 
-                # one thread: a single short phrase is 60x slower with two on a busy 2-core
-                # machine (scripts/bench_grounding.py), batches lose little
-                torch.set_num_threads(1)
-                from sentence_transformers import SentenceTransformer
-                model = SentenceTransformer(self.model_path, device="cpu")
-            except ImportError:
-                raise SimilarityError("sentence-transformers is missing: install it with "
-                                      "'pip install sentence-transformers'") from None
-            except Exception as exc:  # a broken model directory
-                raise SimilarityError(f"cannot load the sentence model from {self.model_path}: {exc}") from None
-            _MODELS[self.model_path] = model
+            try:
+                model = load_encoder(self.model_path, self.embeddings)
+            except EncoderError as exc:
+                raise SimilarityError(str(exc)) from None
+            _MODELS[key] = model
             return model
 
     def warm(self, labels: Iterable[str]) -> int:
@@ -122,8 +119,7 @@ class Similarity:
         if new:
             new = _from_disk(self.model_path, new)
         if new:
-            vectors = self._model().encode(new, batch_size=64, normalize_embeddings=True,
-                                           show_progress_bar=False, convert_to_numpy=True)
+            vectors = self._model().encode(new, batch_size=64)
             for text, vec in zip(new, vectors):
                 _remember(self.model_path, text, vec)
             _to_disk(self.model_path, new, vectors)
