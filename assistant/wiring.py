@@ -193,12 +193,20 @@ class AnnotatingChannel:
 
 
 def speech_options(args: Any):
-    from audio import SpeechOptions
+    from audio import RecogniserError, SpeechOptions
 
     # the live end-pointer's timings are options of a terminal session only (not of ``assistant serve``)
     live = {k: getattr(args, k) for k in ("silence_s", "no_speech_timeout_s") if getattr(args, k, None) is not None}
+    model_path = args.asr_model
+    if model_path == "base" and args.asr == "whisper":  # Whisper base, set up on request (audio/whisper_base.py)
+        from audio.whisper_base import locate_whisper_base
+
+        try:
+            model_path = str(locate_whisper_base())
+        except RecogniserError as exc:
+            raise WiringError(str(exc)) from None
     try:
-        return SpeechOptions(backend=args.asr, reply_backend=args.reply_asr, model_path=args.asr_model,
+        return SpeechOptions(backend=args.asr, reply_backend=args.reply_asr, model_path=model_path,
                              vosk_model=args.vosk_model, voice=args.tts_voice, rate_wpm=args.tts_rate,
                              repair=not args.no_repair, **live)
     except ValueError as exc:
@@ -215,6 +223,9 @@ def make_channel(args: Any) -> Channel:
         out_dir = Path(args.audio_out) if args.audio_out else Path(args.recorded).with_suffix("").parent / "recorded-out"
         try:
             recognisers = make_recognisers(opts)
+            from audio.warm import warm_in_background
+
+            warm_in_background(recognisers)
             return RecordedChannel(args.recorded, options=opts, out_dir=out_dir, recognisers=recognisers)
         except (RecogniserError, ScriptError) as exc:
             raise WiringError(str(exc)) from None
@@ -223,5 +234,10 @@ def make_channel(args: Any) -> Channel:
     if args.live:
         from audio import open_live_channel
 
-        return open_live_channel(speech_options(args), TextChannel(), out=sys.stderr)
+        channel = open_live_channel(speech_options(args), TextChannel(), out=sys.stderr)
+        if getattr(channel, "recognisers", None) is not None:
+            from audio.warm import warm_in_background
+
+            warm_in_background(channel.recognisers)
+        return channel
     return TextChannel()

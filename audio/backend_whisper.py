@@ -110,6 +110,17 @@ class WhisperRecogniser:
         self.rescore = rescore
         self.beam_sure = beam_sure
         self._decoder = None
+        self._heard = False      # an utterance came: warming skips its silent clip
+
+    def warm(self) -> None:
+        """Load the model, the decoder and the voice-activity model, then (unless an utterance
+        came first) run half a second of silence through the encoder and one decoder step, so
+        the first utterance pays no one-time cost (audio/warm.py)."""
+        dec = self.decoder()
+        speech_spans_s(np.zeros(8000, np.float32), GATE_THRESHOLD)
+        if not self._heard:
+            enc = dec.encode(np.zeros(8000, np.float32), None)
+            dec.first_token_logprobs(enc)
 
     def load(self):
         """Load (or fetch the cached) model now; returns it."""
@@ -118,11 +129,15 @@ class WhisperRecogniser:
     def decoder(self):
         if self._decoder is None:
             from audio.whisper_decode import WhisperDecoder
-            self._decoder = WhisperDecoder(self.load())
+            model = self.load()
+            with _LOCK:  # warming and the first utterance may ask at once
+                if self._decoder is None:
+                    self._decoder = WhisperDecoder(model)
         return self._decoder
 
     def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
         t0 = time.perf_counter()
+        self._heard = True
         a = np.asarray(samples_16k, dtype=np.float32).reshape(-1)
         duration_s = a.size / 16000.0
         prompt, max_tokens = whisper_prompt(expect) if self.bias else (None, None)

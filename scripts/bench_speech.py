@@ -175,7 +175,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the speech data folder")
     ap.add_argument("--limit", type=int, default=None, help="at most N clips per reply set (quick run)")
-    ap.add_argument("--backends", default="whisper,whisper-open,whisper-unprompted,pocketsphinx")
+    ap.add_argument("--backends", default="whisper,whisper-open,whisper-unprompted,pocketsphinx",
+                    help="also whisper-base (Whisper base, --asr-model base, when set up)")
     ap.add_argument("--no-repair", action="store_true", help="read the recogniser text as it is")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", type=Path, default=None, help="write the figures here")
@@ -203,7 +204,11 @@ def main(argv: list[str] | None = None) -> int:
     labels = [b.strip() for b in args.backends.split(",") if b.strip()] if "recognisers" in parts else []
     for label in labels:
         name = label.split("-")[0]
-        rec = make_recogniser(name)
+        if label == "whisper-base":        # --asr-model base (audio/whisper_base.py), set up on request
+            from audio.whisper_base import locate_whisper_base
+            rec = make_recogniser(name, locate_whisper_base())
+        else:
+            rec = make_recogniser(name)
         if label == "whisper-unprompted":
             rec.bias = False
         if label == "whisper-open":        # open transcription only: no scoring of the expected answers
