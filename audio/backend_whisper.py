@@ -25,6 +25,7 @@ from dialogue.channel import Expectation
 
 from audio.recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
                           reply_phrases, shares)
+from audio.closed_set import QUICK_MAX_CLIP_S, quick_answer
 from audio.rescoring import rescored
 from audio.text import HALLUCINATIONS, normalise_transcript
 from audio.vad import GATE_THRESHOLD, speech_spans_s
@@ -91,14 +92,15 @@ class WhisperRecogniser:
     ``score_answers`` False turns off scoring the expected answers (open transcription only);
     ``n_best``: how many beam hypotheses are kept; ``answer_margin``: how many nats an expected
     answer may score below the open transcription and still be taken; ``rescore``: score scene
-    words in place of a command's unknown words (audio/rescoring.py)."""
+    words in place of a command's unknown words (audio/rescoring.py); ``quick``: a one-word reply
+    read first from a short encoder window when it is clear (audio/closed_set.py)."""
 
     name = "whisper"
 
     def __init__(self, model_path: Path, *, cpu_threads: int = 2, beam_size: int = 5,
                  bias: bool = True, pad_s: float = PAD_S, score_answers: bool = True,
                  n_best: int = 5, answer_margin: float = ANSWER_MARGIN, rescore: bool = True,
-                 beam_sure: float = BEAM_SURE) -> None:
+                 beam_sure: float = BEAM_SURE, quick: bool = True) -> None:
         self.model_path = Path(model_path)
         self.cpu_threads = cpu_threads
         self.beam_size = beam_size
@@ -109,6 +111,7 @@ class WhisperRecogniser:
         self.answer_margin = answer_margin
         self.rescore = rescore
         self.beam_sure = beam_sure
+        self.quick = quick
         self._decoder = None
         self._heard = False      # an utterance came: warming skips its silent clip
 
@@ -152,6 +155,13 @@ class WhisperRecogniser:
         if duration_s > LONG_CLIP_S:
             return self._transcribe_long(padded, expect, prompt, max_tokens, t0, duration_s)
         dec = self.decoder()
+        if self.quick and not faint and expect.kind == "reply" and duration_s <= QUICK_MAX_CLIP_S:
+            quick = quick_answer(dec, padded, prompt, answer_phrases(expect))
+            if quick is not None:
+                word, p = quick
+                hyp = Hypothesis(word, 1.0, float(np.log(p)), "answer", word)
+                return Transcript(word, word, self.name, time.perf_counter() - t0, duration_s, confidence=p,
+                                  bias=prompt or None, alternatives=(hyp,), answer=word)
         enc = dec.encode(padded, prompt)
         nbest, no_speech = dec.nbest(enc, beam_size=self.beam_size, n=self.n_best,
                                      max_new_tokens=max_tokens if prompt else None)

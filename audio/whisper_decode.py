@@ -45,12 +45,17 @@ class WhisperDecoder:
         self.suppress = list(get_suppressed_tokens(self.tok, [-1]))
         self._first: dict[str, int] = {}
 
-    def encode(self, samples_16k: np.ndarray, prompt: str | None) -> Encoded:
+    def encode(self, samples_16k: np.ndarray, prompt: str | None, window_s: float | None = None) -> Encoded:
+        """Encode a clip in Whisper's 30 s window, or (``window_s``) a shorter one that still holds
+        the clip: the encoder's cost grows with the window (audio/closed_set.py)."""
         from faster_whisper.audio import pad_or_trim
 
         feats = self.model.feature_extractor(np.asarray(samples_16k, dtype=np.float32))[..., :-1]
         n_frames = int(feats.shape[-1])
-        out = self.model.encode(pad_or_trim(feats))
+        full = int(self.model.feature_extractor.nb_max_frames)  # 30 s
+        frames = full if window_s is None else min(full, max(n_frames, int(round(window_s * 100))))
+        frames += frames % 2          # the encoder halves the frames with a stride of 2
+        out = self.model.encode(pad_or_trim(feats, frames))
         prev = self.tok.encode(" " + prompt.strip()) if prompt else []
         start = self.model.get_prompt(self.tok, prev, without_timestamps=True)
         return Encoded(out, n_frames, tuple(start))

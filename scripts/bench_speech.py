@@ -176,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the speech data folder")
     ap.add_argument("--limit", type=int, default=None, help="at most N clips per reply set (quick run)")
     ap.add_argument("--backends", default="whisper,whisper-open,whisper-unprompted,pocketsphinx",
-                    help="also whisper-base (Whisper base, --asr-model base, when set up)")
+                    help="also whisper-base (Whisper base, --asr-model base, when set up), whisper-noquick "
+                         "(without the short-window first look at one-word replies)")
     ap.add_argument("--no-repair", action="store_true", help="read the recogniser text as it is")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", type=Path, default=None, help="write the figures here")
@@ -213,6 +214,8 @@ def main(argv: list[str] | None = None) -> int:
             rec.bias = False
         if label == "whisper-open":        # open transcription only: no scoring of the expected answers
             rec.score_answers = False
+        if label in ("whisper-noquick", "whisper-open", "whisper-unprompted") and hasattr(rec, "quick"):
+            rec.quick = False               # no first look at one-word replies (audio/closed_set.py)
         t0 = time.perf_counter()
         if hasattr(rec, "load"):
             rec.load()

@@ -55,8 +55,9 @@ def test_vosk_alternatives_become_hypotheses():
 @needs_espeak
 @pytest.mark.parametrize("said,want", [("two", "two"), ("the third one", "the third one")])
 def test_whisper_scores_the_expected_answers(whisper, synth, said, want, monkeypatch):
-    """Forced scoring of the expected answers (the beam's shortcut turned off)."""
+    """Forced scoring of the expected answers (the beam's shortcut and the quick first look turned off)."""
     monkeypatch.setattr(whisper, "beam_sure", 1.01)
+    monkeypatch.setattr(whisper, "quick", False)
     tr = whisper.transcribe(load_wav(synth(said, "en-gb")), CHOICE)
     assert tr.answer == want and tr.text == want, tr
     assert tr.alternatives[0].source == "answer" and len(tr.alternatives) >= 2
@@ -69,6 +70,7 @@ def test_a_clear_answer_from_the_beam_skips_the_forced_scoring(whisper, synth, m
     """When the beam's best already is an expected answer holding most of the beam, it is the
     answer and no forced decoding runs (the latency of a clear "two" is one encoding and a beam)."""
     calls = []
+    monkeypatch.setattr(whisper, "quick", False)   # the full recogniser (audio/closed_set.py comes first otherwise)
     monkeypatch.setattr(type(whisper.decoder()), "score", lambda self, enc, text: calls.append(text) or 0.0)
     tr = whisper.transcribe(load_wav(synth("two", "en-us")), CHOICE)
     assert tr.answer == "two" and tr.text == "two" and not calls, (tr, calls)

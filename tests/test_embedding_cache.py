@@ -90,7 +90,8 @@ from perception.loaders import load_scene
 engine = DialogueEngine(load_scene(demo_scene_path()), sim=Similarity(), warm_now=False)
 turn = engine.handle(Utterance(sys.argv[1]))
 print(turn.prompts[0].text)
-print("MODEL" if "sentence_transformers" in sys.modules else "NO MODEL")
+print("MODEL" if "dialogue.grounding.encoder" in sys.modules else "NO MODEL")  # the encoder loads on first need
+print("TORCH" if "torch" in sys.modules else "NO TORCH")
 """
 
 
@@ -104,8 +105,8 @@ def probe(cache: Path, command: str) -> list[str]:
 def test_a_known_command_is_answered_from_the_disk_cache_without_the_model(tmp_path):
     cache = tmp_path / "cache"
     first = probe(cache, "the cup")  # a cold cache: the model embeds the scene's labels and saves them
-    assert first[-1] == "MODEL" and "Do you mean the green cup" in first[0]
+    assert first[1:] == ["MODEL", "NO TORCH"] and "Do you mean the green cup" in first[0]
     again = probe(cache, "the cup")
-    assert again == [first[0], "NO MODEL"]  # the same answer, and sentence-transformers never imported
-    new = probe(cache, "the zorbleflax")  # a word never seen: waits for the model
-    assert new[-1] == "MODEL"
+    assert again == [first[0], "NO MODEL", "NO TORCH"]  # the same answer, and the encoder never loaded
+    new = probe(cache, "the zorbleflax")  # a word never seen: waits for the model (numpy: no torch)
+    assert new[1:] == ["MODEL", "NO TORCH"]
