@@ -118,6 +118,9 @@ class Service:
             from audio import RecogniserError, make_recognisers
 
             self.recognisers = make_recognisers(speech)
+            from audio.warm import warm_in_background
+
+            warm_in_background(self.recognisers)  # the first audio message pays no model load
         except RecogniserError as exc:  # text still works; audio messages get this line
             self.recogniser_error = str(exc)
 

@@ -38,6 +38,7 @@ VENV_BIN = ROOT / ".venv" / "bin"
 READY_TEXT = "What should I get"
 FIRST_COMMAND = "the cup"          # on the demo scene: asks "Do you mean the green cup ...?"
 PROJECT_MODULES = "assistant.cli, assistant.channels, dialogue.engine, dialogue.session, perception.loaders, perception.language.parser"
+PROJECT_MODULES_BEFORE_WINGS = PROJECT_MODULES.replace("perception.language.parser", "perception.parser")
 
 STEPS_CODE = r"""
 import json, resource, sys, time
@@ -49,14 +50,17 @@ def mark(name):
     t = time.perf_counter(); out.append([name, (t - t0) * 1000, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024]); t0 = t
 import numpy; mark("import numpy")
 import %s; mark("import project modules")
-from dialogue.grounding.similarity import Similarity
+try:
+    from dialogue.grounding.similarity import Similarity
+except ImportError:  # a checkout from before the wings (commit ab44366), for --code
+    from dialogue.similarity import Similarity
 sim = Similarity(); sim._model(); mark("load sentence model" + (" (imports torch)" if "torch" in sys.modules else " (no torch)"))
 from assistant.paths import demo_scene_path
 from perception.loaders import load_scene
 from dialogue.engine import DialogueEngine
 DialogueEngine(load_scene(demo_scene_path()), sim=sim); mark("demo scene + DialogueEngine (embed labels)")
 print("STEPS" + json.dumps(out))
-""" % PROJECT_MODULES
+"""
 
 
 def python_exe() -> str:
@@ -185,8 +189,12 @@ def spoken_first_command(runs: int, timeout_s: float, folder: Path) -> list[dict
     return out
 
 
+def project_modules() -> str:
+    return PROJECT_MODULES if (CODE / "perception" / "language").is_dir() else PROJECT_MODULES_BEFORE_WINGS
+
+
 def breakdown_once() -> list[list]:
-    r = subprocess.run([python_exe(), "-c", STEPS_CODE, repr(time.time())], capture_output=True, text=True, cwd=str(CODE),
+    r = subprocess.run([python_exe(), "-c", STEPS_CODE % project_modules(), repr(time.time())], capture_output=True, text=True, cwd=str(CODE),
                        env={**os.environ, "PYTHONPATH": str(CODE)}, timeout=300)
     line = next((ln for ln in r.stdout.splitlines() if ln.startswith("STEPS")), None)
     if r.returncode != 0 or line is None:
@@ -195,7 +203,7 @@ def breakdown_once() -> list[list]:
 
 
 def project_alone_ms() -> float:
-    code = f"import time; t=time.perf_counter(); import {PROJECT_MODULES}; print((time.perf_counter()-t)*1000)"
+    code = f"import time; t=time.perf_counter(); import {project_modules()}; print((time.perf_counter()-t)*1000)"
     r = subprocess.run([python_exe(), "-c", code], capture_output=True, text=True, cwd=str(CODE),
                        env={**os.environ, "PYTHONPATH": str(CODE)}, timeout=120)
     if r.returncode != 0:
@@ -205,7 +213,7 @@ def project_alone_ms() -> float:
 
 def heavy_in_project_alone() -> list[str]:
     """Top-level packages a plain project import pulls in that are heavy (torch etc.)."""
-    code = f"import sys; import {PROJECT_MODULES}; print(' '.join(m for m in ('torch','sentence_transformers','transformers','cv2','faster_whisper','vosk') if m in sys.modules))"
+    code = f"import sys; import {project_modules()}; print(' '.join(m for m in ('torch','sentence_transformers','transformers','cv2','faster_whisper','vosk') if m in sys.modules))"
     r = subprocess.run([python_exe(), "-c", code], capture_output=True, text=True, cwd=str(CODE),
                        env={**os.environ, "PYTHONPATH": str(CODE)}, timeout=120)
     return r.stdout.split() if r.returncode == 0 else ["?"]
