@@ -36,8 +36,9 @@ def one_word_answers(answers) -> frozenset[str]:
 def quick_answer(dec, padded: np.ndarray, prompt: str | None, answers,
                  window_s: float = QUICK_WINDOW_S, sure: float = QUICK_SURE,
                  share: float = QUICK_SHARE) -> tuple[str, float] | None:
-    """(answer, its probability as the first token) when one one-word answer holds ``sure`` of it
-    and ``share`` of the word tokens, else None.
+    """(answer, its share of the word tokens) when one one-word answer holds ``sure`` of the first
+    token and ``share`` of the word tokens, else None. The share is the recogniser's confidence,
+    as the share of the beam is on the full path: how sure it is among the words it might have heard.
 
     ``dec``: an audio.whisper_decode.WhisperDecoder; ``padded``: the clip as the recogniser pads it;
     ``prompt``: the reply prompt the full recogniser would use."""
@@ -61,4 +62,4 @@ def quick_answer(dec, padded: np.ndarray, prompt: str | None, answers,
     if not mass:
         return None
     best = max(mass, key=lambda w: mass[w])
-    return (best, mass[best]) if mass[best] >= sure and mass[best] >= share * wordy else None
+    return (best, min(1.0, mass[best] / wordy)) if mass[best] >= sure and mass[best] >= share * wordy else None

@@ -8,7 +8,7 @@ import pytest
 
 from audio import load_wav
 from audio.backend_whisper import whisper_prompt
-from audio.closed_set import QUICK_SURE, QUICK_WINDOW_S, one_word_answers, quick_answer
+from audio.closed_set import QUICK_SHARE, QUICK_WINDOW_S, one_word_answers, quick_answer
 from audio.recognition import answer_phrases
 from audio.wav import pad_silence
 from dialogue.channel import Expectation
@@ -51,7 +51,7 @@ def test_quick_and_full_recognisers_agree_on_one_word_answers(whisper, synth, sa
     full = whisper.transcribe(load_wav(path), expect)
     assert quick.text == full.text == said and quick.answer == full.answer == said, (quick, full)
     if quick.alternatives[0].source == "answer" and len(quick.alternatives) == 1:  # read from the first word
-        assert quick.confidence >= QUICK_SURE
+        assert quick.confidence >= QUICK_SHARE      # sure among the words: no confirmation follows
 
 
 @needs_espeak
