@@ -25,7 +25,7 @@ from dialogue.channel import Expectation
 
 from audio.recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
                           reply_phrases, shares)
-from audio.closed_set import QUICK_MAX_CLIP_S, quick_answer
+from audio.closed_set import QUICK_MAX_CLIP_S, QUICK_MAX_SPEECH_S, quick_answer
 from audio.rescoring import rescored
 from audio.text import HALLUCINATIONS, normalise_transcript
 from audio.vad import GATE_THRESHOLD, speech_spans_s
@@ -146,7 +146,8 @@ class WhisperRecogniser:
         prompt, max_tokens = whisper_prompt(expect) if self.bias else (None, None)
         padded = pad_silence(a, self.pad_s)
         faint = False
-        if not speech_spans_s(padded, GATE_THRESHOLD):   # a faint reply may still be heard: see FAINT_THRESHOLD
+        spans = speech_spans_s(padded, GATE_THRESHOLD)
+        if not spans:   # a faint reply may still be heard: see FAINT_THRESHOLD
             faint = (expect.kind == "reply" and bool(reply_phrases(expect)) and duration_s <= LONG_CLIP_S
                      and bool(speech_spans_s(padded, FAINT_THRESHOLD)))
             if not faint:
@@ -155,7 +156,8 @@ class WhisperRecogniser:
         if duration_s > LONG_CLIP_S:
             return self._transcribe_long(padded, expect, prompt, max_tokens, t0, duration_s)
         dec = self.decoder()
-        if self.quick and not faint and expect.kind == "reply" and duration_s <= QUICK_MAX_CLIP_S:
+        if self.quick and not faint and expect.kind == "reply" and duration_s <= QUICK_MAX_CLIP_S \
+                and spans[-1][1] - spans[0][0] <= QUICK_MAX_SPEECH_S:
             quick = quick_answer(dec, padded, prompt, answer_phrases(expect))
             if quick is not None:
                 word, p = quick

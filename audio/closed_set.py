@@ -9,8 +9,9 @@ spell each one-word expected answer is summed (" Two", " two", " 2"); when one a
 least ``QUICK_SURE`` of it and ``QUICK_SHARE`` of every first token that is a word (punctuation
 and empty tokens take some mass on short windows and say nothing), the reply is that answer.
 Anything else (a phrase answer such as "the second one", another word, a split distribution, a
-long clip) goes to the full recogniser, which then decides as before. On the first 54 FSDD clips
-of the benchmark's sample this took 32 and got none wrong (notes in the commit). Measured on ../shared/data/speech by scripts/bench_speech.py
+long clip) goes to the full recogniser, which then decides as before. On the benchmark's 120 FSDD
+and 120 one/two/three clips (238 past the voice gate) these settings decided 169 and got none
+wrong; stricter ones (0.6, 0.95) decided 133, looser ones (0.3, 0.8) 192, also none wrong. Measured on ../shared/data/speech by scripts/bench_speech.py
 (backend ``whisper-noquick`` is the same recogniser without this step).
 """
 from __future__ import annotations
@@ -19,12 +20,17 @@ import numpy as np
 
 from audio.text import normalise_transcript
 
-__all__ = ["QUICK_MAX_CLIP_S", "QUICK_SHARE", "QUICK_SURE", "QUICK_WINDOW_S", "one_word_answers", "quick_answer"]
+__all__ = ["QUICK_MAX_CLIP_S", "QUICK_MAX_SPEECH_S", "QUICK_SHARE", "QUICK_SURE", "QUICK_WINDOW_S", "one_word_answers", "quick_answer"]
 
 QUICK_WINDOW_S = 2.0       # the short encoder window (s); a longer padded clip gets its own length
 QUICK_MAX_CLIP_S = 1.6     # longer replies are not one word: the full recogniser
-QUICK_SURE = 0.6           # the first token's probability an answer's spellings must hold
-QUICK_SHARE = 0.95         # and their share of the word tokens among the first tokens
+# and so is speech (the voice gate's spans, padding included) longer than this: one word spans
+# 0.9-1.6 s (FSDD p50 0.94, one/two/three max 1.57, espeak-ng "yes" 1.37), a phrase beginning
+# with one ("yes that's it", "no the red one", "two of them") 1.67-2.2 s, whose first word alone
+# would lose the rest
+QUICK_MAX_SPEECH_S = 1.6
+QUICK_SURE = 0.5           # the first token's probability an answer's spellings must hold
+QUICK_SHARE = 0.9          # and their share of the word tokens among the first tokens
 TOP_TOKENS = 20            # first tokens looked at (the spellings of the answers are among them)
 
 

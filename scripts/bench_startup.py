@@ -111,7 +111,7 @@ def time_to_ready(timeout_s: float, command: str = FIRST_COMMAND, env_extra: dic
         proc.stdin.close()
     except BrokenPipeError:
         pass
-    usage, deadline = None, time.perf_counter() + 30
+    usage, deadline = None, time.perf_counter() + max(30.0, timeout_s)  # a busy machine: torch may still be importing
     while proc.returncode is None and time.perf_counter() < deadline:
         try:
             pid, status, ru = os.wait4(proc.pid, os.WNOHANG)   # not proc.poll(): it would reap without rusage

@@ -64,3 +64,11 @@ def test_phrases_commands_and_ambiguous_first_words_go_to_the_full_recogniser(wh
     assert quick_answer(dec, _padded(synth("no")), None, ("the first one", "the second one")) is None
     tr = whisper.transcribe(load_wav(synth("two")), Expectation("command", vocabulary=("cup", "two")))
     assert tr.answer is None                                      # a command is never read as an answer
+
+
+@needs_espeak
+@pytest.mark.parametrize("said,expect,first", [("yes that's it", YESNO, "yes"), ("no the red one", YESNO, "no"),
+                                               ("two of them", CHOICE, "two")])
+def test_a_phrase_that_begins_with_an_answer_is_not_cut_to_its_first_word(whisper, synth, said, expect, first):
+    tr = whisper.transcribe(load_wav(synth(said)), expect)
+    assert tr.raw_text != first, tr     # the quick path's raw text is the bare word; Whisper's own is "Yes, that's it."
