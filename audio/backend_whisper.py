@@ -25,7 +25,7 @@ from dialogue.channel import Expectation
 
 from audio.recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
                           reply_phrases, shares)
-from audio.closed_set import QUICK_MAX_CLIP_S, QUICK_MAX_SPEECH_S, quick_answer
+from audio.closed_set import QUICK_MAX_CLIP_S, QUICK_MAX_SPEECH_S, QUICK_WINDOW_S, quick_answer
 from audio.rescoring import rescored
 from audio.text import HALLUCINATIONS, normalise_transcript
 from audio.vad import GATE_THRESHOLD, speech_spans_s
@@ -117,12 +117,12 @@ class WhisperRecogniser:
 
     def warm(self) -> None:
         """Load the model, the decoder and the voice-activity model, then (unless an utterance
-        came first) run half a second of silence through the encoder and one decoder step, so
-        the first utterance pays no one-time cost (audio/warm.py)."""
+        came first) run half a second of silence through the encoder (a short window) and one
+        decoder step, so the first utterance pays no one-time cost (audio/warm.py)."""
         dec = self.decoder()
         speech_spans_s(np.zeros(8000, np.float32), GATE_THRESHOLD)
-        if not self._heard:
-            enc = dec.encode(np.zeros(8000, np.float32), None)
+        if not self._heard:  # a short window: the first utterance must not wait behind a 30 s encoding
+            enc = dec.encode(np.zeros(8000, np.float32), None, window_s=QUICK_WINDOW_S)
             dec.first_token_logprobs(enc)
 
     def load(self):
