@@ -112,13 +112,16 @@ class Service:
         self._view = View(1, scene, image, self._source_evidence())
         self.words = default_words()   # the parser's and the matcher's words (WordNet read in _warm)
         self.sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
-                              words=self.words)
+                              words=self.words, embeddings=options.embeddings)
         self.sentence_ready = threading.Event()
         threading.Thread(target=self._warm, args=(scene,), name="serve-warm", daemon=True).start()
         try:
             from audio import RecogniserError, make_recognisers
 
             self.recognisers = make_recognisers(speech)
+            from audio.warm import warm_in_background
+
+            warm_in_background(self.recognisers)  # the first audio message pays no model load
         except RecogniserError as exc:  # text still works; audio messages get this line
             self.recogniser_error = str(exc)
 
