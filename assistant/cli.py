@@ -13,8 +13,20 @@ import os
 import sys
 from pathlib import Path
 
+from dialogue.engine import DialogueEngine
+from dialogue.grounding.similarity import Similarity, SimilarityError
+from dialogue.lines import LineWriter, one_line, stream_writer
+from dialogue.session import Session, SessionLog
+from perception.language.words import default_words
+
 from assistant.argtypes import OneLineParser
+from assistant.eval_cmd import main as eval_main
 from assistant.options import OptionsError, add_session_arguments, check_one_source, dialogue_options
+from assistant.paths import default_log_path
+from assistant.scene_cmd import main as scene_main
+from assistant.serve import main as serve_main
+from assistant.signals import Stop, stop_on_signals
+from assistant.wiring import AnnotatingChannel, SceneSource, WiringError, make_channel
 
 __all__ = ["main", "build_parser"]
 
@@ -41,8 +53,6 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; every way it ends is a line and an exit status, never a traceback:
     2 for a start-up problem, 128 + the signal for SIGINT/SIGTERM/SIGHUP before a session runs
     (during one they end it like Ctrl-C: the open command gets its result line)."""
-    from assistant.signals import Stop, stop_on_signals
-
     if sys.stderr is None:  # 2>&- : say nothing rather than fail on every message
         sys.stderr = open(os.devnull, "w")
     try:
@@ -77,21 +87,16 @@ def _signal_name(exc: BaseException) -> str:
 def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "eval":
-        from assistant.evaluate import main as eval_main
         return eval_main(argv[1:])
     if argv and argv[0] == "serve":
-        from assistant.serve import main as serve_main
         return serve_main(argv[1:])
     if argv and argv[0] == "scene":
-        from assistant.scene_cmd import main as scene_main
         return scene_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         _check_std_streams(args)
         return _run(args)
     except CliError as exc:
-        from dialogue.lines import one_line
-
         print(f"assistant: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except BrokenPipeError:
@@ -121,8 +126,6 @@ def _silence_stdout() -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from assistant.wiring import SceneSource, WiringError
-
     if args.live and args.recorded:
         raise CliError("expected --live or --recorded, not both")
     if args.annotate and not (args.image or args.camera):
@@ -143,14 +146,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _run_with(args: argparse.Namespace, source, options) -> int:
-    from dialogue.engine import DialogueEngine
-    from dialogue.session import SessionLog
-    from dialogue.grounding.similarity import Similarity, SimilarityError
-    from perception.language.words import default_words
-
-    from assistant.paths import default_log_path
-    from assistant.wiring import AnnotatingChannel, WiringError, make_channel
-
     try:
         scene, image = source.next()
         words = default_words()
@@ -176,8 +171,6 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
     except OSError as exc:
         channel.close()
         raise CliError(f"cannot write the session log {log_path}: {exc.strerror or exc}") from None
-    from dialogue.lines import LineWriter, stream_writer
-
     result_file: LineWriter | None = None
     if args.output:
         try:
@@ -217,11 +210,6 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
 
 def _sessions(source, scene, image, engine, channel, annotate, log, options, sim, on_result, greeting) -> int:
     """One session over a fixed scene; with a camera, one session per command, each on a new frame."""
-    from dialogue.engine import DialogueEngine
-    from dialogue.session import Session
-
-    from assistant.wiring import WiringError
-
     if not source.live:
         Session(scene, channel, engine=engine, log=log, on_result=on_result, greeting=greeting).run()
         return 0

@@ -1,4 +1,4 @@
-"""``assistant eval``: the paper's experiment as a harness.
+"""The paper's experiment as a harness (``assistant eval``, :mod:`assistant.eval_cmd`, runs it).
 
 Every case runs through the same dialogue engine and channel interface as text mode, answered by
 a :class:`~assistant.simuser.SimulatedUser`; several policies run side by side. Success: the
@@ -7,21 +7,22 @@ cannot find it). Questions: the prompts that asked something.
 """
 from __future__ import annotations
 
-import argparse
-import sys
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from dialogue.channel import Channel
-from dialogue.options import POLICIES, DialogueOptions
+from dialogue.engine import DialogueEngine
+from dialogue.grounding.similarity import Similarity
+from dialogue.options import DialogueOptions
+from dialogue.session import Session
+from perception.loaders import load_scene
 from perception.scene import BoxXYWH, SceneGraph, iou
 
 from assistant.channels import ScriptedChannel
 from assistant.simuser import SimulatedUser
-from assistant.suite import CATEGORIES, Case, SuiteError, load_suite
+from assistant.suite import CATEGORIES, Case
 
-__all__ = ["CaseResult", "Evaluation", "evaluate", "main"]
+__all__ = ["CaseResult", "Evaluation", "evaluate", "run_case"]
 
 
 @dataclass(frozen=True)
@@ -109,7 +110,7 @@ class _Scenes:
         ev = self.evidence.get((str(case.source), str(case.image_id)))
         if ev is None:
             return None
-        from perception.vision.second_look import SecondLook
+        from perception.vision.second_look import SecondLook  # heavy (numpy, cv2): photo cases only
 
         return SecondLook(ev, scene, on_scene=on_scene)
 
@@ -124,21 +125,15 @@ class _Scenes:
             return f"missing {case.kind} file {case.source}"
         try:
             if case.image is not None:
-                from perception.vision.image_graph import scene_from_image
+                from perception.vision.camera import read_image  # heavy (numpy, cv2, torch): photo cases only
+                from perception.vision.image_graph import default_detector, scene_from_image
+                from perception.vision.second_look import FrameEvidence
 
                 if self.look is None:
                     return scene_from_image(str(case.image), self.detector)
-                from dataclasses import replace
-
-                from perception.vision.camera import read_image
-                from perception.vision.image_graph import default_detector
-                from perception.vision.second_look import FrameEvidence
-
                 ev = FrameEvidence([read_image(case.image)], self.detector or default_detector(), options=self.look)
                 self.evidence[(str(case.source), str(case.image_id))] = ev
                 return replace(ev.scene(), source=str(case.image), image_id=case.image.stem)
-            from perception.loaders import load_scene
-
             return load_scene(case.source, case.image_id)
         except Exception as exc:  # one line per unusable scene, the run goes on
             return f"cannot build the scene: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
@@ -149,9 +144,6 @@ def run_case(case: Case, scene: SceneGraph, options: DialogueOptions, sim, seed:
              looker_factory: Callable | None = None) -> CaseResult:
     """One case under one policy. ``channel_factory(scripted, seed=seed)`` wraps the simulated
     user's channel (``--spoken``: the seed picks the voice, so a case is heard the same under every policy)."""
-    from dialogue.engine import DialogueEngine
-    from dialogue.session import Session
-
     if case.image is None and case.target is not None and not scene.has(case.target):
         return _skip(case, options.policy, f"target {case.target!r} is not in the scene")
     target_box = case.target_box if case.image is not None else (
@@ -214,10 +206,6 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
              look=None) -> Evaluation:
     """Run every case under every policy. ``detector`` builds photo cases (default: the packaged one);
     ``look`` (:class:`~perception.vision.second_look.LookOptions`) gives photo cases a second look."""
-    from dataclasses import replace
-
-    from dialogue.grounding.similarity import Similarity
-
     base = base or DialogueOptions()
     sim = Similarity(base.similarity_threshold, base.sentence_model or None, base.use_embeddings)
     scenes = _Scenes(detector, look)
@@ -241,125 +229,3 @@ def evaluate(cases: list[Case], policies: list[str], base: DialogueOptions | Non
                 progress(f"[{done}/{total}] {policy:8s} {case.id}: {mark}")
     settings = {**base.as_dict(), "seed": seed, "second_look": look.as_dict() if look is not None else None}
     return Evaluation(results, policies, settings)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="assistant eval", description="Run evaluation suites with a simulated user.")
-    p.add_argument("suites", nargs="+", help="suite files (JSON lines)")
-    p.add_argument("--policy", default="default,paper,ingress",
-                   help=f"comma-separated policies among {', '.join(POLICIES)} (default: all three)")
-    p.add_argument("--scenes", help="base folder for relative scene/image paths (default: each suite's folder)")
-    p.add_argument("--report", default="eval-out/report.json", help="JSON report with every case's transcript")
-    p.add_argument("--plot", default="eval-out/questions_histogram.png", help="histogram PNG of questions per command")
-    p.add_argument("--threshold", type=float, default=0.8)
-    p.add_argument("--max-questions", type=int, default=5)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--category", action="append", help="only cases of this category (repeatable)")
-    p.add_argument("--limit", type=int, help="only the first N cases")
-    p.add_argument("--failures", type=int, default=15, help="failures listed with transcripts on the terminal")
-    p.add_argument("--spoken", action="store_true", help="speak every command and reply with espeak-ng and recognise it")
-    p.add_argument("--score-min", type=float, default=None, help="detector score threshold for photo cases")
-    p.add_argument("--class-score-min", action="append", default=[], metavar="CLASS=SCORE",
-                   help="per-class detector threshold, e.g. 'dining table=0.2' (repeatable)")
-    add_look_arguments(p)
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    from assistant.report import failures_text, markdown_table, write_histogram, write_json
-
-    args = build_parser().parse_args(argv)
-    policies = [p.strip() for p in args.policy.split(",") if p.strip()]
-    bad = [p for p in policies if p not in POLICIES]
-    if bad or not policies:
-        print(f"assistant eval: expected policies among {', '.join(POLICIES)}, got {args.policy!r}", file=sys.stderr)
-        return 2
-    try:
-        cases = [c for s in args.suites for c in load_suite(s, args.scenes)]
-        base = DialogueOptions(similarity_threshold=args.threshold, max_questions=args.max_questions)
-    except (SuiteError, ValueError) as exc:
-        print(f"assistant eval: {exc}", file=sys.stderr)
-        return 2
-    if args.category:
-        cases = [c for c in cases if c.category in args.category]
-    if args.limit:
-        cases = cases[: args.limit]
-    factory = None
-    if args.spoken:
-        try:
-            from assistant.spoken import spoken_channel_factory
-
-            factory = spoken_channel_factory()
-        except Exception as exc:
-            print(f"assistant eval: --spoken is unavailable: {str(exc).splitlines()[0]}", file=sys.stderr)
-            return 2
-    try:
-        detector = _detector(args.score_min, args.class_score_min)
-        look_options(args)
-    except ValueError as exc:
-        print(f"assistant eval: {exc}", file=sys.stderr)
-        return 2
-    t0 = time.monotonic()
-    progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
-    from dialogue.grounding.similarity import SimilarityError
-
-    try:
-        ev = evaluate(cases, policies, base, seed=args.seed, progress=progress, channel_factory=factory,
-                      detector=detector, look=look_options(args))
-    except SimilarityError as exc:
-        print(f"assistant eval: {exc}", file=sys.stderr)
-        return 2
-    ev.settings["spoken"] = bool(args.spoken)
-    ev.settings["detector"] = {"score_min": args.score_min, "class_score_min": args.class_score_min}
-    print(markdown_table(ev))
-    text = failures_text(ev, args.failures)
-    if text:
-        print("\nFailures:\n" + text)
-    try:
-        write_json(ev, args.report)
-        write_histogram(ev, args.plot)
-    except OSError as exc:
-        print(f"assistant eval: {exc}", file=sys.stderr)
-        return 2
-    print(f"\n{len(cases)} case(s) x {len(policies)} polic{'y' if len(policies) == 1 else 'ies'} in "
-          f"{time.monotonic() - t0:.1f} s; report: {args.report}; histogram: {args.plot}")
-    return 0
-
-
-def add_look_arguments(p: argparse.ArgumentParser) -> None:
-    """The second look's options, shared by ``assistant`` and ``assistant eval``."""
-    g = p.add_argument_group("second look (photos and cameras)")
-    g.add_argument("--second-look", choices=("on", "off"), default="on",
-                   help="look again for what a command names: a lower threshold for that class only, tiles (default on)")
-    g.add_argument("--classifier", action="store_true",
-                   help="also classify proposals with the ImageNet classifier for nouns the detector has no class for "
-                        "(off by default: it did not raise success on the photo suite)")
-    g.add_argument("--no-verify", action="store_true",
-                   help="second look: no ImageNet classifier confirming weak peaks of a named class the frame lacks")
-    g.add_argument("--no-tiles", action="store_true", help="no tiles in the second look")
-    g.add_argument("--look-score-min", type=float, default=None, help="second look: threshold for a named class the frame holds (0.1)")
-    g.add_argument("--max-crops", type=int, default=None, help="second look with --classifier: proposals classified per frame (8)")
-
-
-def look_options(args):
-    """LookOptions from the arguments (None with --second-look off); ValueError for bad values."""
-    if getattr(args, "second_look", "on") == "off":
-        return None
-    from perception.vision.second_look import LookOptions
-
-    base = LookOptions()
-    return LookOptions(classifier=bool(args.classifier), verify=not getattr(args, "no_verify", False),
-                       tiles=0 if args.no_tiles else base.tiles,
-                       score_min=base.score_min if args.look_score_min is None else args.look_score_min,
-                       max_crops=base.max_crops if args.max_crops is None else args.max_crops)
-
-
-def _detector(score_min: float | None, class_items: list[str]):
-    if score_min is None and not class_items:
-        return None
-    from perception.vision.detector import CenterNetDetector, DetectorOptions, parse_class_thresholds
-
-    base = DetectorOptions()
-    return CenterNetDetector(options=DetectorOptions(score_min=base.score_min if score_min is None else score_min,
-                                                     class_score_min=parse_class_thresholds(class_items)))

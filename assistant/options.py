@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import argparse
 
-from assistant.argtypes import finite_float, nonneg_int, positive_float, positive_int, unit_float
+from dialogue.options import POLICIES, DialogueOptions
+
+from assistant.argtypes import add_look_arguments, finite_float, nonneg_int, positive_float, positive_int, unit_float
 
 __all__ = ["OptionsError", "add_session_arguments", "dialogue_options", "check_one_source", "SOURCE_OPTIONS"]
 
@@ -26,10 +28,6 @@ def add_session_arguments(p: argparse.ArgumentParser, *, local: bool) -> None:
     """The scene, second-look, grounding and speech options. ``local``: the options of a session
     run in this terminal as well (``--annotate``, ``--live``, ``--recorded``, ``--audio-out``, the
     live end-pointer's timings); the service has no use for them."""
-    from dialogue.options import POLICIES
-
-    from assistant.evaluate import add_look_arguments
-
     src = p.add_argument_group("what it looks at (default: the bundled demo scene)")
     src.add_argument("--scene", help="scene file (project JSON or Visual Genome)")
     src.add_argument("--image-id", help="image id in a scene file holding several images")
@@ -83,8 +81,6 @@ def check_one_source(args: argparse.Namespace) -> None:
 
 def dialogue_options(args: argparse.Namespace):
     """The :class:`~dialogue.options.DialogueOptions` the grounding options say."""
-    from dialogue.options import DialogueOptions
-
     try:
         return DialogueOptions(policy=args.policy, similarity_threshold=args.threshold, max_questions=args.max_questions,
                                sentence_model=args.sentence_model, use_embeddings=not args.lexical)

@@ -81,7 +81,7 @@ _COLOURS = [(200, 120, 40), (60, 160, 60), (60, 60, 200), (160, 60, 160), (40, 1
 
 def write_histogram(ev: Evaluation, path: str | Path, width_px: int = 720, height_px: int = 420) -> None:
     """Share of commands by number of questions asked (0, 1, 2, 3+), one bar colour per policy."""
-    import cv2
+    import cv2  # heavy: only when a histogram is drawn
 
     img = np.full((height_px, width_px, 3), 255, np.uint8)
     left, right, top, bottom = 60, 20, 50, 60

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from assistant.argtypes import OneLineParser, unit_float
+from assistant.wiring import SceneSource, WiringError
 
 __all__ = ["main"]
 
@@ -24,14 +25,13 @@ def main(argv: list[str] | None = None) -> int:
     if (args.image is None) == (args.scene is None):
         print("assistant scene: expected --image FILE or --scene FILE", file=sys.stderr)
         return 2
-    from assistant.wiring import SceneSource, WiringError
-
     args.camera = None
     try:
         scene, image = SceneSource(args).next()
     except WiringError as exc:
         print(f"assistant scene: {exc}", file=sys.stderr)
         return 2
+    # heavy (cv2): after the scene is built
     from perception.vision.annotate import AnnotateError, draw_scene_graph, write_png, write_scene_json
 
     if args.png and image is None:

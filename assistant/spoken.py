@@ -2,6 +2,7 @@
 and passed through the recogniser, so the evaluation shows the cost of speech."""
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -26,8 +27,8 @@ class SpokenChannel:
         self.count = 0
 
     def hear(self, expect: Expectation) -> Utterance | None:
-        from audio import load_wav, synthesise
-        from audio.channels import transcript_utterance
+        from audio import load_wav, synthesise  # heavy (numpy): only once something is heard
+        from audio.channels import transcript_utterance  # heavy (numpy), as above
 
         said = self.inner.hear(expect)
         if said is None or not said.text.strip():
@@ -47,9 +48,7 @@ class SpokenChannel:
 
 def spoken_channel_factory(options=None) -> Callable[[Channel], Channel]:
     """A factory for :func:`assistant.evaluate.evaluate`; loads the recognisers once."""
-    import shutil
-
-    from audio import SpeechOptions, make_recognisers
+    from audio import SpeechOptions, make_recognisers  # heavy (numpy, recognisers): --spoken only
 
     if shutil.which("espeak-ng") is None:
         raise RuntimeError("espeak-ng is not installed (sudo apt-get install espeak-ng, or run scripts/setup.sh)")

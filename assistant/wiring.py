@@ -3,11 +3,17 @@ talks through (text, live voice, recorded audio), plus annotated pictures."""
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from dialogue.channel import Channel, Expectation, Prompt, Utterance
+from perception.loaders import SceneError, load_scene, parse_image_id
 from perception.scene import SceneGraph
+
+from assistant.argtypes import look_options
+from assistant.channels import TextChannel
+from assistant.paths import demo_scene_path
 
 __all__ = ["WiringError", "SceneSource", "AnnotatingChannel", "make_channel", "speech_options"]
 
@@ -33,11 +39,10 @@ class SceneSource:
         if not isinstance(frames, int) or frames < 1:
             raise WiringError(f"--frames: expected at least 1, got {frames}")
         try:
-            from assistant.evaluate import look_options
-
             pixels = args.image is not None or self.live  # a scene file has no use for them (nor for cv2's import)
             self.look = look_options(args) if pixels and hasattr(args, "second_look") else None
             if self.look is not None and (self.look.classifier or self.look.verify):  # a missing model is a start-up line, not a fault later
+                # heavy (torch): only when the classifier is asked for
                 from perception.vision.classifier import ClassifierError, imagenet_wnids, locate_classifier_weights
 
                 try:
@@ -46,8 +51,6 @@ class SceneSource:
                 except ClassifierError as exc:
                     if self.look.classifier:  # asked for by name: an error
                         raise
-                    from dataclasses import replace
-
                     print(f"assistant: weak peaks go unconfirmed ({exc})", file=sys.stderr)
                     self.look = replace(self.look, verify=False)
         except ValueError as exc:
@@ -55,7 +58,7 @@ class SceneSource:
         except RuntimeError as exc:  # ClassifierError
             raise WiringError(str(exc)) from None
         if self.live:
-            from perception.vision.camera import CameraError, ImageError, open_camera
+            from perception.vision.camera import CameraError, ImageError, open_camera  # heavy (cv2): cameras only
 
             try:
                 self.camera = open_camera(args.camera)
@@ -72,9 +75,7 @@ class SceneSource:
         if args.image is not None or self.camera is not None:
             return self._from_pixels()
         if getattr(args, "sgb", None):
-            from perception.importers import SGBImportError, load_sgb
-
-            from perception.loaders import SceneError, parse_image_id
+            from perception.importers import SGBImportError, load_sgb  # heavy (numpy, cv2): SGB files only
 
             try:
                 image_id = parse_image_id(args.image_id)
@@ -86,10 +87,6 @@ class SceneSource:
                                 top_k_rels=args.sgb_top_k), None
             except SGBImportError as exc:
                 raise WiringError(str(exc)) from None
-        from perception.loaders import SceneError, load_scene, parse_image_id
-
-        from assistant.paths import demo_scene_path
-
         try:
             image_id = parse_image_id(args.image_id)
             return load_scene(args.scene if args.scene is not None else demo_scene_path(), image_id), None
@@ -97,8 +94,7 @@ class SceneSource:
             raise WiringError(str(exc)) from None
 
     def _from_pixels(self) -> tuple[SceneGraph, Any]:
-        from dataclasses import replace
-
+        # heavy (numpy, cv2, torch): photos and cameras only
         from perception.vision.camera import CameraError, ImageError, read_image
         from perception.vision.classifier import ClassifierError
         from perception.vision.detector import CenterNetDetector, DetectorError, DetectorOptions, parse_class_thresholds
@@ -159,7 +155,7 @@ class AnnotatingChannel:
 
     def say(self, prompt: Prompt) -> None:
         if self.image is not None and self.scene is not None and prompt.option_ids and not self.broken:
-            from perception.vision.annotate import draw_options
+            from perception.vision.annotate import draw_options  # heavy (cv2): with --annotate only
 
             self.count += 1
             if prompt.option_groups:  # every member of a group option carries that option's number
@@ -174,13 +170,13 @@ class AnnotatingChannel:
     def result(self, object_id) -> None:
         if self.image is None or self.scene is None or self.broken:
             return
-        from perception.vision.annotate import draw_result
+        from perception.vision.annotate import draw_result  # heavy (cv2): with --annotate only
 
         self.count += 1
         self._write(f"result_{self.count:03d}.png", draw_result(self.image, self.scene, object_id))
 
     def _write(self, name: str, picture) -> None:
-        from perception.vision.annotate import AnnotateError, write_png
+        from perception.vision.annotate import AnnotateError, write_png  # heavy (cv2): with --annotate only
 
         try:
             self.written.append(write_png(self.out_dir / name, picture))
@@ -193,7 +189,7 @@ class AnnotatingChannel:
 
 
 def speech_options(args: Any):
-    from audio import SpeechOptions
+    from audio import SpeechOptions  # heavy (numpy): speech modes only; text mode never imports audio
 
     # the live end-pointer's timings are options of a terminal session only (not of ``assistant serve``)
     live = {k: getattr(args, k) for k in ("silence_s", "no_speech_timeout_s") if getattr(args, k, None) is not None}
@@ -206,9 +202,7 @@ def speech_options(args: Any):
 
 
 def make_channel(args: Any) -> Channel:
-    from assistant.channels import TextChannel
-
-    if args.recorded:
+    if args.recorded:  # heavy (numpy, and recognisers): speech modes only
         from audio import RecogniserError, RecordedChannel, ScriptError, make_recognisers
 
         opts = speech_options(args)
@@ -221,7 +215,7 @@ def make_channel(args: Any) -> Channel:
         except OSError as exc:
             raise WiringError(f"cannot write to {out_dir}: {exc.strerror or exc}") from None
     if args.live:
-        from audio import open_live_channel
+        from audio import open_live_channel  # heavy (numpy): speech modes only
 
         return open_live_channel(speech_options(args), TextChannel(), out=sys.stderr)
     return TextChannel()

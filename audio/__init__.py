@@ -5,9 +5,9 @@ Nothing heavy loads at import: models load on first use and are cached per proce
 """
 from audio.channels import LiveChannel, RecordedChannel, ScriptError, open_live_channel, read_script
 from audio.options import SpeechOptions, make_recognisers
-from audio.recognition import (BACKENDS, Hypothesis, Recogniser, RecogniserError, Transcript, locate_model,
-                          make_recogniser)
+from audio.recognition import BACKENDS, locate_model, make_recogniser
 from audio.repair import Repair, repair_for, repair_text
+from audio.transcript import Hypothesis, Recogniser, RecogniserError, Transcript
 from audio.tts import Speaker, TTSError, synthesise
 from audio.wav import AudioError, load_wav, to_mono_16k
 

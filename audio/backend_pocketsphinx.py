@@ -4,7 +4,6 @@ rejected, so "the" or "third" alone give "").
 """
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
@@ -12,32 +11,25 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from audio.recognition import Hypothesis, RecogniserError, Transcript, reply_phrases
+from audio.biasing import reply_phrases
 from audio.text import normalise_transcript
+from audio.transcript import Hypothesis, ModelCache, Transcript
 from audio.vad import speech_spans_s
 from audio.wav import pad_silence
 
 __all__ = ["PocketsphinxRecogniser", "jsgf_grammar", "nbest_hypotheses"]
 
-_DECODERS: dict[str, object] = {}
-_LOCK = threading.Lock()
+_DECODERS = ModelCache("pocketsphinx", "pocketsphinx")   # its lock also serialises decoding
+_LOCK = _DECODERS.lock
 
 
 def _load(path: Path):
-    key = str(path)
-    with _LOCK:
-        if key not in _DECODERS:
-            try:
-                from pocketsphinx import Decoder
-            except ImportError:
-                raise RecogniserError("pocketsphinx backend needs pocketsphinx: pip install pocketsphinx") from None
-            try:
-                _DECODERS[key] = Decoder(hmm=str(path / "en-us"), lm=str(path / "en-us.lm.bin"),
-                                         dict=str(path / "cmudict-en-us.dict"), loglevel="FATAL")
-            except Exception as exc:
-                first = (str(exc).splitlines() or [type(exc).__name__])[0]
-                raise RecogniserError(f"expected a pocketsphinx model in {path}, got: {first}") from None
-        return _DECODERS[key]
+    def build():
+        from pocketsphinx import Decoder  # heavy (a native library): loaded with the first model
+        return Decoder(hmm=str(path / "en-us"), lm=str(path / "en-us.lm.bin"),
+                       dict=str(path / "cmudict-en-us.dict"), loglevel="FATAL")
+
+    return _DECODERS.get(str(path), build, lambda first: f"expected a pocketsphinx model in {path}, got: {first}")
 
 
 def _jsgf_token(word: str) -> str:

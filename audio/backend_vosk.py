@@ -6,7 +6,6 @@ dynamic graph, i.e. the small models); an "[unk]" or partial result counts as no
 from __future__ import annotations
 
 import json
-import threading
 import time
 from pathlib import Path
 
@@ -14,33 +13,25 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from audio.recognition import Hypothesis, RecogniserError, Transcript, merged_hypotheses, reply_phrases
+from audio.biasing import reply_phrases
 from audio.text import normalise_transcript
+from audio.transcript import Hypothesis, ModelCache, Transcript, merged_hypotheses
 from audio.vad import speech_spans_s
 from audio.wav import pad_silence
 
 __all__ = ["VoskRecogniser", "vosk_grammar", "vosk_hypotheses"]
 
-_MODELS: dict[str, object] = {}
+_MODELS = ModelCache("vosk", "vosk")
 N_BEST = 5
-_LOCK = threading.Lock()
 
 
 def _load(path: Path):
-    key = str(path)
-    with _LOCK:
-        if key not in _MODELS:
-            try:
-                import vosk
-            except ImportError:
-                raise RecogniserError("vosk backend needs vosk: pip install vosk") from None
-            vosk.SetLogLevel(-1)
-            try:
-                _MODELS[key] = vosk.Model(str(path))
-            except Exception as exc:
-                first = (str(exc).splitlines() or [type(exc).__name__])[0]
-                raise RecogniserError(f"expected a vosk model directory, got {path} ({first})") from None
-        return _MODELS[key]
+    def build():
+        import vosk  # heavy (Kaldi): loaded with the first model
+        vosk.SetLogLevel(-1)
+        return vosk.Model(str(path))
+
+    return _MODELS.get(str(path), build, lambda first: f"expected a vosk model directory, got {path} ({first})")
 
 
 def vosk_grammar(phrases) -> str:
@@ -68,7 +59,7 @@ class VoskRecogniser:
         if not speech_spans_s(padded):
             return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
                               rejected="no speech" if a.size else None)
-        from vosk import KaldiRecognizer
+        from vosk import KaldiRecognizer  # heavy (Kaldi): already loaded with the model
 
         phrases = reply_phrases(expect) if expect.kind == "reply" else ()
         grammar = vosk_grammar(phrases) if phrases else None

@@ -15,7 +15,6 @@ same way (audio/rescoring.py).
 """
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
@@ -23,17 +22,17 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from audio.recognition import (Hypothesis, RecogniserError, Transcript, answer_phrases, command_words, merged_hypotheses,
-                          reply_phrases, shares)
+from audio.biasing import answer_phrases, command_words, reply_phrases
 from audio.rescoring import rescored
 from audio.text import HALLUCINATIONS, normalise_transcript
+from audio.transcript import Hypothesis, ModelCache, Transcript, merged_hypotheses, shares
 from audio.vad import GATE_THRESHOLD, speech_spans_s
 from audio.wav import pad_silence
+from audio.whisper_decode import WhisperDecoder, surface_form
 
 __all__ = ["WhisperRecogniser", "whisper_prompt", "score_answers", "beam_hypotheses", "words_first"]
 
-_MODELS: dict[tuple[str, int], object] = {}
-_LOCK = threading.Lock()
+_MODELS = ModelCache("whisper", "faster-whisper")
 
 REPLY_MAX_TOKENS = 12
 COMMAND_MAX_TOKENS = 48
@@ -53,20 +52,12 @@ _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "by
 
 
 def _load(path: Path, cpu_threads: int):
-    key = (str(path), int(cpu_threads))
-    with _LOCK:
-        if key not in _MODELS:
-            try:
-                from faster_whisper import WhisperModel
-            except ImportError:
-                raise RecogniserError("whisper backend needs faster-whisper: pip install faster-whisper") from None
-            try:
-                _MODELS[key] = WhisperModel(str(path), device="cpu", compute_type="int8",
-                                            cpu_threads=cpu_threads)
-            except Exception as exc:
-                first = (str(exc).splitlines() or [type(exc).__name__])[0]
-                raise RecogniserError(f"expected a loadable whisper model in {path}, got: {first}") from None
-        return _MODELS[key]
+    def build():
+        from faster_whisper import WhisperModel  # heavy (CTranslate2): loaded with the first model
+        return WhisperModel(str(path), device="cpu", compute_type="int8", cpu_threads=cpu_threads)
+
+    return _MODELS.get((str(path), int(cpu_threads)), build,
+                       lambda first: f"expected a loadable whisper model in {path}, got: {first}")
 
 
 def whisper_prompt(expect: Expectation) -> tuple[str | None, int]:
@@ -117,7 +108,6 @@ class WhisperRecogniser:
 
     def decoder(self):
         if self._decoder is None:
-            from audio.whisper_decode import WhisperDecoder
             self._decoder = WhisperDecoder(self.load())
         return self._decoder
 
@@ -237,7 +227,6 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open transcription is itself an answer; OFF_TOPIC_MARGIN when it is short and shares no word
     with any answer); otherwise the open transcription stands. Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
-    from audio.whisper_decode import surface_form
 
     first = dec.first_token_logprobs(enc)
     tokens = {a: dec.tok.encode(surface_form(a)) for a in answers}

@@ -8,6 +8,7 @@ recogniser's normalised words before repair), ``repairs``, ``duration_s`` and ``
 from __future__ import annotations
 
 import json
+import queue
 import sys
 import time
 from collections import deque
@@ -15,14 +16,17 @@ from pathlib import Path
 from typing import Callable, Iterator, TextIO
 
 import numpy as np
+import yaml
 
 from dialogue.channel import Channel, Expectation, Prompt, Utterance
+from dialogue.lines import LineWriter, one_line
 
 from audio.options import SpeechOptions, make_recognisers
-from audio.recognition import Recogniser, RecogniserError, Transcript
+from audio.transcript import Recogniser, RecogniserError, Transcript
 from audio.repair import repair_for, repair_options_for
 from audio.tts import Speaker
-from audio.wav import AudioError, load_wav
+from audio.vad import Endpointer
+from audio.wav import AudioError, load_wav, to_mono_16k
 
 __all__ = ["RecordedChannel", "LiveChannel", "open_live_channel", "read_script", "ScriptError", "transcript_utterance",
            "readings"]
@@ -60,7 +64,6 @@ def read_script(script: str | Path) -> list[Path]:
     text = p.read_text(encoding="utf-8", errors="replace")
     try:
         if p.suffix.lower() in (".yaml", ".yml"):
-            import yaml
             data = yaml.safe_load(text)
         elif p.suffix.lower() == ".json":
             data = json.loads(text)
@@ -124,8 +127,6 @@ class _Log:
     """JSON-lines transcript, one object per line, written whole (a full disk is said once)."""
 
     def __init__(self, path: Path | None) -> None:
-        from dialogue.lines import LineWriter
-
         self.path = path
         self._out = LineWriter(path, name=f"the transcript {path}") if path is not None else None
 
@@ -175,8 +176,6 @@ class RecordedChannel:
         self.ended = why
         self.log.write(event="error" if error else "end", reason=why)
         if error:
-            from dialogue.lines import one_line
-
             print(one_line(why), file=self.err if self.err is not None else sys.stderr)
 
     def _skip(self, why: str) -> None:
@@ -231,9 +230,7 @@ BlockSource = Callable[[], Iterator[np.ndarray]]
 
 def _microphone(options: SpeechOptions) -> BlockSource:
     def blocks() -> Iterator[np.ndarray]:
-        import queue
-
-        import sounddevice as sd
+        import sounddevice as sd  # heavy (PortAudio): only when a microphone opens
 
         q: queue.Queue = queue.Queue()
         with sd.InputStream(samplerate=options.sample_rate_hz, channels=1, dtype="float32",
@@ -263,13 +260,10 @@ class LiveChannel:
     def _endpointer(self):
         if self._endpointer_factory is not None:
             return self._endpointer_factory()
-        from audio.vad import Endpointer
         return Endpointer(silence_s=self.options.silence_s)
 
     def record(self) -> tuple[np.ndarray | None, bool]:
         """(16 kHz samples of one utterance, timed_out); (None, False) on Ctrl-C."""
-        from audio.wav import to_mono_16k
-
         rate = self.options.sample_rate_hz
         ep = self._endpointer()
         pre: deque = deque(maxlen=max(1, int(0.3 * rate / 512)))   # keep the onset
@@ -332,7 +326,7 @@ class LiveChannel:
 
 def _no_input_reason() -> str | None:
     try:
-        import sounddevice as sd
+        import sounddevice as sd  # heavy (PortAudio), and it fails where there is none: the reason is said
     except (ImportError, OSError) as exc:
         return f"no PortAudio ({(str(exc).splitlines() or ['?'])[0]}; sudo apt-get install libportaudio2)"
     try:

@@ -4,7 +4,8 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from audio.recognition import BACKENDS, VOSK_MODEL_ENV, Recogniser, RecogniserError, make_recogniser
+from audio.recognition import BACKENDS, VOSK_MODEL_ENV, make_recogniser
+from audio.transcript import Recogniser, RecogniserError
 
 __all__ = ["SpeechOptions", "make_recognisers"]
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 
-from audio.recognition import Hypothesis
 from audio.repair import PROTECTED_WORDS, edit_distance, phonetic_key
 from audio.text import normalise_transcript
+from audio.transcript import Hypothesis
 
 __all__ = ["unknown_words", "scene_variants", "rescored", "JOINING_WORDS"]
 

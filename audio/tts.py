@@ -17,6 +17,9 @@ import tempfile
 from pathlib import Path
 from typing import TextIO
 
+import pyttsx3
+import soundfile as sf
+
 __all__ = ["Speaker", "TTSError", "synthesise", "espeak_available", "SYNTH_VOICES"]
 
 # espeak-ng voices for synthetic test speech: two accents, each also with a variant.
@@ -97,7 +100,6 @@ class Speaker:
     def _engine_or_none(self):
         if self._engine is None and self.unavailable is None:
             try:
-                import pyttsx3
                 engine = pyttsx3.init("espeak")
                 if self.voice:
                     vid = _find_voice(engine, self.voice)
@@ -166,8 +168,7 @@ class Speaker:
 
     def _play(self, wav: Path) -> bool:
         try:
-            import sounddevice as sd
-            import soundfile as sf
+            import sounddevice as sd  # heavy (PortAudio): only when a prompt is played
             data, rate = sf.read(str(wav), dtype="float32")
             sd.play(data, rate)
             sd.wait()                      # block: never listen while speaking

@@ -20,7 +20,7 @@ GATE_THRESHOLD = 0.25          # measured: misses <1% of tightly cut human digit
 def speech_spans_s(samples_16k: np.ndarray, threshold: float = GATE_THRESHOLD,
                    min_speech_ms: int = 100) -> list[tuple[float, float]]:
     """(start_s, end_s) of each speech span in a clip; [] when there is none."""
-    from faster_whisper.vad import VadOptions, get_speech_timestamps
+    from faster_whisper.vad import VadOptions, get_speech_timestamps  # heavy (faster-whisper): on first clip
 
     a = np.asarray(samples_16k, dtype=np.float32)
     if a.size < FRAME_SAMPLES:
@@ -35,7 +35,7 @@ def has_speech(samples_16k: np.ndarray, threshold: float = GATE_THRESHOLD) -> bo
 
 @lru_cache(maxsize=1)
 def _model():
-    from faster_whisper.vad import get_vad_model
+    from faster_whisper.vad import get_vad_model  # heavy (faster-whisper): on first clip
     return get_vad_model()
 
 

@@ -5,11 +5,13 @@ that is not a readable WAV raises :class:`AudioError` with one line naming the f
 """
 from __future__ import annotations
 
+import stat
 from fractions import Fraction
 from math import gcd
 from pathlib import Path
 
 import numpy as np
+import soundfile as sf
 
 __all__ = ["AudioError", "TARGET_RATE_HZ", "MIN_RATE_HZ", "MAX_RATE_HZ", "MAX_DURATION_S", "load_wav", "to_mono_16k", "write_wav", "pad_silence"]
 
@@ -50,8 +52,6 @@ def load_wav(path: str | Path) -> np.ndarray:
     Raises :class:`AudioError` ("expected a WAV file, got ... : <path>") for a missing, empty,
     truncated or non-WAV file, and for one with no samples.
     """
-    import soundfile as sf
-
     p = Path(path)
     try:
         if "\x00" in str(p):
@@ -101,8 +101,6 @@ def resample_factors(rate_hz: int) -> tuple[int, int]:
 
 
 def _regular(p: Path) -> bool:
-    import stat
-
     try:
         return stat.S_ISREG(p.stat().st_mode)
     except OSError:
@@ -146,7 +144,7 @@ def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
     elif a.ndim != 1:
         raise AudioError(f"expected 1-D or 2-D samples, got shape {a.shape}")
     if rate_hz != TARGET_RATE_HZ and a.size:
-        from scipy.signal import resample_poly
+        from scipy.signal import resample_poly  # heavy (scipy, seconds cold): only to resample
 
         up, down = resample_factors(int(rate_hz))
         a = resample_poly(a, up, down).astype(np.float32)
@@ -166,8 +164,6 @@ def pad_silence(samples: np.ndarray, pad_s: float = 0.3, rate_hz: int = TARGET_R
 def write_wav(path: str | Path, samples: np.ndarray, rate_hz: int = TARGET_RATE_HZ,
               subtype: str = "PCM_16") -> Path:
     """Write float samples in [-1, 1] (or an integer array) as a WAV file; returns the path."""
-    import soundfile as sf
-
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     sf.write(str(p), np.asarray(samples), int(rate_hz), subtype=subtype, format="WAV")

@@ -37,7 +37,7 @@ class WhisperDecoder:
     """Low-level decoding on a loaded ``faster_whisper.WhisperModel``."""
 
     def __init__(self, model) -> None:
-        from faster_whisper.tokenizer import Tokenizer
+        from faster_whisper.tokenizer import Tokenizer  # heavy (faster-whisper): with the model
         from faster_whisper.transcribe import get_suppressed_tokens
 
         self.model = model
@@ -46,7 +46,7 @@ class WhisperDecoder:
         self._first: dict[str, int] = {}
 
     def encode(self, samples_16k: np.ndarray, prompt: str | None) -> Encoded:
-        from faster_whisper.audio import pad_or_trim
+        from faster_whisper.audio import pad_or_trim  # heavy (faster-whisper): with the model
 
         feats = self.model.feature_extractor(np.asarray(samples_16k, dtype=np.float32))[..., :-1]
         n_frames = int(feats.shape[-1])

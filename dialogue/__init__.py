@@ -3,8 +3,8 @@ Algorithms 1-3 and the project's own), understanding replies, the dialogue state
 from dialogue.channel import Channel, Expectation, Prompt, Utterance
 from dialogue.engine import DialogueEngine, State, Turn
 from dialogue.events import Event
-from dialogue.options import POLICIES, DialogueOptions
-from dialogue.policy import Move, Policy, PolicyName, Progress, register_policy
+from dialogue.options import POLICIES, DialogueOptions, PolicyName, register_policy
+from dialogue.policy import Move, Policy, Progress
 from dialogue.result import GroundingResult
 from dialogue.session import Session, SessionLog, SessionReport
 from dialogue.grounding.similarity import Similarity, SimilarityError

@@ -31,8 +31,8 @@ from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked
                       readings_of, separate_nouns, still_believed, typed_belief)
 from dialogue.honest import unknown_noun_text
 from dialogue.lines import log_text, valid_text
-from dialogue.options import DialogueOptions
-from dialogue.policy import Move, Progress, make_policy
+from dialogue.options import DialogueOptions, make_policy
+from dialogue.policy import Move, Progress
 from dialogue.result import GroundingResult
 from dialogue.grounding.similarity import Similarity, SimilarityError
 from dialogue.understanding import Reading, understand

@@ -1,13 +1,19 @@
-"""Options of the dialogue, in one frozen dataclass that every result echoes."""
+"""Options of the dialogue, in one frozen dataclass that every result echoes, and the policies
+its ``policy`` may name: the built-in names are :data:`PolicyName`; :func:`make_policy` imports
+``dialogue.policies.<name>`` and builds its ``POLICY``, so adding a policy is one new module plus
+its name in :data:`PolicyName`. :func:`register_policy` adds one at run time (a plug-in, a test).
+"""
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import get_args
+from importlib import import_module
+from typing import Callable, Literal, get_args
 
-from dialogue.policy import PolicyName, policy_names
+from dialogue.policy import Policy
 
-__all__ = ["DialogueOptions", "POLICIES"]
+__all__ = ["DialogueOptions", "POLICIES", "PolicyName", "register_policy", "make_policy", "policy_names"]
 
+PolicyName = Literal["default", "paper", "ingress"]
 POLICIES: tuple[str, ...] = get_args(PolicyName)  # the built-in policies
 
 
@@ -15,7 +21,7 @@ POLICIES: tuple[str, ...] = get_args(PolicyName)  # the built-in policies
 class DialogueOptions:
     """``policy``: ``default`` (the project's), ``paper`` (Algorithms 1-3 as written),
     ``ingress`` (rank by similarity, offer one candidate at a time), or one registered with
-    :func:`dialogue.policy.register_policy`; options of one policy alone live with its class.
+    :func:`register_policy`; options of one policy alone live with its class.
     ``similarity_threshold``: Sentence-BERT cosine for a match (the paper's 0.8).
     ``max_questions``: questions per command before it ends as not grounded.
     ``max_options``: options in one choice question. ``duplicate_iou``: boxes this close with the
@@ -42,3 +48,29 @@ class DialogueOptions:
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+PolicyFactory = Callable[[DialogueOptions], Policy]
+_REGISTERED: dict[str, PolicyFactory] = {}
+
+
+def register_policy(name: str, factory: PolicyFactory) -> None:
+    """Make ``DialogueOptions(policy=name)`` build its policy with ``factory(options)``."""
+    if not name or not isinstance(name, str):
+        raise ValueError(f"expected a policy name, got {name!r}")
+    _REGISTERED[name] = factory
+
+
+def policy_names() -> tuple[str, ...]:
+    """The built-in policies, then those registered at run time."""
+    return (*POLICIES, *(n for n in _REGISTERED if n not in POLICIES))
+
+
+def make_policy(options: DialogueOptions) -> Policy:
+    """The policy ``options.policy`` names (the built-in module is imported on first use)."""
+    name = options.policy
+    if name in _REGISTERED:
+        return _REGISTERED[name](options)
+    if name in POLICIES:
+        return import_module(f"dialogue.policies.{name}").POLICY(options)
+    raise ValueError(f"expected a policy among {', '.join(policy_names())}, got {name!r}")

@@ -1,29 +1,22 @@
 """The policy interface: how a command is matched, what to do next, how answers are read.
 
-A policy is one class behind :class:`Policy` (``dialogue/policies/<name>.py``). The built-in
-names are :data:`PolicyName`; ``make_policy`` imports ``dialogue.policies.<name>`` and builds its
-``POLICY``, so adding a policy is one new module plus its name in :data:`PolicyName`.
-:func:`register_policy` adds one at run time (a plug-in, a test).
+A policy is one class behind :class:`Policy` (``dialogue/policies/<name>.py``); which policies
+exist by name, and how one is built from the options, is :mod:`dialogue.options` (the options
+name the policy, so they own the list of names). This module imports no options.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import import_module
-from typing import TYPE_CHECKING, Callable, Literal, Protocol, get_args, runtime_checkable
+from typing import Literal, Protocol, runtime_checkable
 
 from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 
 from dialogue.asking import Option
 from dialogue.grounding.candidates import Candidate, MatchResult
+from dialogue.grounding.similarity import Similarity
 
-if TYPE_CHECKING:  # pragma: no cover - typing only (options imports this module)
-    from dialogue.options import DialogueOptions
-    from dialogue.grounding.similarity import Similarity
-
-__all__ = ["PolicyName", "Move", "Progress", "Policy", "register_policy", "make_policy", "policy_names"]
-
-PolicyName = Literal["default", "paper", "ingress"]
+__all__ = ["Move", "Progress", "Policy"]
 
 
 @dataclass(frozen=True)
@@ -81,28 +74,3 @@ class Policy(Protocol):
     def widen(self, match: MatchResult, rejected: frozenset[ObjectId]) -> list[Candidate] | None:
         """The next tier to offer once every candidate was turned down; None when there is none."""
         ...
-
-
-PolicyFactory = Callable[["DialogueOptions"], Policy]
-_REGISTERED: dict[str, PolicyFactory] = {}
-
-
-def register_policy(name: str, factory: PolicyFactory) -> None:
-    """Make ``DialogueOptions(policy=name)`` build its policy with ``factory(options)``."""
-    if not name or not isinstance(name, str):
-        raise ValueError(f"expected a policy name, got {name!r}")
-    _REGISTERED[name] = factory
-
-
-def policy_names() -> tuple[str, ...]:
-    """The built-in policies, then those registered at run time."""
-    return (*get_args(PolicyName), *(n for n in _REGISTERED if n not in get_args(PolicyName)))
-
-
-def make_policy(options: DialogueOptions) -> Policy:
-    name = options.policy
-    if name in _REGISTERED:
-        return _REGISTERED[name](options)
-    if name in get_args(PolicyName):
-        return import_module(f"dialogue.policies.{name}").POLICY(options)
-    raise ValueError(f"expected a policy among {', '.join(policy_names())}, got {name!r}")

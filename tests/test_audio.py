@@ -14,7 +14,8 @@ from audio import (AudioError, RecordedChannel, RecogniserError, SpeechOptions, 
 from audio.backend_pocketsphinx import jsgf_grammar
 from audio.backend_vosk import vosk_grammar
 from audio.channels import LiveChannel, read_script
-from audio.recognition import Transcript, bias_words
+from audio.biasing import bias_words
+from audio.transcript import Transcript
 from audio.repair import phonetic_key, repair_for
 from audio.text import is_hallucination, normalise_transcript
 from audio.vad import Endpointer
@@ -191,7 +192,7 @@ def test_vosk_location_errors(tmp_path, monkeypatch):
 
 def test_vosk_grammar():
     e = Expectation("reply", replies=("Yes", "no", "the 2nd one", "2"), options=("the red cup",))
-    from audio.recognition import reply_phrases
+    from audio.biasing import reply_phrases
     assert json.loads(vosk_grammar(reply_phrases(e))) == ["yes", "no", "the second one", "two", "the red cup", "[unk]"]
 
 

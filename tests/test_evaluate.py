@@ -8,7 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
-from assistant.evaluate import evaluate, main as eval_main, run_case
+from assistant.eval_cmd import main as eval_main
+from assistant.evaluate import evaluate, run_case
 from assistant.simuser import SimulatedUser
 from assistant.suite import SuiteError, load_suite
 from conftest import SHARED, make_scene, need_shared

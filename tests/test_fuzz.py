@@ -265,7 +265,7 @@ def test_any_recorded_script_runs_or_is_one_line(scratch, entries, suffix, wav):
 
     class NoSpeech:  # the recogniser is not what is fuzzed here: a WAV that loads is "heard" as nothing
         def transcribe(self, samples, expect):
-            from audio.recognition import Transcript
+            from audio.transcript import Transcript
 
             assert np.isfinite(samples).all()
             return Transcript(text="", raw_text="", backend="none", latency_s=0.0, duration_s=len(samples) / 16000)

@@ -4,9 +4,9 @@ from __future__ import annotations
 from conftest import make_scene
 from dialogue.asking import find_relation, phrase_options
 from dialogue.grounding.matching import match_default
-from dialogue.options import DialogueOptions
+from dialogue.options import DialogueOptions, make_policy
 from dialogue.policies.paper import match_object, match_paper
-from dialogue.policy import Progress, make_policy
+from dialogue.policy import Progress
 from perception.language.parser import parse
 
 

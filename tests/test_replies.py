@@ -136,7 +136,7 @@ CUPS = ("the green cup on the table", "the white cup next to the laptop", "the r
 
 def _understand(text, question, demo, sim, parse_fn=parse):
     from dialogue.options import DialogueOptions
-    from dialogue.policy import make_policy
+    from dialogue.options import make_policy
     from dialogue.understanding import understand
 
     return understand(text, question, demo, parse=parse_fn, sim=sim, policy=make_policy(DialogueOptions()))

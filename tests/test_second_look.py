@@ -139,7 +139,7 @@ def test_look_options_are_checked():
     assert LookOptions().as_dict()["classifier"] is False and LookOptions().verify is True
     import argparse
 
-    from assistant.evaluate import add_look_arguments, look_options
+    from assistant.argtypes import add_look_arguments, look_options
 
     ap = argparse.ArgumentParser()
     add_look_arguments(ap)

@@ -378,7 +378,8 @@ def test_a_fault_inside_the_engine_is_logged_and_the_session_goes_on(engine_for,
 # --- policies behind one interface -------------------------------------------------------------
 def test_a_fourth_policy_is_one_class_and_one_registry_line(run_session, demo):
     from dialogue.policies.default import DefaultPolicy
-    from dialogue.policy import Move, register_policy
+    from dialogue.options import register_policy
+    from dialogue.policy import Move
 
     class FirstFit(DefaultPolicy):
         """Never asks: hands over the best candidate (a toy)."""
@@ -396,8 +397,8 @@ def test_a_fourth_policy_is_one_class_and_one_registry_line(run_session, demo):
 def test_the_built_in_policies_are_the_literal_and_unknown_names_are_refused():
     from typing import get_args
 
-    from dialogue.options import POLICIES, DialogueOptions
-    from dialogue.policy import Policy, PolicyName, make_policy
+    from dialogue.options import POLICIES, DialogueOptions, PolicyName, make_policy
+    from dialogue.policy import Policy
 
     assert POLICIES == get_args(PolicyName) == ("default", "paper", "ingress")
     for name in POLICIES:
