@@ -2,10 +2,13 @@
 
 The flow is declared in two tables: :data:`TRANSITIONS` (the ``transitions`` machine over
 :class:`State`, which also opens and closes the command in progress, so the machine's model is the
-one source of truth for both) and :data:`ON_READING` (what each reading of an utterance does, by
-whether a question is open). :class:`DialogueEngine` wraps them in typed methods. The engine is
-pure: it takes utterances and returns a :class:`Turn` (prompts to say, events to log, what to
-expect next, a result when a command ends).
+one source of truth for both) and :data:`~dialogue.replies.REPLY_KINDS` (each kind of reply: how it
+is said, its transition and its :class:`~dialogue.replies.Handler`, run here by :data:`HANDLERS`).
+:class:`DialogueEngine` wraps them in typed methods. The engine is pure: it takes utterances and
+returns a :class:`Turn` (prompts to say, events to log, what to expect next, a result when a
+command ends). Each utterance is read once (:func:`~dialogue.understanding.understand`: its
+parse, and that of every reading of speech, travel in the :class:`Reading`); the engine never
+parses, and it places a description among the options with the policy before it is handled.
 
 A command rests in ``grounded``, ``not_found`` or ``cancelled`` once it ends, until the next
 command; ``grounding`` is the engine deciding (matching or taking an answer) within one turn.
@@ -19,6 +22,7 @@ from transitions import Machine
 
 from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
+from perception.language.parser import parse as default_parse
 from perception.language.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
 
 from dialogue.asking import describe
@@ -26,18 +30,19 @@ from dialogue.grounding.candidates import drop, narrow_to
 from dialogue.channel import Expectation, Prompt, Utterance
 from dialogue.events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
-from dialogue.flow import ON_READING, TRANSITIONS, CommandInProgress, MachineModel, State, Turn, ask_kind, question_prompt
+from dialogue.flow import TRANSITIONS, CommandInProgress, MachineModel, State, Trigger, Turn, ask_kind, question_prompt
 from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, likely_first,
-                      readings_of, separate_nouns, still_believed, typed_belief)
+                              separate_nouns, still_believed, typed_belief)
 from dialogue.honest import unknown_noun_text
 from dialogue.lines import log_text, valid_text
 from dialogue.options import DialogueOptions, make_policy
 from dialogue.policy import Move, Progress
 from dialogue.result import GroundingResult
 from dialogue.grounding.similarity import Similarity, SimilarityError
-from dialogue.understanding import Reading, understand
+from dialogue.replies import CORRECTION, DESCRIPTION, REPLY_KINDS, Handler, ReplyKind
+from dialogue.understanding import Alternative, Reading, placed, understand
 
-__all__ = ["State", "TRANSITIONS", "ON_READING", "Event", "Turn", "DialogueEngine"]
+__all__ = ["State", "TRANSITIONS", "HANDLERS", "Event", "Turn", "DialogueEngine"]
 
 
 _STILL_UNSURE = "I'm sorry, I still don't know which one you mean."
@@ -47,26 +52,23 @@ class DialogueEngine:
     """Pure dialogue core over one scene. ``parse`` is the language parser; ``warm_now=False``
     embeds the scene's labels on the first command instead of now (while the model loads).
     ``looker`` (a :class:`perception.vision.second_look.SceneLooker`) is asked to look again for what each
-    command names before it is matched; what it adds is logged as a ``looked_again`` event."""
+    command names before it is matched; what it adds is logged as a ``looked_again`` event. ``replies``:
+    the reply table (:data:`~dialogue.replies.REPLY_KINDS`, or one with kinds of its own)."""
 
     def __init__(self, scene: SceneGraph, options: DialogueOptions | None = None, sim: Similarity | None = None,
                  parse: Callable[[str], LanguageGraph] | None = None, warm_now: bool = True,
-                 looker=None) -> None:
-        if parse is None:
-            from perception.language.parser import parse as default_parse
-            parse = default_parse
+                 looker=None, replies: tuple[ReplyKind, ...] = REPLY_KINDS) -> None:
         self.scene = scene
         self.options = options or DialogueOptions()
         self.sim = sim or Similarity(self.options.similarity_threshold, self.options.sentence_model or None,
                                      self.options.use_embeddings)
-        self.parse = parse
+        self.parse = parse if parse is not None else default_parse
+        self.replies = replies
         self.policy = make_policy(self.options)
         self._model = MachineModel()
         self._machine = Machine(model=self._model, states=State, transitions=TRANSITIONS,
                                 initial=State.WAITING_COMMAND, auto_transitions=False)
         self._cold = True
-        self._spoken = False
-        self._utterance: Utterance | None = None
         self.looker = looker
         self._unknown: frozenset[str] = frozenset()
         if warm_now:
@@ -84,7 +86,7 @@ class DialogueEngine:
     def state(self) -> State:
         return self._model.state
 
-    def _fire(self, trigger: str, *args: object) -> None:
+    def _fire(self, trigger: Trigger, *args: object) -> None:
         getattr(self._model, "trigger")(trigger, *args)
 
     @property
@@ -139,22 +141,36 @@ class DialogueEngine:
         if utterance is None:
             return self._end("end of input", [])
         text = " ".join(valid_text(utterance.text).split())
-        self._spoken = utterance.source == "speech"
-        self._utterance = utterance
         heard = Heard(log_text(text), utterance.source, self.state.value, utterance.heard_text, tuple(utterance.repairs))
         if len(text) > 1000:  # a command gets its result line; an answer leaves the question open
             return self._turn([heard, NotUnderstood("too long", length=len(text))],
                               Prompt("That was too long for me. Please say it in a few words.", "hint"),
                               result=None if self._open_question else self._unheard_result("not_understood", text))
         question = self._open_question
-        reading = understand(text, question, self.scene, parse=self.parse, sim=self.sim, policy=self.policy,
-                             spoken=self._spoken)
+        reading = understand(text, question, self.scene, parse=self.parse, sim=self.sim,
+                             spoken=utterance.source == "speech", alternatives=utterance.alternatives,
+                             confidence=utterance.confidence, kinds=self.replies)
         events: list[Event] = [heard]
-        if question is not None:
+        if question is None:
+            handler = reading.reply.unasked
+        else:
+            reading = self._placed(reading, question)
             form = reading.form
             events.append(Replied(form.kind if form else reading.kind, form.index if form else None, text, reading.kind))
-        handler: Callable[[list[Event], Reading], Turn] = getattr(self, ON_READING[question is not None][reading.kind])
-        return handler(events, reading)
+            handler = reading.reply.handle
+            if handler is not None and reading.reply.trigger is not None:
+                self._fire(reading.reply.trigger)
+        if handler is None:
+            raise RuntimeError(f"no handler for a {reading.kind!r} reading "
+                               f"{'with a question open' if question else 'with no question open'}")
+        return HANDLERS[handler](self, events, reading)
+
+    def _placed(self, reading: Reading, question: Move) -> Reading:
+        """A description among the options, placed by the policy (the reading itself is pure)."""
+        if reading.reply is not DESCRIPTION or reading.graph is None:
+            return reading
+        return placed(reading, question, self.policy.describe_among(reading.graph, list(reading.among), self.scene,
+                                                                      self.sim))
 
     # --- readings with no question open -------------------------------------------------------
     def _quit(self, events: list[Event], reading: Reading) -> Turn:
@@ -180,14 +196,14 @@ class DialogueEngine:
     def _start_command(self, events: list[Event], reading: Reading) -> Turn:
         self._warm()
         text, graph, result, belief = reading.text, reading.graph, None, None
-        readings = readings_of(self._utterance)
-        if readings:  # several readings of speech: go on with the one the scene fits best
-            top = text
-            belief, text, graph, result = choose_reading(readings, text, self._command_graph,
-                                                         lambda g: self.policy.match(g, self.scene, self.sim))
-            if text != top:  # logged when the belief goes on with another reading than the top one
+        if reading.alternatives:  # several readings of speech: go on with the one the scene fits best
+            belief, text, chosen, result = choose_reading(reading.alternatives, text,
+                                                          lambda g: self.policy.match(g, self.scene, self.sim))
+            graph = chosen if chosen is not None else graph
+            if text != reading.text:  # logged when the belief goes on with another reading than the top one
                 events.append(Believed("reading", text, belief.to_json()))
-        graph = graph if graph is not None else self.parse(text)
+        if graph is None:
+            raise RuntimeError("a command reading without its parse")
         events.append(Parsed(graph.describe(), graph.target_node().name if graph.nodes else None,
                              tuple(graph.triplets())))
         if graph.is_empty:
@@ -221,12 +237,10 @@ class DialogueEngine:
     def _blank_reply(self, events: list[Event], reading: Reading) -> Turn:
         """A blank line: ask again, nothing counted."""
         move = self._cmd.move
-        self._fire("reask")
         return self._turn(events, question_prompt(move, "hint", f"I didn't catch that. {move.text}"))
 
     def _repeat(self, events: list[Event], reading: Reading) -> Turn:
         move = self._cmd.move
-        self._fire("reask")
         return self._turn(events, question_prompt(move, ask_kind(move)))
 
     def _cancel(self, events: list[Event], reading: Reading) -> Turn:
@@ -235,7 +249,6 @@ class DialogueEngine:
     def _exclude(self, events: list[Event], reading: Reading) -> Turn:
         """ "not the green one": every offered option but that."""
         cmd = self._cmd
-        self._fire("answer")
         cmd.rejections += 1
         cmd.rejected_ids |= set(reading.excluded)
         cmd.candidates = narrow_to(cmd.candidates, list(reading.picked)) or cmd.candidates
@@ -247,12 +260,11 @@ class DialogueEngine:
         """A choice or a yes: one object is the answer; several (a group, a description) narrow."""
         cmd = self._cmd
         move = cmd.move
-        self._fire("answer")
         cmd.misunderstood = 0
-        if len(reading.picked) == 1 and self._spoken and move is not None:
+        if len(reading.picked) == 1 and reading.spoken and move is not None:
             picked = reading.picked[0]
-            heard = answer_likelihoods(self._utterance, picked, [i for o in move.options for i in o.ids],
-                                       lambda t: self._read(t, move))
+            heard = answer_likelihoods(reading.alternatives, reading.confidence, picked,
+                                       [i for o in move.options for i in o.ids], lambda a: self._picks(a, move))
             cmd.belief, confirm = checked_answer(picked, move, cmd.belief, heard)
             if confirm is not None:  # the answer was heard shakily: confirm it before handing over
                 cmd.candidates = narrow_to(cmd.candidates, [picked]) or cmd.candidates
@@ -270,7 +282,6 @@ class DialogueEngine:
         offered = {i for o in (cmd.move.options if cmd.move else ()) for i in o.ids}
         if cmd.belief is not None:
             cmd.belief = cmd.belief.without(offered)
-        self._fire("answer")
         cmd.misunderstood = 0
         cmd.rejections += 1
         cmd.rejected_ids |= offered
@@ -281,12 +292,12 @@ class DialogueEngine:
             cmd.widened, cmd.candidates = True, wider
             events.append(Widened(tuple(c.object_id for c in wider)))
         heard = cmd.belief is not None and cmd.belief.heard   # other readings of speech may offer after the belief asked
-        if not cmd.candidates and reading.kind != "correction" and (heard or not cmd.belief_asked):
+        if not cmd.candidates and reading.reply is not CORRECTION and (heard or not cmd.belief_asked):
             cmd.candidates = still_believed(self._belief(), cmd.rejected_ids, self.options.max_questions - cmd.questions)
             cmd.belief_asked = cmd.belief_asked or bool(cmd.candidates)
             if cmd.candidates:
                 events.append(Widened(tuple(c.object_id for c in cmd.candidates)))
-        if reading.kind == "correction" and reading.graph is not None:
+        if reading.reply is CORRECTION and reading.graph is not None:
             corrected = self.policy.correct(reading.graph, cmd.graph, tuple(cmd.candidates),
                                             frozenset(cmd.rejected_ids), self.scene, self.sim)
             if corrected:
@@ -302,14 +313,11 @@ class DialogueEngine:
             cmd.belief = typed_belief(cmd.graph, self.scene, self.sim, cmd.match)
         return cmd.belief
 
-    def _command_graph(self, text: str) -> LanguageGraph:
-        """A reading of a spoken command parsed as a typed command would be (command verbs read)."""
-        r = understand(text, None, self.scene, parse=self.parse, sim=self.sim, policy=self.policy, spoken=True)
-        return r.graph if r.graph is not None else self.parse(text)
-
-    def _read(self, text: str, move: Move):
+    def _picks(self, alternative: Alternative, move: Move) -> list[ObjectId] | None:
         """What one reading of a spoken answer picks (for weighing the readings of an answer)."""
-        r = understand(text, move, self.scene, parse=self.parse, sim=self.sim, policy=self.policy, spoken=True)
+        if alternative.reading is None:
+            return None
+        r = self._placed(alternative.reading, move)
         return list(r.picked) if r.kind in ("choice", "yes") else None
 
     def _not_understood(self, events: list[Event], reading: Reading) -> Turn:
@@ -415,3 +423,20 @@ class DialogueEngine:
             return GroundingResult.for_object(self.scene, object_id, **common)
         return GroundingResult(status=status, image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id,
                                **common)
+
+
+# What each handler of the reply table is (:class:`~dialogue.replies.Handler`); a test checks
+# that every handler has one.
+HANDLERS: dict[Handler, Callable[[DialogueEngine, list[Event], Reading], Turn]] = {
+    Handler.QUIT: DialogueEngine._quit,
+    Handler.NOTHING_SAID: DialogueEngine._nothing_said,
+    Handler.STRAY_ANSWER: DialogueEngine._stray_answer,
+    Handler.NEW_COMMAND: DialogueEngine._new_command,
+    Handler.BLANK_REPLY: DialogueEngine._blank_reply,
+    Handler.REPEAT: DialogueEngine._repeat,
+    Handler.CANCEL: DialogueEngine._cancel,
+    Handler.NOT_UNDERSTOOD: DialogueEngine._not_understood,
+    Handler.EXCLUDE: DialogueEngine._exclude,
+    Handler.CHOOSE: DialogueEngine._choose,
+    Handler.REJECT: DialogueEngine._reject,
+}

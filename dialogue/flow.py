@@ -1,10 +1,12 @@
-"""The dialogue flow as data: the states, the ``transitions`` table (:data:`TRANSITIONS`), what
-each reading of an utterance does (:data:`ON_READING`), the command in progress and the machine's
-model that holds it. :mod:`dialogue.engine` runs them."""
+"""The dialogue flow as data: the states, the ``transitions`` table (:data:`TRANSITIONS`) and its
+triggers (:data:`Trigger`), the command in progress and the machine's model that holds it.
+What each kind of reply does is the table in :mod:`dialogue.replies`; :mod:`dialogue.engine`
+runs both."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Literal
 
 from perception.language_graph import LanguageGraph
 
@@ -14,9 +16,8 @@ from dialogue.channel import Expectation, Prompt, PromptKind
 from dialogue.events import Event
 from dialogue.policy import Move
 from dialogue.result import GroundingResult
-from dialogue.understanding import ReadingKind
 
-__all__ = ["State", "TRANSITIONS", "ON_READING", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
+__all__ = ["State", "Trigger", "TRANSITIONS", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
 
 
 class State(Enum):
@@ -29,10 +30,12 @@ class State(Enum):
     ENDED = "ended"
 
 
+Trigger = Literal["command", "ask", "answer", "reask", "found", "give_up", "cancel", "end", "recover"]
+
 _DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
 _IDLE = [State.WAITING_COMMAND, *_DONE]
 # ``command`` opens the command in progress (its argument); every way out of it closes it.
-TRANSITIONS = [
+TRANSITIONS: list[dict] = [
     {"trigger": "command", "source": [*_IDLE, State.WAITING_REPLY], "dest": State.GROUNDING, "before": "open_command"},
     {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
     {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
@@ -45,15 +48,6 @@ TRANSITIONS = [
     {"trigger": "end", "source": "*", "dest": State.ENDED, "after": "close_command"},
     {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND, "after": "close_command"},
 ]
-
-# What a reading of an utterance does: the handler, by whether a question is open.
-ON_READING: dict[bool, dict[ReadingKind, str]] = {
-    False: {"quit": "_quit", "empty": "_nothing_said", "stray_answer": "_stray_answer", "command": "_new_command"},
-    True: {"empty": "_blank_reply", "quit": "_quit", "cancel": "_cancel", "repeat": "_repeat",
-           "command": "_new_command", "not_understood": "_not_understood", "exclude": "_exclude",
-           "choice": "_choose", "yes": "_choose", "no": "_reject", "none": "_reject", "correction": "_reject"},
-}
-
 
 @dataclass(frozen=True)
 class Turn:

@@ -8,7 +8,7 @@ and how short the last-resort "I can see: ..." list is and what comes first in i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar
+from typing import Any, Callable, ClassVar, Sequence
 
 from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
@@ -18,12 +18,12 @@ from dialogue.grounding.belief import Belief, BeliefOptions, command_belief, lef
 from dialogue.grounding.prior import scene_prior
 from dialogue.grounding.similarity import Similarity
 from dialogue.grounding.candidates import Candidate, MatchResult
-from dialogue.channel import Utterance
 from dialogue.events import Event
 from dialogue.policy import Move
+from dialogue.understanding import Alternative
 
-__all__ = ["Believed", "readings_of", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods",
-           "still_believed", "likely_first", "typed_belief", "separate_nouns"]
+__all__ = ["Believed", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods", "still_believed",
+           "likely_first", "typed_belief", "separate_nouns"]
 
 
 @dataclass(frozen=True)
@@ -46,17 +46,20 @@ class Believed(Event):
 SWITCH_FIT = 0.3   # another reading replaces the top one only when the scene fits it at least this well
 
 
-def readings_of(utterance: Utterance | None) -> tuple[tuple[str, float], ...]:
-    """The readings of an utterance with several (speech); () for one certain reading (text)."""
-    if utterance is None or len(utterance.alternatives) < 2:
-        return ()
-    return tuple((" ".join(t.split()), float(p)) for t, p in utterance.alternatives if t.strip())
+def choose_reading(alternatives: Sequence[Alternative], text: str, match: Callable[[LanguageGraph], MatchResult]):
+    """(belief, text to go on with, its graph, its match result; both None when it is ``text``
+    and ``text`` is none of the readings) for a spoken command, from its readings as understood
+    (each with its parse: none is parsed again)."""
+    readings = [(a.text, a.probability) for a in alternatives]
+    graphs = {a.text: a.graph for a in alternatives}
 
+    def parsed_graph(t: str) -> LanguageGraph:
+        graph = graphs[t]
+        if graph is None:
+            raise ValueError(f"expected the parse of the reading {t!r}, got none")
+        return graph
 
-def choose_reading(readings, text: str, parse: Callable[[str], LanguageGraph],
-                   match: Callable[[LanguageGraph], MatchResult]):
-    """(belief, text to go on with, its graph, its match result or None) for a spoken command."""
-    belief, best, parsed = command_belief(readings, parse, match)
+    belief, best, parsed = command_belief(readings, parsed_graph, match)
     chosen = readings[best][0]
     if belief.readings[best].fit < SWITCH_FIT or chosen == text:   # a reading whose noun is absent is no better
         graph, result = next(((g, r) for (t, _), (g, r) in zip(readings, parsed) if t == text), (None, None))
@@ -90,20 +93,23 @@ def belief_move(move: Move, belief: Belief | None, scene: SceneGraph,
 ANSWER_FLOOR = 0.02   # likelihood left to an option no reading of the answer picks
 
 
-def answer_likelihoods(utterance: Utterance | None, picked: ObjectId, ids, read: Callable[[str], object]):
+def answer_likelihoods(alternatives: Sequence[Alternative], confidence: float | None, picked: ObjectId, ids,
+                       read: Callable[[Alternative], object]):
     """How strongly the hearing of an answer supports each option: the probability of the readings
-    that ``read(text)`` takes to it ("the one on the sofa" and "the red cup on the sofa" count
-    together; a reading that picks nothing, such as "well", supports none); from the
-    recogniser's confidence when there is one reading; None for typed text."""
-    if utterance is None or (not utterance.alternatives and utterance.confidence is None):
+    (``alternatives``, each with a ``probability``) that ``read(alternative)`` takes to it ("the one
+    on the sofa" and "the red cup on the sofa" count together; a reading that picks nothing, such
+    as "well", supports none); from the recogniser's ``confidence`` when there is one reading; None
+    for typed text."""
+    if not alternatives and confidence is None:
         return None
     ids = list(dict.fromkeys(ids))
-    if not utterance.alternatives:
-        c = float(utterance.confidence)
+    if not alternatives:
+        c = float(confidence)
         return {o: (c if o == picked else (1.0 - c) / max(len(ids) - 1, 1)) + ANSWER_FLOOR for o in ids}
     mass = {o: 0.0 for o in ids}
-    for text, p in utterance.alternatives:
-        got = read(text)
+    for alternative in alternatives:
+        p = alternative.probability
+        got = read(alternative)
         if isinstance(got, list):        # a description that fits several options picks none of them
             got = got[0] if len(got) == 1 else None
         if got is not None and got in mass:

@@ -1,33 +1,36 @@
 """Reply forms: what shape the words of an answer take, from the words alone (no scene).
 
 Yes/no and their everyday forms, ordinals, numbers (with recogniser homophones in a choice
-context), "none of them", "repeat", "cancel", "quit", an exclusion ("not the green one"), a
-description to be matched against the options, and a new command given instead of an answer.
-What a form means against the open question and the scene is :mod:`dialogue.understanding`.
+context), "none of them", the phrase kinds of :data:`dialogue.replies.REPLY_KINDS` ("repeat",
+"cancel", "quit", ...), an exclusion ("not the green one"), a description to be matched against
+the options, and a new command given instead of an answer. What a form means against the open
+question and the scene is :mod:`dialogue.understanding`.
 """
 from __future__ import annotations
 
 import unicodedata
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import Callable, Literal
 
 from perception.language_graph import LanguageGraph
 from perception.language.lexicon import is_generic
-from perception.language.vocabulary import (CANCEL_PHRASES, COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS,
-                                   ORDINALS, QUIT_PHRASES, REPEAT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES,
-                                   fold_text, normalise_utterance)
+from perception.language.vocabulary import (COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS, ORDINALS,
+                                   QUIT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES, fold_text, normalise_utterance)
 
-__all__ = ["ReplyForm", "FormKind", "reply_form", "COMMAND_LEADS", "is_quit"]
+from dialogue.replies import REPLY_KINDS, ReplyKind
 
-FormKind = Literal["yes", "no", "choice", "none", "exclude", "repeat", "cancel", "quit", "describe", "new_command",
-                    "unknown", "empty"]
+__all__ = ["ReplyForm", "reply_form", "COMMAND_LEADS", "is_quit"]
+
+Parse = Callable[[str], LanguageGraph]
 
 
 @dataclass(frozen=True)
 class ReplyForm:
-    """``index`` is the 0-based option for a choice; ``graph`` the parse of a description or command."""
+    """``kind``: the shape of the words: yes, no, choice, none, exclude, describe, new_command,
+    unknown, empty, or the name of a phrase kind of the reply table (repeat, cancel, quit, ...).
+    ``index`` is the 0-based option for a choice; ``graph`` the parse of a description or command."""
 
-    kind: FormKind
+    kind: str
     text: str
     index: int | None = None
     graph: LanguageGraph | None = None
@@ -49,9 +52,24 @@ def is_quit(text: str) -> bool:
     """The whole reply is a quit phrase ("quit", "Quit!", "ｑｕｉｔ", "that's all."), not a quit
     word inside other text ("😀quit😀", "quit the cup", "please don't quit", "quitтест"): after
     folding, punctuation is a word break and every other character must belong to the phrase's words."""
+    return _whole_words(text) in QUIT_PHRASES
+
+
+def _whole_words(text: str) -> str:
+    """The reply's words as a phrase kind said in plain words is matched: folded, punctuation a
+    word break, nothing else removed ("Quit!" -> "quit", "😀quit😀" stays as it is)."""
     folded = "".join(" " if c == "-" or unicodedata.category(c).startswith("P") and c != "'" else c
                      for c in fold_text(text))
-    return " ".join(folded.split()) in QUIT_PHRASES
+    return " ".join(folded.split())
+
+
+def _phrase_kind(text: str, words: list[str], kinds: tuple[ReplyKind, ...]) -> ReplyKind | None:
+    """The first phrase kind of the table the reply is said as, if any."""
+    for kind in kinds:
+        said = kind.said
+        if said is not None and (_whole_words(text) in said.phrases if said.plain else said.matches(words)):
+            return kind
+    return None
 
 
 def _picks_more_than_once(words: list[str]) -> bool:
@@ -64,29 +82,29 @@ def _strip_fillers(words: list[str]) -> list[str]:
     return [w for w in words if w not in _FILLER]
 
 
-def reply_form(text: str, question: Literal["choice", "validation"], n_options: int, parse,
-               option_nouns: frozenset[str] = frozenset(), spoken: bool = False) -> ReplyForm:
+def reply_form(text: str, question: Literal["choice", "validation"], n_options: int, parse: Parse,
+               option_nouns: frozenset[str] = frozenset(), spoken: bool = False, *, normalised: str | None = None,
+               kinds: tuple[ReplyKind, ...] = REPLY_KINDS) -> ReplyForm:
     """The form of an answer. ``parse`` is the language parser (``perception.language.parser.parse``).
 
     ``option_nouns``: the names of the objects offered ("the first cup" is then the first option);
-    ``spoken``: the text came from a recogniser, so "to" may be "two" and "for" "four"."""
-    t = normalise_utterance(text)
+    ``spoken``: the text came from a recogniser, so "to" may be "two" and "for" "four";
+    ``normalised``: ``normalise_utterance(text)`` when the caller has it; ``kinds``: the reply
+    table whose phrase kinds are recognised first."""
+    t = normalise_utterance(text) if normalised is None else normalised
     if not t:
         return ReplyForm("empty", text)
     words = t.split()
-    if is_quit(text):
-        return ReplyForm("quit", text)
-    if t in CANCEL_PHRASES or (len(words) <= 3 and words[0] in ("cancel", "stop", "abort")):
-        return ReplyForm("cancel", text)
-    if t in REPEAT_PHRASES or (len(words) <= 4 and words[0] in ("repeat", "pardon")):
-        return ReplyForm("repeat", text)
+    phrase = _phrase_kind(text, words, kinds)
+    if phrase is not None:
+        return ReplyForm(phrase.name, text)
     if t in NONE_PHRASES or (question == "choice" and _strip_fillers(words) in (["none"], ["neither"])):
         return ReplyForm("no" if question == "validation" else "none", text)
     if t in YES_PHRASES:
         return ReplyForm("yes", text)
     if t in NO_PHRASES:
         return ReplyForm("none" if question == "choice" else "no", text)
-    again = lambda rest: reply_form(rest, question, n_options, parse, option_nouns, spoken)  # noqa: E731
+    again = lambda rest: reply_form(rest, question, n_options, parse, option_nouns, spoken, kinds=kinds)  # noqa: E731
     verb = next((v for v in sorted(COMMAND_LEADS, key=len, reverse=True) if t.startswith(v + " ")), None)
     if verb is not None or t in COMMAND_LEADS:
         # "take the second one", "I want the red one" answer the question; "grab the laptop" is a new command

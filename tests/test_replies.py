@@ -135,11 +135,30 @@ CUPS = ("the green cup on the table", "the white cup next to the laptop", "the r
 
 
 def _understand(text, question, demo, sim, parse_fn=parse):
-    from dialogue.options import DialogueOptions
-    from dialogue.options import make_policy
-    from dialogue.understanding import understand
+    """Read as the engine reads: understood, then a description placed among the options by the policy."""
+    from dialogue.options import DialogueOptions, make_policy
+    from dialogue.understanding import placed, understand
 
-    return understand(text, question, demo, parse=parse_fn, sim=sim, policy=make_policy(DialogueOptions()))
+    reading = understand(text, question, demo, parse=parse_fn, sim=sim)
+    if reading.kind == "description":
+        fits = make_policy(DialogueOptions()).describe_among(reading.graph, list(reading.among), demo, sim)
+        reading = placed(reading, question, fits)
+    return reading
+
+
+def test_reading_an_answer_is_pure_the_policy_places_a_description(demo, sim):
+    """ "the red one" is read as a description to place among the offered cups; where the policy
+    places it decides the reading (one cup: that choice; none: not understood)."""
+    from dialogue.understanding import placed, understand
+
+    question = _choice()
+    reading = understand("the red one", question, demo, parse=parse, sim=sim)
+    assert reading.kind == "description" and reading.among == (4, 5, 6) and reading.picked == ()
+    assert (placed(reading, question, [6]).kind, placed(reading, question, [6]).picked) == ("choice", (6,))
+    assert placed(reading, question, []).kind == "not_understood"
+    excluded = understand("not the green one", question, demo, parse=parse, sim=sim)
+    assert excluded.kind == "description"
+    assert (placed(excluded, question, [4]).kind, placed(excluded, question, [4]).picked) == ("exclude", (5, 6))
 
 
 def _choice():

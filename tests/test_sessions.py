@@ -413,11 +413,14 @@ def test_every_reading_has_a_handler_and_every_event_one_shape(engine_for, demo)
     from typing import get_args
 
     from dialogue.channel import Utterance
-    from dialogue.engine import ON_READING, DialogueEngine, State
-    from dialogue.understanding import ReadingKind
+    from dialogue.engine import HANDLERS, State
+    from dialogue.flow import TRANSITIONS, Trigger
+    from dialogue.replies import REPLY_KINDS, Handler
 
-    answers = set(get_args(ReadingKind)) - {"stray_answer"}
-    assert set(ON_READING[True]) == answers and all(hasattr(DialogueEngine, h) for t in ON_READING.values() for h in t.values())
+    assert set(HANDLERS) == set(Handler)  # every handler of the reply table is run by the engine
+    assert len({k.name for k in REPLY_KINDS}) == len(REPLY_KINDS)
+    assert all(k.handle is not None or k.unasked is not None for k in REPLY_KINDS)
+    assert set(get_args(Trigger)) == {t["trigger"] for t in TRANSITIONS}
     engine = engine_for(demo)
     first = engine.handle(Utterance("the cup"))
     assert engine.state is State.WAITING_REPLY and first.expect.kind == "reply"
@@ -437,3 +440,66 @@ def test_the_result_names_the_sentence_model_it_used(run_session, demo):
     from dialogue.grounding.similarity import locate_sentence_model
     report = run_session(demo, ["the laptop"])
     assert report.results[0].to_json()["settings"]["sentence_model"] == str(locate_sentence_model())
+
+
+# --- the reply table: every kind reached and handled, a kind added in one row -----------------
+def _reply_reading(turn):
+    return next(e.reading for e in turn.events if e.kind == "reply")
+
+
+ANSWERS = [  # (command, answer, the reply kind it reads as)
+    ("the cup", "", "empty"), ("the cup", "quit", "quit"), ("the cup", "cancel", "cancel"),
+    ("the cup", "say that again", "repeat"), ("the cup", "grab the laptop", "command"),
+    ("the cup", "the cup", "not_understood"), ("the cup", "not the green one", "exclude"),
+    ("the cup", "the second one", "choice"), ("the cup", "none of them", "none"),
+    ("the cup under the laptop", "yes", "yes"), ("the cup under the laptop", "no", "no"),
+    ("the cup under the laptop", "no, the red one", "correction")]
+
+
+@pytest.mark.parametrize("command, answer, kind", ANSWERS)
+def test_every_reply_kind_is_read_and_handled_with_a_question_open(engine_for, demo, command, answer, kind):
+    from dialogue.channel import Utterance
+
+    engine = engine_for(demo)
+    assert engine.handle(Utterance(command)).expect.kind == "reply"
+    turn = engine.handle(Utterance(answer))
+    assert _reply_reading(turn) == kind and turn.events[0].kind == "heard"
+
+
+def test_the_reply_table_is_covered_by_the_sessions_above(engine_for, demo):
+    """Every row of the table is reached: with a question open (above) or with none (here)."""
+    from dialogue.channel import Utterance
+    from dialogue.replies import REPLY_KINDS
+
+    unasked = {}
+    for text in ("", "yes", "quit", "the laptop"):
+        engine = engine_for(demo)
+        unasked[text] = [e.kind for e in engine.handle(Utterance(text)).events]
+    assert unasked == {"": ["heard"], "yes": ["heard", "ignored"], "quit": ["heard", "ended"],
+                       "the laptop": ["heard", "parsed", "matched", "grounded"]}
+    asked = {k for _, _, k in ANSWERS}
+    assert {k.name for k in REPLY_KINDS} == asked | {"stray_answer"}
+
+
+def test_a_reply_kind_added_as_one_row_of_the_table(engine_for, demo, sim):
+    """A kind said in its own words that does what "repeat" does: one row (its phrases, its
+    transition, its handler), no other change. Without the row the same words are not an answer."""
+    from dialogue.channel import Utterance
+    from dialogue.engine import DialogueEngine
+    from dialogue.flow import State
+    from dialogue.replies import REPLY_KINDS, Handler, ReplyKind, Said
+
+    hold_on = ReplyKind("hold_on", Handler.REPEAT, said=Said(frozenset({"hold on", "wait a moment", "one moment"})),
+                        trigger="reask")
+    engine = DialogueEngine(demo, sim=sim, replies=(*REPLY_KINDS, hold_on))
+    asked = engine.handle(Utterance("the cup"))
+    turn = engine.handle(Utterance("Hold on!"))
+    assert [e.kind for e in turn.events] == ["heard", "reply"] and _reply_reading(turn) == "hold_on"
+    assert turn.prompts[0].text == asked.prompts[0].text and engine.state is State.WAITING_REPLY
+    done = engine.handle(Utterance("the second one"))
+    assert done.result.object_id == 5 and done.result.questions == 1
+    stray = engine.handle(Utterance("wait a moment"))  # no question open: an answer's words alone
+    assert [e.kind for e in stray.events] == ["heard", "ignored"]
+    plain = engine_for(demo)
+    plain.handle(Utterance("the cup"))
+    assert _reply_reading(plain.handle(Utterance("hold on"))) != "hold_on"
