@@ -15,9 +15,7 @@ from dialogue.channel import Expectation
 
 from audio.biasing import reply_phrases
 from audio.text import normalise_transcript
-from audio.transcript import Hypothesis, ModelCache, Transcript, merged_hypotheses
-from audio.vad import speech_spans_s
-from audio.wav import pad_silence
+from audio.transcript import Hypothesis, ModelCache, Transcript, heard_clip, merged_hypotheses
 
 __all__ = ["VoskRecogniser", "vosk_grammar", "vosk_hypotheses"]
 
@@ -52,13 +50,9 @@ class VoskRecogniser:
         return _load(self.model_path)
 
     def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
-        t0 = time.perf_counter()
-        a = np.asarray(samples_16k, dtype=np.float32).reshape(-1)
-        duration_s = a.size / 16000.0
-        padded = pad_silence(a, 0.3)
-        if not speech_spans_s(padded):
-            return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
-                              rejected="no speech" if a.size else None)
+        t0, duration_s, padded, silent = heard_clip(samples_16k, self.name)
+        if silent is not None:
+            return silent
         from vosk import KaldiRecognizer  # heavy (Kaldi): already loaded with the model
 
         phrases = reply_phrases(expect) if expect.kind == "reply" else ()

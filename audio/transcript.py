@@ -6,6 +6,7 @@ nothing here imports a backend, and :mod:`audio.recognition` picks one by name.
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass
 from typing import Callable, Hashable, Protocol, runtime_checkable
 
@@ -13,7 +14,11 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-__all__ = ["Transcript", "Hypothesis", "Recogniser", "RecogniserError", "ModelCache", "shares", "merged_hypotheses"]
+from audio.vad import speech_spans_s
+from audio.wav import pad_silence
+
+__all__ = ["Transcript", "Hypothesis", "Recogniser", "RecogniserError", "ModelCache", "heard_clip", "shares",
+           "merged_hypotheses"]
 
 
 class RecogniserError(RuntimeError):
@@ -122,3 +127,16 @@ class ModelCache:
                     first = (str(exc).splitlines() or [type(exc).__name__])[0]
                     raise RecogniserError(bad_model(first)) from None
             return self._models[key]
+
+
+def heard_clip(samples_16k: np.ndarray, backend: str, pad_s: float = 0.3):
+    """A clip as a backend takes it: (start time, its length in seconds, the samples padded with
+    ``pad_s`` of silence, and the empty "no speech" transcript when voice activity finds none)."""
+    t0 = time.perf_counter()
+    a = np.asarray(samples_16k, dtype=np.float32).reshape(-1)
+    duration_s = a.size / 16000.0
+    padded = pad_silence(a, pad_s)
+    if speech_spans_s(padded):
+        return t0, duration_s, padded, None
+    return t0, duration_s, padded, Transcript("", "", backend, time.perf_counter() - t0, duration_s,
+                                              rejected="no speech" if a.size else None)

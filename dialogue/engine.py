@@ -23,14 +23,15 @@ from transitions import Machine
 from perception.language_graph import LanguageGraph
 from perception.scene import ObjectId, SceneGraph
 from perception.language.parser import parse as default_parse
-from perception.language.vocabulary import ORDINAL_WORDS, SHORT_ANSWERS, choice_words
+from perception.language.vocabulary import ORDINAL_WORDS
 
 from dialogue.asking import describe
 from dialogue.grounding.candidates import drop, narrow_to
 from dialogue.channel import Expectation, Prompt, Utterance
 from dialogue.events import (Asked, Cancelled, Corrected, Ended, Event, Failed, Grounded, Heard, Ignored, Matched, NotFound,
                      LookedAgain, NotUnderstood, Parsed, Replied, Widened)
-from dialogue.flow import TRANSITIONS, CommandInProgress, MachineModel, State, Trigger, Turn, ask_kind, question_prompt
+from dialogue.flow import (TRANSITIONS, CommandInProgress, MachineModel, State, Trigger, Turn, ask_kind, expectation,
+                           question_prompt)
 from dialogue.hearing import (Believed, answer_likelihoods, belief_move, checked_answer, choose_reading, likely_first,
                               separate_nouns, still_believed, typed_belief)
 from dialogue.honest import unknown_noun_text
@@ -100,22 +101,12 @@ class DialogueEngine:
     def _open_question(self) -> Move | None:
         return self._model.command.move if self.state is State.WAITING_REPLY and self._model.command else None
 
-    # --- expectations ----------------------------------------------------------------------------
     def expect_command(self) -> Expectation:
-        words = sorted(self.scene.vocabulary())
-        return Expectation("command", vocabulary=tuple(words), replies=(), options=())
-
-    def _expect(self) -> Expectation:
-        move = self._open_question
-        if move is None:
-            return self.expect_command()
-        opts = tuple(o.text for o in move.options)
-        vocab = sorted({w for t in opts for w in t.split()})
-        replies = choice_words(len(opts)) if move.kind == "choice" else SHORT_ANSWERS
-        return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)
+        return expectation(self.scene, None)
 
     def _turn(self, events: list[Event], *prompts: Prompt, result: GroundingResult | None = None) -> Turn:
-        return Turn(prompts, tuple(events), self._expect(), result=result, ended=self.state is State.ENDED)
+        return Turn(prompts, tuple(events), expectation(self.scene, self._open_question), result=result,
+                    ended=self.state is State.ENDED)
 
     # --- the flow --------------------------------------------------------------------------------
     def handle(self, utterance: Utterance | None) -> Turn:
@@ -161,8 +152,7 @@ class DialogueEngine:
             if handler is not None and reading.reply.trigger is not None:
                 self._fire(reading.reply.trigger)
         if handler is None:
-            raise RuntimeError(f"no handler for a {reading.kind!r} reading "
-                               f"{'with a question open' if question else 'with no question open'}")
+            raise RuntimeError(f"no handler for a {reading.kind!r} reading (question open: {question is not None})")
         return HANDLERS[handler](self, events, reading)
 
     def _placed(self, reading: Reading, question: Move) -> Reading:
@@ -410,9 +400,8 @@ class DialogueEngine:
 
     def _unheard_result(self, status: str, text: str) -> GroundingResult:
         """The result line of a command with nothing to ground in it (none named, too long)."""
-        return GroundingResult(status=status, command=log_text(text), questions=0, policy=self.options.policy,
-                               settings=self.options.as_dict(), image_size_wh=self.scene.image_size_wh,
-                               image_id=self.scene.image_id)
+        return GroundingResult(status, log_text(text), 0, self.options.policy, settings=self.options.as_dict(),
+                               image_size_wh=self.scene.image_size_wh, image_id=self.scene.image_id)
 
     def _result(self, status: str, object_id: ObjectId | None = None) -> GroundingResult:
         cmd = self._model.command
@@ -428,15 +417,10 @@ class DialogueEngine:
 # What each handler of the reply table is (:class:`~dialogue.replies.Handler`); a test checks
 # that every handler has one.
 HANDLERS: dict[Handler, Callable[[DialogueEngine, list[Event], Reading], Turn]] = {
-    Handler.QUIT: DialogueEngine._quit,
-    Handler.NOTHING_SAID: DialogueEngine._nothing_said,
-    Handler.STRAY_ANSWER: DialogueEngine._stray_answer,
-    Handler.NEW_COMMAND: DialogueEngine._new_command,
-    Handler.BLANK_REPLY: DialogueEngine._blank_reply,
-    Handler.REPEAT: DialogueEngine._repeat,
-    Handler.CANCEL: DialogueEngine._cancel,
-    Handler.NOT_UNDERSTOOD: DialogueEngine._not_understood,
-    Handler.EXCLUDE: DialogueEngine._exclude,
-    Handler.CHOOSE: DialogueEngine._choose,
+    Handler.QUIT: DialogueEngine._quit, Handler.NOTHING_SAID: DialogueEngine._nothing_said,
+    Handler.STRAY_ANSWER: DialogueEngine._stray_answer, Handler.NEW_COMMAND: DialogueEngine._new_command,
+    Handler.BLANK_REPLY: DialogueEngine._blank_reply, Handler.REPEAT: DialogueEngine._repeat,
+    Handler.CANCEL: DialogueEngine._cancel, Handler.NOT_UNDERSTOOD: DialogueEngine._not_understood,
+    Handler.EXCLUDE: DialogueEngine._exclude, Handler.CHOOSE: DialogueEngine._choose,
     Handler.REJECT: DialogueEngine._reject,
 }

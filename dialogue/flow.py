@@ -9,6 +9,8 @@ from enum import Enum
 from typing import Literal
 
 from perception.language_graph import LanguageGraph
+from perception.language.vocabulary import SHORT_ANSWERS, choice_words
+from perception.scene import SceneGraph
 
 from dialogue.grounding.belief import Belief
 from dialogue.grounding.candidates import Candidate, MatchResult
@@ -17,7 +19,8 @@ from dialogue.events import Event
 from dialogue.policy import Move
 from dialogue.result import GroundingResult
 
-__all__ = ["State", "Trigger", "TRANSITIONS", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
+__all__ = ["State", "Trigger", "TRANSITIONS", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind",
+           "expectation"]
 
 
 class State(Enum):
@@ -104,3 +107,13 @@ class MachineModel:
 
     def close_command(self, *_: object) -> None:
         self.command = None
+
+
+def expectation(scene: SceneGraph, move: Move | None) -> Expectation:
+    """What to expect next: a command in the scene's words, or an answer to ``move``'s question."""
+    if move is None:
+        return Expectation("command", vocabulary=tuple(sorted(scene.vocabulary())), replies=(), options=())
+    opts = tuple(o.text for o in move.options)
+    vocab = sorted({w for t in opts for w in t.split()})
+    replies = choice_words(len(opts)) if move.kind == "choice" else SHORT_ANSWERS
+    return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)

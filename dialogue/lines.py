@@ -9,6 +9,7 @@ tries again (the disk may have room by then), silently.
 from __future__ import annotations
 
 import errno
+import fcntl
 import os
 import stat
 import sys
@@ -52,10 +53,8 @@ class LineWriter:
         if self.fd is not None:
             try:
                 self._regular = stat.S_ISREG(os.fstat(self.fd).st_mode)
-                import fcntl
-
                 self._append = bool(fcntl.fcntl(self.fd, fcntl.F_GETFL) & os.O_APPEND)
-            except (OSError, ImportError):
+            except OSError:
                 pass
 
     def write_line(self, text: str) -> bool:

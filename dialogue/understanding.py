@@ -27,7 +27,7 @@ from perception.scene import ObjectId, SceneGraph
 from dialogue.asking import Option
 from dialogue.grounding.similarity import Similarity
 from dialogue.policy import Move
-from dialogue.replies import (CHOICE, COMMAND, CORRECTION, DESCRIPTION, EMPTY, EXCLUDE, NO, NONE, NOT_UNDERSTOOD, QUIT,
+from dialogue.replies import (CHOICE, COMMAND, CORRECTION, DESCRIPTION, EMPTY, EXCLUDE, NO, NONE, NOT_UNDERSTOOD,
                               REPLY_KINDS, STRAY_ANSWER, YES, ReplyKind)
 from dialogue.reply_forms import ReplyForm, reply_form
 
