@@ -113,9 +113,9 @@ def understand(text: str, question: Move | None, scene: SceneGraph, *, parse: Pa
         readings = [(" ".join(t.split()), float(p)) for t, p in alternatives if t.strip()] \
             if len(alternatives) >= 2 else []
         alts = tuple(Alternative(t, p, parses(t)) for t, p in readings)
-    elif question is not None:
-        alts = tuple(Alternative(t, float(p), reading=_read(t, question, scene, parses, sim, True, kinds))
-                     for t, p in alternatives)
+    elif question is not None:  # each reading of an answer read once (the top one is usually the text itself)
+        alts = tuple(Alternative(t, float(p), reading=reading if spoken and t == text else
+                                 _read(t, question, scene, parses, sim, True, kinds)) for t, p in alternatives)
     else:
         alts = ()
     return replace(reading, spoken=spoken, alternatives=alts, confidence=confidence)
