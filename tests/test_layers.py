@@ -6,33 +6,19 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+from test_language_wing import imports
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("assistant", "dialogue", "perception", "audio")
 # the modules this scan guards; other wings are guarded where their own circles are removed
 GUARDED = ("dialogue.", "audio.", "assistant.evaluate", "assistant.eval_cmd", "assistant.report")
 
 
-def _modules() -> dict[str, Path]:
-    out = {}
-    for package in PACKAGES:
-        for path in (ROOT / package).rglob("*.py"):
-            name = ".".join(path.relative_to(ROOT).with_suffix("").parts)
-            out[name.removesuffix(".__init__")] = path
-    return out
-
-
-def _imports(modules: dict[str, Path]) -> dict[str, set[str]]:
-    edges: dict[str, set[str]] = {m: set() for m in modules}
-    for name, path in modules.items():
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                targets = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
-            else:
-                continue
-            edges[name] |= {t for t in targets if t in modules and t != name}
-    return edges
+def _imports() -> dict[str, set[str]]:
+    """Every project module and the project modules it imports (at the top or inside a function)."""
+    paths = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"): p
+             for package in PACKAGES for p in (ROOT / package).rglob("*.py")}
+    return {m: imports(ast.parse(p.read_text(encoding="utf-8")), paths) - {m} for m, p in paths.items()}
 
 
 def _circles(edges: dict[str, set[str]]) -> list[set[str]]:
@@ -82,6 +68,6 @@ def test_the_scan_finds_a_circle_when_there_is_one():
 
 
 def test_no_import_circle_runs_through_the_conversation_speech_or_evaluation():
-    circles = _circles(_imports(_modules()))
+    circles = _circles(_imports())
     guarded = [sorted(c) for c in circles if any(m.startswith(GUARDED) for m in c)]
     assert guarded == []
