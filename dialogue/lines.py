@@ -43,9 +43,9 @@ class LineWriter:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | getattr(os, "O_CLOEXEC", 0), 0o644)
             self._own_fd = True
-        else:
+        elif stream is not None:
             try:
-                self.fd = stream.fileno()  # type: ignore[union-attr]
+                self.fd = stream.fileno()
             except (AttributeError, OSError, ValueError):  # StringIO, pytest capture: plain writes
                 self.fd = None
         self._regular = False
@@ -87,9 +87,11 @@ class LineWriter:
         return True
 
     def _write_stream(self, line: str) -> bool:
+        if self.stream is None:
+            raise ValueError(f"cannot write {self.name}: the writer is closed")
         try:
-            self.stream.write(line)  # type: ignore[union-attr]
-            self.stream.flush()      # type: ignore[union-attr]
+            self.stream.write(line)
+            self.stream.flush()
         except BrokenPipeError:
             raise
         except OSError as exc:
