@@ -12,6 +12,9 @@ parses, and it places a description among the options with the policy before it 
 
 A command rests in ``grounded``, ``not_found`` or ``cancelled`` once it ends, until the next
 command; ``grounding`` is the engine deciding (matching or taking an answer) within one turn.
+
+Over 400 lines: one class holds the machine's model, every reply kind's handler and the moves and
+endings they share; splitting the handlers off would put the command in progress in two places.
 """
 from __future__ import annotations
 
