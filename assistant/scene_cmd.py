@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from assistant.argtypes import OneLineParser, unit_float
+from assistant.wiring import SceneSource, WiringError
 
 __all__ = ["main"]
 
@@ -27,8 +28,6 @@ def main(argv: list[str] | None = None) -> int:
     if (args.image is None) == (args.scene is None):
         print("assistant scene: expected --image FILE or --scene FILE", file=sys.stderr)
         return 2
-    from assistant.wiring import SceneSource, WiringError
-
     args.camera = None
     try:
         source = SceneSource(args)
@@ -36,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     except WiringError as exc:
         print(f"assistant scene: {exc}", file=sys.stderr)
         return 2
+    # heavy (cv2): after the scene is built
     from perception.vision.annotate import AnnotateError, draw_scene_graph, outlines_by_object, write_png, write_scene_json
 
     detections = list(source.evidence.detections) if source.evidence is not None else []

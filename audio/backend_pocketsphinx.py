@@ -4,7 +4,6 @@ rejected, so "the" or "third" alone give "").
 """
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
@@ -12,32 +11,23 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from audio.recognition import Hypothesis, RecogniserError, Transcript, reply_phrases
+from audio.biasing import reply_phrases
 from audio.text import normalise_transcript
-from audio.vad import speech_spans_s
-from audio.wav import pad_silence
+from audio.transcript import Hypothesis, ModelCache, Transcript, heard_clip
 
 __all__ = ["PocketsphinxRecogniser", "jsgf_grammar", "nbest_hypotheses"]
 
-_DECODERS: dict[str, object] = {}
-_LOCK = threading.Lock()
+_DECODERS = ModelCache("pocketsphinx", "pocketsphinx")   # its lock also serialises decoding
+_LOCK = _DECODERS.lock
 
 
 def _load(path: Path):
-    key = str(path)
-    with _LOCK:
-        if key not in _DECODERS:
-            try:
-                from pocketsphinx import Decoder
-            except ImportError:
-                raise RecogniserError("pocketsphinx backend needs pocketsphinx: pip install pocketsphinx") from None
-            try:
-                _DECODERS[key] = Decoder(hmm=str(path / "en-us"), lm=str(path / "en-us.lm.bin"),
-                                         dict=str(path / "cmudict-en-us.dict"), loglevel="FATAL")
-            except Exception as exc:
-                first = (str(exc).splitlines() or [type(exc).__name__])[0]
-                raise RecogniserError(f"expected a pocketsphinx model in {path}, got: {first}") from None
-        return _DECODERS[key]
+    def build():
+        from pocketsphinx import Decoder  # heavy (a native library): loaded with the first model
+        return Decoder(hmm=str(path / "en-us"), lm=str(path / "en-us.lm.bin"),
+                       dict=str(path / "cmudict-en-us.dict"), loglevel="FATAL")
+
+    return _DECODERS.get(str(path), build, lambda first: f"expected a pocketsphinx model in {path}, got: {first}")
 
 
 def _jsgf_token(word: str) -> str:
@@ -76,13 +66,9 @@ class PocketsphinxRecogniser:
         return self._grammars[phrases]
 
     def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
-        t0 = time.perf_counter()
-        a = np.asarray(samples_16k, dtype=np.float32).reshape(-1)
-        duration_s = a.size / 16000.0
-        padded = pad_silence(a, 0.3)
-        if not speech_spans_s(padded):
-            return Transcript("", "", self.name, time.perf_counter() - t0, duration_s,
-                              rejected="no speech" if a.size else None)
+        t0, duration_s, padded, silent = heard_clip(samples_16k, self.name)
+        if silent is not None:
+            return silent
         decoder = self.load()
         phrases = reply_phrases(expect) if expect.kind == "reply" else ()
         accepted: tuple[str, ...] = ()

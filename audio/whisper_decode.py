@@ -37,7 +37,7 @@ class WhisperDecoder:
     """Low-level decoding on a loaded ``faster_whisper.WhisperModel``."""
 
     def __init__(self, model) -> None:
-        from faster_whisper.tokenizer import Tokenizer
+        from faster_whisper.tokenizer import Tokenizer  # heavy (faster-whisper): with the model
         from faster_whisper.transcribe import get_suppressed_tokens
 
         self.model = model
@@ -48,7 +48,7 @@ class WhisperDecoder:
     def encode(self, samples_16k: np.ndarray, prompt: str | None, window_s: float | None = None) -> Encoded:
         """Encode a clip in Whisper's 30 s window, or (``window_s``) a shorter one that still holds
         the clip: the encoder's cost grows with the window (audio/closed_set.py)."""
-        from faster_whisper.audio import pad_or_trim
+        from faster_whisper.audio import pad_or_trim  # heavy (faster-whisper): with the model
 
         feats = self.model.feature_extractor(np.asarray(samples_16k, dtype=np.float32))[..., :-1]
         n_frames = int(feats.shape[-1])

@@ -1,12 +1,16 @@
-"""The dialogue flow as data: the states, the ``transitions`` table (:data:`TRANSITIONS`), what
-each reading of an utterance does (:data:`ON_READING`), the command in progress and the machine's
-model that holds it. :mod:`dialogue.engine` runs them."""
+"""The dialogue flow as data: the states, the ``transitions`` table (:data:`TRANSITIONS`) and its
+triggers (:data:`Trigger`), the command in progress and the machine's model that holds it.
+What each kind of reply does is the table in :mod:`dialogue.replies`; :mod:`dialogue.engine`
+runs both."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Literal
 
 from perception.language_graph import LanguageGraph
+from perception.language.vocabulary import SHORT_ANSWERS, choice_words
+from perception.scene import SceneGraph
 
 from dialogue.grounding.belief import Belief
 from dialogue.grounding.candidates import Candidate, MatchResult
@@ -14,9 +18,9 @@ from dialogue.channel import Expectation, Prompt, PromptKind
 from dialogue.events import Event
 from dialogue.policy import Move
 from dialogue.result import GroundingResult
-from dialogue.understanding import ReadingKind
 
-__all__ = ["State", "TRANSITIONS", "ON_READING", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind"]
+__all__ = ["State", "Trigger", "TRANSITIONS", "Turn", "CommandInProgress", "MachineModel", "question_prompt", "ask_kind",
+           "expectation"]
 
 
 class State(Enum):
@@ -29,10 +33,12 @@ class State(Enum):
     ENDED = "ended"
 
 
+Trigger = Literal["command", "ask", "answer", "reask", "found", "give_up", "cancel", "end", "recover"]
+
 _DONE = [State.GROUNDED, State.NOT_FOUND, State.CANCELLED]
 _IDLE = [State.WAITING_COMMAND, *_DONE]
 # ``command`` opens the command in progress (its argument); every way out of it closes it.
-TRANSITIONS = [
+TRANSITIONS: list[dict] = [
     {"trigger": "command", "source": [*_IDLE, State.WAITING_REPLY], "dest": State.GROUNDING, "before": "open_command"},
     {"trigger": "ask", "source": State.GROUNDING, "dest": State.WAITING_REPLY},
     {"trigger": "answer", "source": State.WAITING_REPLY, "dest": State.GROUNDING},
@@ -45,15 +51,6 @@ TRANSITIONS = [
     {"trigger": "end", "source": "*", "dest": State.ENDED, "after": "close_command"},
     {"trigger": "recover", "source": "*", "dest": State.WAITING_COMMAND, "after": "close_command"},
 ]
-
-# What a reading of an utterance does: the handler, by whether a question is open.
-ON_READING: dict[bool, dict[ReadingKind, str]] = {
-    False: {"quit": "_quit", "empty": "_nothing_said", "stray_answer": "_stray_answer", "command": "_new_command"},
-    True: {"empty": "_blank_reply", "quit": "_quit", "cancel": "_cancel", "repeat": "_repeat",
-           "command": "_new_command", "not_understood": "_not_understood", "exclude": "_exclude",
-           "choice": "_choose", "yes": "_choose", "no": "_reject", "none": "_reject", "correction": "_reject"},
-}
-
 
 @dataclass(frozen=True)
 class Turn:
@@ -110,3 +107,13 @@ class MachineModel:
 
     def close_command(self, *_: object) -> None:
         self.command = None
+
+
+def expectation(scene: SceneGraph, move: Move | None) -> Expectation:
+    """What to expect next: a command in the scene's words, or an answer to ``move``'s question."""
+    if move is None:
+        return Expectation("command", vocabulary=tuple(sorted(scene.vocabulary())), replies=(), options=())
+    opts = tuple(o.text for o in move.options)
+    vocab = sorted({w for t in opts for w in t.split()})
+    replies = choice_words(len(opts)) if move.kind == "choice" else SHORT_ANSWERS
+    return Expectation("reply", vocabulary=tuple(vocab), replies=replies, options=opts)

@@ -9,6 +9,7 @@ tries again (the disk may have room by then), silently.
 from __future__ import annotations
 
 import errno
+import fcntl
 import os
 import stat
 import sys
@@ -42,9 +43,9 @@ class LineWriter:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | getattr(os, "O_CLOEXEC", 0), 0o644)
             self._own_fd = True
-        else:
+        elif stream is not None:
             try:
-                self.fd = stream.fileno()  # type: ignore[union-attr]
+                self.fd = stream.fileno()
             except (AttributeError, OSError, ValueError):  # StringIO, pytest capture: plain writes
                 self.fd = None
         self._regular = False
@@ -52,10 +53,8 @@ class LineWriter:
         if self.fd is not None:
             try:
                 self._regular = stat.S_ISREG(os.fstat(self.fd).st_mode)
-                import fcntl
-
                 self._append = bool(fcntl.fcntl(self.fd, fcntl.F_GETFL) & os.O_APPEND)
-            except (OSError, ImportError):
+            except OSError:
                 pass
 
     def write_line(self, text: str) -> bool:
@@ -88,9 +87,11 @@ class LineWriter:
         return True
 
     def _write_stream(self, line: str) -> bool:
+        if self.stream is None:
+            raise ValueError(f"cannot write {self.name}: the writer is closed")
         try:
-            self.stream.write(line)  # type: ignore[union-attr]
-            self.stream.flush()      # type: ignore[union-attr]
+            self.stream.write(line)
+            self.stream.flush()
         except BrokenPipeError:
             raise
         except OSError as exc:
