@@ -10,7 +10,7 @@ from typing import Callable, NoReturn
 
 from dialogue.lines import one_line
 
-__all__ = ["OneLineParser", "add_look_arguments", "look_options", "finite_float", "unit_float", "open_unit_float",
+__all__ = ["OneLineParser", "add_look_arguments", "look_options", "finite_float", "unit_float",
            "positive_float", "positive_int", "nonneg_int", "nonneg_float"]
 
 

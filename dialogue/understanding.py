@@ -200,10 +200,6 @@ def _option_nouns(question: Move, scene: SceneGraph) -> frozenset[str]:
     return frozenset(w for o in question.options for i in o.ids for n in scene.object(i).names for w in n.split())
 
 
-def _option_nouns(question: Move, scene: SceneGraph) -> frozenset[str]:
-    return frozenset(w for o in question.options for i in o.ids for n in scene.object(i).names for w in n.split())
-
-
 def quoted_option(text: str, options: tuple[Option, ...]) -> Option | None:
     """An answer that repeats words of exactly one option ("the one on the floor on the left").
 

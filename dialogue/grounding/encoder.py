@@ -10,8 +10,10 @@ under the attention mask, then unit length: what the model's ``modules.json`` de
 """
 from __future__ import annotations
 
+import ctypes
 import json
 import math
+import os
 import struct
 from pathlib import Path
 from typing import Sequence
@@ -93,7 +95,7 @@ class SentenceEncoder:
             max_tokens = int(sbert.get("max_seq_length", max_tokens))
         except (OSError, ValueError):
             pass
-        from tokenizers import Tokenizer
+        from tokenizers import Tokenizer  # heavy (the Rust tokeniser library): with the model
 
         _one_blas_thread()
         self.tokenizer = Tokenizer.from_file(str(d / "tokenizer.json"))
@@ -178,8 +180,6 @@ class ReferenceEncoder:
     checked against; ``--embeddings reference``."""
 
     def __init__(self, model_dir: str | Path) -> None:
-        import os
-
         for key, value in (("HF_HUB_OFFLINE", "1"), ("TRANSFORMERS_OFFLINE", "1"), ("TOKENIZERS_PARALLELISM", "false"),
                            ("HF_HUB_DISABLE_PROGRESS_BARS", "1"), ("TRANSFORMERS_VERBOSITY", "error")):
             os.environ.setdefault(key, value)
@@ -221,9 +221,6 @@ def _one_blas_thread() -> None:
     """numpy's OpenBLAS on one thread: short phrases are 3-10x slower with threads on a busy
     2-core machine (the same choice as ``torch.set_num_threads(1)`` for the reference). Skipped
     when ``$OPENBLAS_NUM_THREADS`` says otherwise or the library is not numpy's own."""
-    import ctypes
-    import os
-
     if os.environ.get("OPENBLAS_NUM_THREADS") or os.environ.get("OMP_NUM_THREADS"):
         return
     libs = Path(np.__file__).resolve().parent.parent / "numpy.libs"

@@ -101,7 +101,7 @@ class Similarity:
             model = _MODELS.get(key)
             if model is not None:
                 return model
-            from dialogue.grounding.encoder import EncoderError, load_encoder
+            from dialogue.grounding.encoder import EncoderError, load_encoder  # heavy (numpy): with the model
 
             try:
                 model = load_encoder(self.model_path, self.embeddings)
