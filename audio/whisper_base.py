@@ -47,7 +47,7 @@ def locate_whisper_base() -> Path:
     except OSError:
         whole = False
     if not whole:
-        from audio.recognition import RecogniserError
+        from audio.transcript import RecogniserError  # heavy (numpy): only to raise
 
         raise RecogniserError(f"--asr-model base: Whisper base is not set up in {d}: {HOW}")
     return d

@@ -9,7 +9,7 @@ import pytest
 from audio import load_wav
 from audio.backend_whisper import whisper_prompt
 from audio.closed_set import QUICK_SHARE, QUICK_WINDOW_S, one_word_answers, quick_answer
-from audio.recognition import answer_phrases
+from audio.biasing import answer_phrases
 from audio.wav import pad_silence
 from dialogue.channel import Expectation
 from perception.language.vocabulary import choice_words
