@@ -23,8 +23,8 @@ import numpy as np
 from perception.vision.detector import (CenterNetDetector, Detection, DetectorError, DetectorOptions, as_bgr,
                                         merge_detections, parse_class_thresholds)
 from perception.vision.yolo import UltralyticsNmsDetector, permissive_setup, yolo_installed
-from perception.scene import iou
 from perception.vision.choice import DETECTOR_CHOICES
+from perception.vision.proposals import cluster_by_class
 
 __all__ = ["ScoreCalibration", "IDENTITY", "YOLO11N_ON_CENTERNET", "FusedDetector", "fuse_detections",
            "make_detector", "default_choice", "detector_summary", "detector_from_args"]
@@ -70,20 +70,7 @@ def fuse_detections(groups: Sequence[Sequence[Detection]], fuse_iou: float = 0.5
     sources joined, the first mask kept; best first. The score is the noisy-or of the members scoring
     at least ``agree_min`` (two weak peaks that agree by chance do not make a confident box), else
     the best member's."""
-    clusters: list[dict] = []
-    for g, dets in enumerate(groups):
-        for d in sorted(dets, key=lambda d: -d.score):
-            best, best_iou = None, fuse_iou
-            for c in clusters:
-                if c["name"] == d.class_name and g not in c["groups"]:
-                    v = iou(c["members"][0].box_xywh, d.box_xywh)
-                    if v >= best_iou:
-                        best, best_iou = c, v
-            if best is None:
-                clusters.append({"name": d.class_name, "groups": {g}, "members": [d]})
-            else:
-                best["groups"].add(g)
-                best["members"].append(d)
+    clusters = cluster_by_class(groups, fuse_iou, lambda c: c["boxes"][0])  # against the best member's box
     out = []
     for c in clusters:
         m = c["members"]

@@ -22,7 +22,8 @@ import numpy as np
 from perception.vision.detector import Detection, DetectorOptions, as_bgr, merge_detections
 from perception.scene import iou, merge_overlapping
 
-__all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "fuse_views", "ALL_PEAKS"]
+__all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "fuse_views", "cluster_by_class",
+           "ALL_PEAKS"]
 
 # every peak: no threshold, no merging, all 100 rows
 ALL_PEAKS = DetectorOptions(score_min=0.0, merge_iou=1.0, max_detections=100, min_box_px=2.0)
@@ -98,7 +99,7 @@ def vote(frames: Sequence[Sequence[Detection]], min_share: float = 0.5, iou_min:
         return []
     if n == 1:
         return list(frames[0])
-    clusters = _cluster(frames, iou_min, _mean_box)
+    clusters = cluster_by_class(frames, iou_min, _mean_box)
     need = max(1, math.ceil(min_share * n - 1e-9))
     out = [Detection(c["name"], round(float(np.mean(c["scores"])), 4), tuple(round(v, 2) for v in _mean_box(c)))
            for c in clusters if len(c["frames"]) >= need]
@@ -112,17 +113,19 @@ def fuse_views(views: Sequence[Sequence[Detection]], iou_min: float = 0.5) -> li
     ``1 - prod(1 - s)`` (weighted box fusion, as in test-time augmentation ensembles): two views that
     agree on a weak box are stronger evidence than either alone, and their mean box is the better box.
     A box seen by one view keeps its box and score."""
-    clusters = _cluster(views, iou_min, _weighted_box)
+    clusters = cluster_by_class(views, iou_min, _weighted_box)
     out = [Detection(c["name"], round(1.0 - float(np.prod([1.0 - s for s in c["scores"]])), 4),
                      tuple(round(v, 2) for v in _weighted_box(c)), source=c["first"].source,
                      mask=c["first"].mask if len(c["boxes"]) == 1 else None) for c in clusters]
     return sorted(out, key=lambda d: -d.score)
 
 
-def _cluster(groups: Sequence[Sequence[Detection]], iou_min: float, box_of: Callable[[dict], tuple]) -> list[dict]:
-    """Greedy per class: each group's detections (a frame's, a view's), best first, join the cluster
-    whose box (``box_of``) they overlap most (IoU >= ``iou_min``), at most once per group; else they
-    start a cluster. A cluster: ``name``, ``frames`` (the groups in it), ``boxes``, ``scores``."""
+def cluster_by_class(groups: Sequence[Sequence[Detection]], iou_min: float,
+                     box_of: Callable[[dict], tuple]) -> list[dict]:
+    """Greedy per class: each group's detections (a frame's, a view's, a detector's), best first,
+    join the cluster whose box (``box_of``) they overlap most (IoU >= ``iou_min``), at most once
+    per group; else they start a cluster. A cluster: ``name``, ``frames`` (the groups in it),
+    ``boxes``, ``scores``, ``members`` (the detections, in the order they joined), ``first``."""
     clusters: list[dict] = []
     for g, dets in enumerate(groups):
         for d in sorted(dets, key=lambda d: -d.score):
@@ -134,11 +137,12 @@ def _cluster(groups: Sequence[Sequence[Detection]], iou_min: float, box_of: Call
                         best, best_iou = c, v
             if best is None:
                 clusters.append({"name": d.class_name, "frames": {g}, "boxes": [d.box_xywh], "scores": [d.score],
-                                 "first": d})
+                                 "members": [d], "first": d})
             else:
                 best["frames"].add(g)
                 best["boxes"].append(d.box_xywh)
                 best["scores"].append(d.score)
+                best["members"].append(d)
     return clusters
 
 
