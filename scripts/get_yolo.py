@@ -106,8 +106,7 @@ def main(argv=None) -> int:
     ap.add_argument("--dest", type=Path, default=None, help="models folder (default: yolo_models_dir())")
     args = ap.parse_args(argv)
     dest = args.dest or yolo_models_dir()
-    if installed(dest):
-        print(f"get_yolo: YOLO11n files already in {dest}", file=sys.stderr)
+    if installed(dest):  # set-up runs before every demo: a step with nothing to do says nothing
         return 0
     try:
         with tempfile.TemporaryDirectory() as tmp:
