@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
+from audio.resample import resample_poly
+
 __all__ = ["AudioError", "TARGET_RATE_HZ", "MIN_RATE_HZ", "MAX_RATE_HZ", "MAX_DURATION_S", "load_wav", "to_mono_16k", "write_wav", "pad_silence"]
 
 TARGET_RATE_HZ = 16000
@@ -144,8 +146,6 @@ def to_mono_16k(samples: np.ndarray, rate_hz: int) -> np.ndarray:
     elif a.ndim != 1:
         raise AudioError(f"expected 1-D or 2-D samples, got shape {a.shape}")
     if rate_hz != TARGET_RATE_HZ and a.size:
-        from scipy.signal import resample_poly  # heavy (scipy, seconds cold): only to resample
-
         up, down = resample_factors(int(rate_hz))
         a = resample_poly(a, up, down).astype(np.float32)
     a = np.nan_to_num(a, nan=0.0, posinf=1.0, neginf=-1.0)

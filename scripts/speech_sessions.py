@@ -56,7 +56,7 @@ FOUR_CUPS = {
 def _variants(path: Path, out: Path) -> list[tuple[str, Path]]:
     """The clip as recorded and in five variants, written under ``out``."""
     from audio.wav import load_wav, write_wav
-    from scipy.signal import resample_poly
+    from audio.resample import resample_poly
 
     a = load_wav(path)
     rng = np.random.default_rng(0)
