@@ -1,7 +1,6 @@
 """WordNet: located by one function, derived once and cached, degrading to nothing when absent."""
 from __future__ import annotations
 
-import json
 import logging
 
 import pytest
@@ -200,7 +199,7 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
     cache = tmp_path / "cache"
     cache.mkdir()
     derived = wordnet.derived_path(root, cache)
-    derived.write_text("{not json")
+    derived.write_text("not a table file")
     tiny = {"format": wordnet_source.FORMAT, "source": {}, "lexnames": list(wordnet_source.LEXNAMES),
             "synsets": [[1, 3, ["entity"], []], [2, 6, ["vase"], [0]], [3, 6, ["urn"], [1]]],
             "nouns": {"entity": [0], "vase": [1], "urn": [2]}, "pos": {}, "noun_exc": {}}
@@ -211,7 +210,11 @@ def test_a_damaged_cache_is_derived_again_and_written_atomically(tmp_path, monke
     wn = wordnet.load(root, cache)
     assert calls == [root]
     assert wn.is_kind_of("urn", "vase") and not wn.is_kind_of("vase", "urn")
-    assert json.loads(derived.read_text())["nouns"]["urn"] == [2]
+    from perception.language.wordnet_store import open_tables
+
+    assert open_tables(derived, wordnet_source.FORMAT)["nouns"]["urn"] == [2]
+    again = wordnet.load(root, cache)                                # read from the file this time
+    assert again.is_kind_of("urn", "vase") and again.lemmas_of(3) == ("urn",) and calls == [root]
     assert [p.name for p in cache.iterdir()] == [derived.name]     # no temporary file left behind
 
 

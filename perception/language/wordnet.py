@@ -4,15 +4,15 @@ is a kind of chair"), closeness, and ImageNet/WordNet synset ids to lemmas.
 The database is located by :func:`perception.language.wordnet_source.locate_wordnet`. What the
 assistant needs (noun senses, their lemmas, hypernyms, part holonyms and lexicographer files;
 which words are adjectives or verbs) is derived once through nltk
-(:mod:`perception.language.wordnet_derive`) and cached as JSON in the project's cache folder, so a
-later start reads one file (about 0.3 s). :func:`load` gives the tables (:class:`WordNet`, from
+(:mod:`perception.language.wordnet_derive`) and cached in the project's cache folder as one SQLite
+file (:mod:`perception.language.wordnet_store`), so a later start opens it in a millisecond and
+reads each word when it is first asked about. :func:`load` gives the tables (:class:`WordNet`, from
 :mod:`perception.language.wordnet_tables`) or raises; :func:`load_or_none` gives None without
 WordNet (or nltk) and logs one line, so that every caller can degrade to "don't know". Who holds
 the loaded tables is :class:`perception.language.words.Words`; nothing here is process-wide.
 """
 from __future__ import annotations
 
-import gc
 import hashlib
 import json
 import logging
@@ -20,7 +20,8 @@ import os
 from pathlib import Path
 
 from perception.language import wordnet_derive
-from perception.language.wordnet_source import FORMAT, WordNetError, atomic_write, locate_wordnet, source_key
+from perception.language.wordnet_source import FORMAT, WordNetError, locate_wordnet, source_key
+from perception.language.wordnet_store import StoreError, open_tables, write_tables
 from perception.language.wordnet_tables import WordNet
 
 __all__ = ["cache_dir", "derived_path", "load", "load_or_none"]
@@ -40,7 +41,7 @@ def cache_dir() -> Path:
 def derived_path(root: Path, where: Path) -> Path:
     """The cache file of the tables derived from the database at ``root``."""
     key = json.dumps(source_key(root), sort_keys=True) + FORMAT
-    return where / f"wordnet-{hashlib.sha1(key.encode()).hexdigest()[:12]}.json"
+    return where / f"wordnet-{hashlib.sha1(key.encode()).hexdigest()[:12]}.sqlite"
 
 
 def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None = None) -> WordNet:
@@ -51,14 +52,12 @@ def load(path: str | os.PathLike | None = None, where: str | os.PathLike | None 
     derived = derived_path(root, folder)
     if derived.is_file():
         try:
-            data = _read_json(derived)
-            if data.get("format") == FORMAT:
-                return WordNet(data)
-        except (OSError, ValueError, KeyError):
+            return WordNet(open_tables(derived, FORMAT))
+        except (OSError, StoreError):
             pass  # a damaged cache is derived again
     folder.mkdir(parents=True, exist_ok=True)
     data = wordnet_derive.derive(root, folder)
-    atomic_write(derived, json.dumps(data, separators=(",", ":")))
+    write_tables(data, derived)
     return WordNet(data)
 
 
@@ -71,16 +70,3 @@ def load_or_none(path: str | os.PathLike | None = None) -> WordNet | None:
     except Exception as exc:  # an unreadable database must not take the assistant down
         log.warning("WordNet unreadable, names use the lexicon and embeddings only: %s", exc)
     return None
-
-
-def _read_json(path: Path) -> dict:
-    """The cached tables; the cyclic garbage collector is paused meanwhile (it would walk the
-    hundreds of thousands of new lists again and again: 2-3x the time of the parse)."""
-    text = path.read_text(encoding="utf-8")
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        return json.loads(text)
-    finally:
-        if was_enabled:
-            gc.enable()

@@ -24,12 +24,14 @@ class WordNet:
     """The derived noun tables. All lookups take lower-case text with spaces ("alarm clock")."""
 
     def __init__(self, data: dict) -> None:
+        """``data``: the derived tables, in memory or as the lazy mappings of
+        :func:`perception.language.wordnet_store.open_tables` (the same lookups)."""
         self._lexnames: list[str] = data["lexnames"]
         # rows of [offset, lexname number, lemmas, hypernym row numbers], kept as read (fast start)
         self._rows: list[list] = data["synsets"]
         self._nouns: dict[str, list[int]] = data["nouns"]
         self._counts: dict[str, list[int]] = data.get("counts", {})   # tagged uses of each sense
-        self._by_offset: dict[int, int] = {}
+        self._by_offset = data.get("offsets") or {}    # synset offset -> row (built on first use when absent)
         self._pos: dict[str, str] = data["pos"]
         self._noun_exc: dict[str, str] = data["noun_exc"]
         self.source = data.get("source", {})
