@@ -51,6 +51,14 @@ OFF_TOPIC_MARGIN = 8.0     # the margin when the open transcription is short and
 FAINT_THRESHOLD = 0.15
 FAINT_NO_SPEECH = 0.5
 BEAM_SURE = 0.9            # the beam's best is an expected answer with this share: no forced scoring
+# A command is encoded in a window holding its padded clip and WINDOW_MARGIN_S more (at least
+# WINDOW_MIN_S), spliced with the encoding of silence up to 30 s (audio/whisper_decode.py): the
+# encoder's cost falls with the window. Open transcription of 125 clips (the 16 human sentences and
+# 109 dev-suite commands in four espeak-ng voices), word error rate / time: 30 s window 0.168 / 1x,
+# spliced at least 3 s 0.146 / 0.24x, at least 5 s 0.132 / 0.24x (without splicing, 6 s: 0.255,
+# the decoder repeating the command).
+WINDOW_MIN_S = 5.0
+WINDOW_MARGIN_S = 1.0
 _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
 
@@ -86,14 +94,15 @@ class WhisperRecogniser:
     ``n_best``: how many beam hypotheses are kept; ``answer_margin``: how many nats an expected
     answer may score below the open transcription and still be taken; ``rescore``: score scene
     words in place of a command's unknown words (audio/rescoring.py); ``quick``: a one-word reply
-    read first from a short encoder window when it is clear (audio/closed_set.py)."""
+    read first from a short encoder window when it is clear (audio/closed_set.py); ``short_window``:
+    a command encoded in a window just holding it, spliced with silence (``WINDOW_MIN_S``)."""
 
     name = "whisper"
 
     def __init__(self, model_path: Path, *, cpu_threads: int = 2, beam_size: int = 5,
                  bias: bool = True, pad_s: float = PAD_S, score_answers: bool = True,
                  n_best: int = 5, answer_margin: float = ANSWER_MARGIN, rescore: bool = True,
-                 beam_sure: float = BEAM_SURE, quick: bool = True) -> None:
+                 beam_sure: float = BEAM_SURE, quick: bool = True, short_window: bool = True) -> None:
         self.model_path = Path(model_path)
         self.cpu_threads = cpu_threads
         self.beam_size = beam_size
@@ -105,6 +114,7 @@ class WhisperRecogniser:
         self.rescore = rescore
         self.beam_sure = beam_sure
         self.quick = quick
+        self.short_window = short_window
         self._decoder = None
         self._heard = False      # an utterance came: warming skips its silent clip
 
@@ -113,6 +123,8 @@ class WhisperRecogniser:
         came first) run half a second of silence through the encoder (a short window) and one
         decoder step, so the first utterance pays no one-time cost (audio/warm.py)."""
         dec = self.decoder()
+        if self.short_window:
+            dec.silence()            # read (or made once, then kept) before the first command
         speech_spans_s(np.zeros(8000, np.float32), GATE_THRESHOLD)
         if not self._heard:  # a short window: the first utterance must not wait behind a 30 s encoding
             enc = dec.encode(np.zeros(8000, np.float32), None, window_s=QUICK_WINDOW_S)
@@ -127,7 +139,7 @@ class WhisperRecogniser:
             model = self.load()
             with _DECODER_LOCK:  # warming and the first utterance may ask at once
                 if self._decoder is None:
-                    self._decoder = WhisperDecoder(model)
+                    self._decoder = WhisperDecoder(model, self.model_path)
         return self._decoder
 
     def transcribe(self, samples_16k: np.ndarray, expect: Expectation) -> Transcript:
@@ -156,7 +168,11 @@ class WhisperRecogniser:
                 hyp = Hypothesis(word, 1.0, float(np.log(p)), "answer", word)
                 return Transcript(word, word, self.name, time.perf_counter() - t0, duration_s, confidence=p,
                                   bias=prompt or None, alternatives=(hyp,), answer=word)
-        enc = dec.encode(padded, prompt)
+        if self.short_window and expect.kind == "command":
+            enc = dec.encode(padded, prompt, window_s=max(WINDOW_MIN_S, padded.size / 16000 + WINDOW_MARGIN_S),
+                             spliced=True)
+        else:
+            enc = dec.encode(padded, prompt)
         nbest, no_speech = dec.nbest(enc, beam_size=self.beam_size, n=self.n_best,
                                      max_new_tokens=max_tokens if prompt else None)
         raw, top_lp = nbest[0] if nbest else ("", float("-inf"))
@@ -181,7 +197,7 @@ class WhisperRecogniser:
         else:
             hyps, answer = beam_hypotheses(nbest), None
             if expect.kind == "command" and expect.vocabulary and self.rescore and nbest:
-                hyps = rescored(hyps, lambda t: dec.score(enc, t), nbest[0][0], expect.vocabulary,
+                hyps = rescored(hyps, lambda texts: dec.score_many(enc, texts), nbest[0][0], expect.vocabulary,
                                 next_token_scorer(dec, enc))
         text, rejected = (hyps[0].text if hyps else ""), None
         if not answer and text in HALLUCINATIONS and text not in set(allowed) and text:

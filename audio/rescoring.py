@@ -70,9 +70,9 @@ def scene_variants(raw: str, vocabulary, next_token=None) -> list[str]:
     return out
 
 
-def rescored(hyps: list[Hypothesis], score, raw: str, vocabulary, next_token=None) -> list[Hypothesis]:
-    """The hypotheses with the scene variants of the best one added: ``score(text)`` is the
-    recogniser's log-probability of a text for the clip, ``next_token`` as for
+def rescored(hyps: list[Hypothesis], score_many, raw: str, vocabulary, next_token=None) -> list[Hypothesis]:
+    """The hypotheses with the scene variants of the best one added: ``score_many(texts)`` is the
+    recogniser's log-probability of each text for the clip (one batch), ``next_token`` as for
     :func:`scene_variants`. The best hypothesis shares its probability with its variants in
     proportion to their scores."""
     if not hyps:
@@ -81,8 +81,8 @@ def rescored(hyps: list[Hypothesis], score, raw: str, vocabulary, next_token=Non
                 if normalise_transcript(v) not in {h.text for h in hyps}]
     if not variants:
         return hyps
-    base = score(" " + raw.strip())
-    scored = [(v, score(" " + v.strip())) for v in variants]
+    base, *others = score_many([" " + raw.strip(), *(" " + v.strip() for v in variants)])
+    scored = list(zip(variants, others))
     weights = [1.0] + [math.exp(min(s - base, 30.0)) for _, s in scored]
     z = sum(weights)
     top = hyps[0]

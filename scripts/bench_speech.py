@@ -177,7 +177,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=None, help="at most N clips per reply set (quick run)")
     ap.add_argument("--backends", default="whisper,whisper-open,whisper-unprompted,pocketsphinx",
                     help="also whisper-base (Whisper base, --asr-model base, when set up), whisper-noquick "
-                         "(without the short-window first look at one-word replies)")
+                         "(without the short-window first look at one-word replies), whisper-fullwindow "
+                         "(commands encoded in the whole 30 s window, not a short one spliced with silence)")
     ap.add_argument("--no-repair", action="store_true", help="read the recogniser text as it is")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", type=Path, default=None, help="write the figures here")
@@ -212,6 +213,8 @@ def main(argv: list[str] | None = None) -> int:
             rec = make_recogniser(name)
         if label == "whisper-unprompted":
             rec.bias = False
+        if label == "whisper-fullwindow" and hasattr(rec, "short_window"):
+            rec.short_window = False        # commands in Whisper's whole 30 s window (audio/whisper_decode.py)
         if label == "whisper-open":        # open transcription only: no scoring of the expected answers
             rec.score_answers = False
         if label in ("whisper-noquick", "whisper-open", "whisper-unprompted") and hasattr(rec, "quick"):

@@ -183,7 +183,7 @@ def test_whisper_scores_scene_words_in_place_of_a_misheard_noun(whisper, synth):
     from audio.wav import pad_silence
     enc = dec.encode(pad_silence(load_wav(synth("the chair closest to the door", "en-us")), 0.3), None)
     heard = [Hypothesis("the cat closest to the door", 1.0, None, "beam", "The cat closest to the door.")]
-    out = rescored(heard, lambda t: dec.score(enc, t), "The cat closest to the door.", vocab)
+    out = rescored(heard, lambda texts: dec.score_many(enc, texts), "The cat closest to the door.", vocab)
     assert out[0].text == "the chair closest to the door" and out[0].source == "rescored"
     assert sum(h.probability for h in out) == pytest.approx(1.0, abs=1e-3)
 
