@@ -17,7 +17,7 @@ import os
 import sqlite3
 import threading
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterator
 
 __all__ = ["write_tables", "open_tables", "StoreError"]
 
@@ -77,42 +77,51 @@ class _Db:
             return [r[0] for r in self._con.execute(sql).fetchall()]
 
 
-class _Table(Mapping):
-    """A key -> value table of the file; each value decoded once, when first read."""
+class _Table(dict):
+    """A key -> value table of the file: a dict of the values read so far, which reads (and
+    decodes) a value the first time it is asked for; a key once found missing is not asked again.
+    Hits are plain dict lookups (a command on a photo makes hundreds of thousands)."""
 
     def __init__(self, db: _Db, name: str) -> None:
+        super().__init__()
         self._db, self._name = db, name
         self._get = f"SELECT v FROM {name} WHERE k = ?"
-        self._seen: dict = {}
         self._missing: set = set()
         self._len: int | None = None
 
-    def _read(self, key):
-        if key in self._seen:
-            return self._seen[key]
-        if key in self._missing:
+    def __missing__(self, key):
+        if key in self._missing or not isinstance(key, (str, int)):
             raise KeyError(key)
-        raw = self._db.one(self._get, (key,)) if isinstance(key, (str, int)) else None
+        raw = self._db.one(self._get, (key,))
         if raw is None:
             self._missing.add(key)
             raise KeyError(key)
-        value = self._seen[key] = raw if self._name == "offsets" else json.loads(raw)
+        value = raw if self._name == "offsets" else json.loads(raw)
+        dict.__setitem__(self, key, value)
         return value
 
-    def __getitem__(self, key):
-        return self._read(key)
-
     def __contains__(self, key) -> bool:
+        if dict.__contains__(self, key):
+            return True
         try:
-            self._read(key)
+            self[key]
         except KeyError:
             return False
         return True
+
+    def get(self, key, default=None):
+        try:
+            return self[key]
+        except KeyError:
+            return default
 
     def __len__(self) -> int:
         if self._len is None:
             self._len = int(self._db.one(f"SELECT count(*) FROM {self._name}"))
         return self._len
+
+    def __bool__(self) -> bool:
+        return len(self) > 0
 
     def __iter__(self) -> Iterator:
         return iter(self._db.all(f"SELECT k FROM {self._name} ORDER BY k"))
@@ -121,10 +130,10 @@ class _Table(Mapping):
 class _Rows(_Table):
     """The synset rows by row number, as the in-memory list is indexed."""
 
-    def __getitem__(self, index):
+    def __missing__(self, index):
         if isinstance(index, int) and index < 0:
-            index += len(self)
-        return self._read(index)
+            return self[index + len(self)]
+        return super().__missing__(index)
 
     def __iter__(self) -> Iterator:
         return (self[i] for i in range(len(self)))

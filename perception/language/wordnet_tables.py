@@ -38,6 +38,7 @@ class WordNet:
         self._ancestors: dict[int, dict[int, int]] = {}
         self._name_cache: dict[tuple, tuple[int, ...]] = {}
         self._depth: dict[int, int] = {}
+        self._senses: dict[tuple, tuple[int, ...]] = {}
 
     def __len__(self) -> int:
         return len(self._rows)
@@ -82,7 +83,15 @@ class WordNet:
         the usual ones (``dominant``: senses used at least a quarter as often as the most used one in
         the tagged corpus: "man" the person, not the chess piece; "tumbler" the glass and the
         acrobat; with no tagged use, the first artifact: "mug" the cup, not the face), where fruit
-        and vegetable words name the food, not the plant ("banana")."""
+        and vegetable words name the food, not the plant ("banana"). Kept per question (the tables
+        never change; a command on a photo asks about its nouns over a thousand times)."""
+        key = (noun, things_only, limit, dominant)
+        hit = self._senses.get(key)
+        if hit is None:
+            hit = self._senses[key] = self._find_senses(noun, things_only, limit, dominant)
+        return hit
+
+    def _find_senses(self, noun: str, things_only: bool, limit: int, dominant: bool) -> tuple[int, ...]:
         lemma = self.noun_lemma(noun)
         if lemma is None:
             return ()
