@@ -147,14 +147,23 @@ def _run(args: argparse.Namespace) -> int:
 
 def _run_with(args: argparse.Namespace, source, options) -> int:
     try:
+        # the channel first: a spoken mode starts loading its recogniser in the background now, while
+        # the scene is read (and a photo's detectors run) and the engine is built
+        channel = make_channel(args)
+    except WiringError as exc:
+        raise CliError(str(exc)) from None
+    try:
         scene, image = source.next()
         words = default_words()
         sim = Similarity(options.similarity_threshold, options.sentence_model or None, options.use_embeddings,
                          words=words, embeddings=options.embeddings)
         engine = DialogueEngine(scene, options, sim=sim, warm_now=False, looker=source.looker)
-        channel = make_channel(args)
     except (WiringError, SimilarityError) as exc:
+        channel.close()
         raise CliError(str(exc)) from None
+    except BaseException:
+        channel.close()
+        raise
     annotate = None
     if args.annotate:
         try:
