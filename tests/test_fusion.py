@@ -19,8 +19,7 @@ from perception.vision.annotate import draw_scene_graph, outlines_by_object, sou
 from perception.vision.detector import CenterNetDetector, Detection, DetectorError, DetectorOptions, match_detections
 from perception.vision.choice import add_detector_arguments
 from perception.vision.fusion import (IDENTITY, YOLO11N_ON_CENTERNET, FusedDetector, ScoreCalibration,
-                                      detector_from_args, detector_summary, drop_named_otherwise, fuse_detections,
-                                      make_detector)
+                                      detector_from_args, detector_summary, fuse_detections, make_detector)
 from perception.vision.image_graph import ImageGraphOptions, build_scene_graph, colour_names
 from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
 from perception.language.parser import parse
@@ -73,35 +72,6 @@ def test_fusion_averages_agreeing_boxes_and_keeps_lone_ones():
     # other classes are never fused, however much they overlap
     assert out[("bowl", 100)].source == "centernet" and out[("wine glass", 100)].source == "yolo11n"
     assert [d.score for d in fuse_detections([a, b])] == sorted((d.score for d in fuse_detections([a, b])), reverse=True)
-
-
-def test_one_object_named_twice_keeps_the_name_the_other_detector_gave():
-    box = (50.0, 40.0, 30.0, 80.0)
-    cn = [Detection("bottle", 0.7, box, source="centernet"),
-          Detection("cup", 0.32, (51.0, 42.0, 29.0, 78.0), source="centernet"),          # CenterNet alone: a cup too
-          Detection("chair", 0.4, (300.0, 300.0, 60.0, 90.0), source="centernet"),
-          Detection("cup", 0.5, (200.0, 10.0, 20.0, 20.0), source="centernet"),
-          Detection("wine glass", 0.45, (200.0, 10.0, 20.0, 21.0), source="centernet"),
-          Detection("bowl", 0.3, (400.0, 10.0, 50.0, 20.0), source="centernet"),
-          Detection("vase", 0.6, (400.0, 10.0, 50.0, 21.0), source="centernet")]
-    yolo = [Detection("bottle", 0.6, (49.0, 40.0, 31.0, 80.0), source="yolo11n"),
-            Detection("couch", 0.5, (302.0, 301.0, 58.0, 88.0), source="yolo11n"),     # the same seat, named otherwise
-            Detection("cup", 0.4, (201.0, 10.0, 20.0, 20.0), source="yolo11n"),
-            Detection("wine glass", 0.35, (200.0, 11.0, 20.0, 20.0), source="yolo11n")]
-    names = sorted((d.class_name, round(d.box_xywh[0], -1)) for d in fuse_detections([cn, yolo]))
-    # both detectors call it a bottle: CenterNet's weak cup on those pixels goes
-    assert ("bottle", 50.0) in names and ("cup", 50.0) not in names
-    # the detectors disagree (chair / couch): the better-scored name stays
-    assert ("couch", 300.0) in names and ("chair", 300.0) not in names
-    # each detector gave both names: both stay; one detector alone naming a box twice: both stay
-    assert ("cup", 200.0) in names and ("wine glass", 200.0) in names
-    assert ("bowl", 400.0) in names and ("vase", 400.0) in names
-    # the rule off: every box stays
-    assert len(fuse_detections([cn, yolo], other_class_iou=None)) == len(names) + 2
-    # boxes that only touch are other objects
-    apart = [Detection("cup", 0.3, (0.0, 0.0, 20.0, 20.0), source="centernet"),
-             Detection("bowl", 0.8, (12.0, 0.0, 20.0, 20.0), source="yolo11n")]
-    assert len(drop_named_otherwise(apart, 0.7)) == 2 and drop_named_otherwise([], 0.7) == []
 
 
 def test_make_detector_choices_and_lines(tmp_path, monkeypatch):

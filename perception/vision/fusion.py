@@ -8,9 +8,7 @@ for the second look, per-class overrides) keeps its meaning. Then, per class, bo
 detectors that overlap (IoU >= ``fuse_iou``) are one object: the score-weighted mean box and the
 noisy-or score ``1 - (1 - a)(1 - b)`` (weighted box fusion: two detectors that agree are better
 evidence than either); a box one detector alone sees keeps its box and calibrated score. The fused
-detection keeps the YOLO-seg mask when there is one and says who found it (``source``). One object
-named twice (a bottle both detectors found, and CenterNet's weak "cup" on the same pixels) keeps the
-name the other detector gave (:func:`drop_named_otherwise`).
+detection keeps the YOLO-seg mask when there is one and says who found it (``source``).
 
 :func:`make_detector` builds what ``--detector centernet|yolo|both`` names; :func:`default_choice`
 is ``both`` when the YOLO file is installed, else ``centernet`` (with one line saying so).
@@ -28,7 +26,7 @@ from perception.vision.yolo import UltralyticsNmsDetector, permissive_setup, yol
 from perception.vision.choice import DETECTOR_CHOICES
 from perception.vision.proposals import cluster_by_class
 
-__all__ = ["ScoreCalibration", "IDENTITY", "YOLO11N_ON_CENTERNET", "FusedDetector", "fuse_detections", "drop_named_otherwise",
+__all__ = ["ScoreCalibration", "IDENTITY", "YOLO11N_ON_CENTERNET", "FusedDetector", "fuse_detections",
            "make_detector", "default_choice", "detector_summary", "detector_from_args"]
 
 
@@ -67,11 +65,11 @@ def _calibrated(dets: Sequence[Detection], cal: ScoreCalibration) -> list[Detect
 
 
 def fuse_detections(groups: Sequence[Sequence[Detection]], fuse_iou: float = 0.55,
-                    agree_min: float = 0.2, other_class_iou: float | None = 0.7) -> list[Detection]:
+                    agree_min: float = 0.2) -> list[Detection]:
     """Per class, at most one box from each group (detector) per object: score-weighted mean box,
     sources joined, the first mask kept; best first. The score is the noisy-or of the members scoring
     at least ``agree_min`` (two weak peaks that agree by chance do not make a confident box), else
-    the best member's. Then :func:`drop_named_otherwise` with ``other_class_iou`` (None: keep all)."""
+    the best member's."""
     clusters = cluster_by_class(groups, fuse_iou, lambda c: c["boxes"][0])  # against the best member's box
     out = []
     for c in clusters:
@@ -86,35 +84,7 @@ def fuse_detections(groups: Sequence[Sequence[Detection]], fuse_iou: float = 0.5
         mask = next((d.mask for d in m if d.mask is not None), None)
         source = "+".join(sorted({d.source for d in m if d.source}))
         out.append(Detection(c["name"], round(score, 4), tuple(round(float(v), 2) for v in box), source=source, mask=mask))
-    out.sort(key=lambda d: -d.score)
-    return out if other_class_iou is None else drop_named_otherwise(out, other_class_iou)
-
-
-def drop_named_otherwise(fused: Sequence[Detection], iou_min: float = 0.7) -> list[Detection]:
-    """Boxes of one object named twice: a box goes when a better-scored box of another class covers
-    the same place (IoU >= ``iou_min``) and was found by a detector that did not find this one (that
-    detector saw the object and called it something else). A bottle both detectors found keeps its
-    name; CenterNet's weak "cup" on the same pixels goes. Where each detector found both names, or
-    only one detector looked, both stay. Measured on the 20 shared COCO photos (fused peaks >= 0.1,
-    IoU 0.7): 151 boxes go, 13 of them right (0.09); of the boxes that stay 0.28 are right."""
-    dets = list(fused)
-    if len(dets) < 2:
-        return dets
-    boxes = np.array([d.box_xywh for d in dets], np.float64)
-    x1, y1 = boxes[:, 0], boxes[:, 1]
-    x2, y2 = x1 + boxes[:, 2], y1 + boxes[:, 3]
-    inter = (np.clip(np.minimum(x2[:, None], x2[None]) - np.maximum(x1[:, None], x1[None]), 0, None)
-             * np.clip(np.minimum(y2[:, None], y2[None]) - np.maximum(y1[:, None], y1[None]), 0, None))
-    area = boxes[:, 2] * boxes[:, 3]
-    overlap = inter / np.maximum(area[:, None] + area[None] - inter, 1e-9)
-    sources = [frozenset(d.source.split("+")) if d.source else frozenset() for d in dets]
-    keep = []
-    for i, d in enumerate(dets):
-        rivals = np.nonzero(overlap[i] >= iou_min)[0]
-        if not any(dets[k].class_name != d.class_name and dets[k].score > d.score and sources[k] - sources[i]
-                   for k in rivals):
-            keep.append(d)
-    return keep
+    return sorted(out, key=lambda d: -d.score)
 
 
 class FusedDetector:
