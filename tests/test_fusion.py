@@ -21,7 +21,9 @@ from perception.vision.choice import add_detector_arguments
 from perception.vision.fusion import (IDENTITY, YOLO11N_ON_CENTERNET, FusedDetector, ScoreCalibration,
                                       detector_from_args, detector_summary, fuse_detections, make_detector)
 from perception.vision.image_graph import ImageGraphOptions, build_scene_graph, colour_names
+from perception.vision.proposals import peaks
 from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
+from perception.scene import iou as iou_of
 from perception.language.parser import parse
 from test_yolo import SHIPPED, yolo_or_skip
 
@@ -224,3 +226,42 @@ def test_the_served_frame_outlines_the_seg_model_masks(shipped, tmp_path):
     with_masks = cv2.imdecode(np.frombuffer(seg.frame_png(), np.uint8), cv2.IMREAD_COLOR)
     assert with_masks.shape[:2] == (shipped.shape[0], shipped.shape[1] // 3)
     assert (with_masks == 255).all(axis=2).sum() > (cv2.imread(str(photo)) == 255).all(axis=2).sum() + 100
+
+
+def test_the_second_look_takes_a_weak_box_of_an_unseen_class_that_both_detectors_found(fused, shipped):
+    ev = FrameEvidence([shipped], fused, options=LookOptions(verify=False))
+    assert ev.found_by_all(Detection("kite", 0.2, (0.0, 0.0, 9.0, 9.0), source="centernet+yolo11n"))
+    assert not ev.found_by_all(Detection("kite", 0.2, (0.0, 0.0, 9.0, 9.0), source="yolo11n"))
+    alone = FrameEvidence([shipped], CenterNetDetector(), options=LookOptions(verify=False))
+    assert not alone.found_by_all(Detection("kite", 0.2, (0.0, 0.0, 9.0, 9.0), source="centernet"))
+
+
+@needs_coco
+def test_boxes_both_detectors_found_are_the_better_evidence_for_an_unseen_class(fused):
+    """On the 20 COCO photos: of the weak peaks (>= 0.15) of classes a frame lacks, the ones both
+    detectors found are right more often than the ones a full frame and a tile agree on (measured
+    0.30 against 0.11), and the second look offers every one of them."""
+    entries = json.loads((COCO / "boxes_compact.json").read_text())
+    tally = {"both": [0, 0], "frame and tile": [0, 0]}
+    offered = 0
+    for e in entries:
+        image = cv2.imread(str(COCO / "images" / e["file_name"]))
+        truths = [(o["category"], o["bbox_xywh"]) for o in e["objects"] if not o.get("iscrowd")]
+        ev = FrameEvidence([image], fused, options=LookOptions(verify=False))
+        present = {d.class_name for d in ev.detections}
+        for d in peaks(fused, image):
+            if d.class_name in present or d.score < 0.15:
+                continue
+            right = any(c == d.class_name and iou_of(d.box_xywh, b) >= 0.5 for c, b in truths)
+            tiles = [t for t in ev.tiles() if t.class_name == d.class_name and t.score >= 0.15]
+            kinds = (["both"] if ev.found_by_all(d) else []) + \
+                    (["frame and tile"] if any(iou_of(d.box_xywh, t.box_xywh) >= 0.5 for t in tiles) else [])
+            for k in kinds:
+                tally[k][0] += 1
+                tally[k][1] += right
+            if "both" in kinds:
+                found = ev.class_candidates(d.class_name, present=False)
+                offered += any(iou_of(d.box_xywh, f.box_xywh) >= 0.5 for f in found)  # it or a merged twin
+    precision = {k: v[1] / max(1, v[0]) for k, v in tally.items()}
+    assert tally["both"][0] >= 10 and precision["both"] > precision["frame and tile"], (tally, precision)
+    assert offered == tally["both"][0]

@@ -53,7 +53,10 @@ class LookOptions:
     fuse_iou: float = 0.5            # a full-frame and a tile box of the class this close are one object
                                      # (score-weighted mean box, noisy-or score); 1.0: best box only
     absent_score_min: float = 0.3    # a named class the graph lacks: full frame and tiles need this,
-    agree_score_min: float = 0.15    # ... or this, in the full frame and a tile alike (two views agree)
+    agree_score_min: float = 0.15    # ... or this, in the full frame and a tile alike (two views agree), or
+                                     # found by each of two fused detectors (on the 20 COCO photos, peaks
+                                     # >= 0.15 of classes a frame lacks: right 0.30 (10 of 33) when both
+                                     # detectors found them, 0.11 when a frame and a tile did, 0.08 all)
     verify: bool = True              # ... or down to score_min when the ImageNet classifier confirms it:
     verify_max: int = 3              # ... at most this many crops per class
     verify_prob_min: float = 0.2     # ... the share of its probability on the class's ImageNet kin. Calibrated on
@@ -199,17 +202,23 @@ class FrameEvidence:
         return found
 
     def _agreed(self, class_name: str) -> list[Detection]:
-        """Weak peaks of the class seen by both the full frame and a tile (IoU >= 0.5), box averaged."""
+        """Weak peaks of the class seen by both the full frame and a tile (IoU >= 0.5), box averaged,
+        or found by every detector of a fused one (:meth:`found_by_all`)."""
         m = self.options.agree_score_min
         full = [d for d in self._peaks[-1] if d.class_name == class_name and d.score >= m]
         tiled = [d for d in self.tiles() if d.class_name == class_name and d.score >= m]
-        out = []
+        out = [d for d in full if self.found_by_all(d)]
         for d in full:
             best = max(tiled, key=lambda t: iou(d.box_xywh, t.box_xywh), default=None)
             if best is not None and iou(d.box_xywh, best.box_xywh) >= 0.5:
                 box = tuple(round((a + b) / 2, 2) for a, b in zip(d.box_xywh, best.box_xywh))
                 out.append(Detection(class_name, max(d.score, best.score), box))
         return out
+
+    def found_by_all(self, detection: Detection) -> bool:
+        """True when the frame's detector fuses several and every one of them found ``detection``."""
+        names = {getattr(d, "name", "") for d in getattr(self.detector, "detectors", ())}
+        return len(names) >= 2 and names <= set(detection.source.split("+"))
 
     def _verified(self, class_name: str, found: list[Detection]) -> list[Detection]:
         """Weak peaks of a class the frame lacks that the ImageNet classifier confirms (its classes
