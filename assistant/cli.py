@@ -162,7 +162,7 @@ def _run_with(args: argparse.Namespace, source, options) -> int:
         except WiringError as exc:
             channel.close()
             raise CliError(str(exc)) from None
-        annotate.show(scene, image)
+        annotate.show(scene, image, source.outlines())
         source.on_scene = annotate.show
         channel = annotate
     log_path = None if args.no_log else Path(args.log) if args.log else default_log_path()
@@ -226,7 +226,7 @@ def _sessions(source, scene, image, engine, channel, annotate, log, options, sim
             return 0
         engine = DialogueEngine(scene, options, sim=sim, looker=source.looker)
         if annotate is not None:
-            annotate.show(scene, image)
+            annotate.show(scene, image, source.outlines())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -135,12 +135,24 @@ class SceneSource:
 
     def _changed(self, scene: SceneGraph, image) -> None:
         if self.on_scene is not None:
-            self.on_scene(scene, image)
+            self.on_scene(scene, image, self.outlines())
+
+    def outlines(self) -> dict | None:
+        """{object id: mask contours} of the latest scene's objects (``--yolo-model yolo11n-seg``),
+        from the detections behind it (with what the second look added); None without masks."""
+        dets = self.looker.detections if self.looker is not None else \
+            (self.evidence.detections if self.evidence is not None else [])
+        if not any(getattr(d, "mask", None) is not None for d in dets):
+            return None
+        from perception.vision.annotate import outlines_by_object  # heavy (cv2): photos and cameras only
+
+        return outlines_by_object(dets)
 
 
 class AnnotatingChannel:
     """Passes everything through and writes a PNG for every question (options numbered as
-    named) and for every result (the grounded box highlighted)."""
+    named) and for every result (the grounded box highlighted); objects with a seg mask are
+    outlined (:meth:`show` is given the outlines)."""
 
     def __init__(self, inner: Channel, out_dir: str | Path) -> None:
         self.inner = inner
@@ -152,11 +164,13 @@ class AnnotatingChannel:
         self.broken = False
         self.scene: SceneGraph | None = None
         self.image = None
+        self.outlines: dict | None = None
         self.count = 0
         self.written: list[Path] = []
 
-    def show(self, scene: SceneGraph, image) -> None:
-        self.scene, self.image = scene, image
+    def show(self, scene: SceneGraph, image, outlines: dict | None = None) -> None:
+        """The scene and picture to draw on, with ``outlines`` ({object id: mask contours}) when there are masks."""
+        self.scene, self.image, self.outlines = scene, image, outlines
 
     def hear(self, expect: Expectation) -> Utterance | None:
         return self.inner.hear(expect)
@@ -169,9 +183,9 @@ class AnnotatingChannel:
             if prompt.option_groups:  # every member of a group option carries that option's number
                 ids = [m for g in prompt.option_groups for m in g]
                 numbers = [k + 1 for k, g in enumerate(prompt.option_groups) for _ in g]
-                picture = draw_options(self.image, self.scene, ids, numbers=numbers)
+                picture = draw_options(self.image, self.scene, ids, numbers=numbers, outlines=self.outlines)
             else:
-                picture = draw_options(self.image, self.scene, list(prompt.option_ids))
+                picture = draw_options(self.image, self.scene, list(prompt.option_ids), outlines=self.outlines)
             self._write(f"question_{self.count:03d}.png", picture)
         self.inner.say(prompt)
 
@@ -181,7 +195,7 @@ class AnnotatingChannel:
         from perception.vision.annotate import draw_result  # heavy (cv2): with --annotate only
 
         self.count += 1
-        self._write(f"result_{self.count:03d}.png", draw_result(self.image, self.scene, object_id))
+        self._write(f"result_{self.count:03d}.png", draw_result(self.image, self.scene, object_id, outlines=self.outlines))
 
     def _write(self, name: str, picture) -> None:
         from perception.vision.annotate import AnnotateError, write_png  # heavy (cv2): with --annotate only

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from perception.vision.annotate import (HIGHLIGHT_BGR, OPTION_COLOURS_BGR, AnnotateError, draw_options, draw_result,
-                                 draw_scene_graph, scene_to_json, write_png, write_scene_json)
+                                 draw_scene_graph, outlines_by_object, scene_to_json, write_png, write_scene_json)
+from perception.vision.detector import Detection
+from perception.vision.yolo import InstanceMask
 from perception.loaders import load_scene
 from perception.scene import Relation, SceneGraph, SceneObject
 
@@ -59,6 +61,40 @@ def test_result_highlight_inside_box_and_dimmed_outside(tmp_path):
     assert out[250, 380, 0] < 80 and out[130, 70, 1] < 120     # outside: dimmed
     write_png(tmp_path / "result.png", out)
     assert cv2.imread(str(tmp_path / "result.png"))[y + h - 1, x + 30].tolist() == list(HIGHLIGHT_BGR)
+
+
+def disc_mask(box, centre_xy=(150, 160), radius_px=30, size_wh=(400, 300)):
+    """A seg model's instance mask of a disc, made the way YOLO11n-seg gives one: 32 -> 1 prototype
+    over the 640-pixel letterboxed input (scale 1.6, 80 pixels of padding above for 400 x 300)."""
+    scale = 640 / max(size_wh)
+    pad_y = (640 - round(size_wh[1] * scale)) // 2
+    yy, xx = np.mgrid[0:160, 0:160]
+    cx, cy, r = centre_xy[0] * scale / 4, (centre_xy[1] * scale + pad_y) / 4, radius_px * scale / 4
+    protos = np.where((xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= r * r, 5.0, -5.0).astype(np.float32)[None]
+    return InstanceMask(np.array([1.0], np.float32), protos, (scale, 0, pad_y, *size_wh), box)
+
+
+def test_question_and_result_outline_the_masks():
+    """A disc-shaped mask inside a square box (a cup the seg model outlined): the question and the
+    result draw its outline in the option's / highlight colour, inside the box, where a box alone
+    draws nothing; objects without a mask get their box only."""
+    box = (100.0, 110.0, 100.0, 100.0)
+    objs = (SceneObject(1, "cup", box), SceneObject(2, "cup", (260.0, 110.0, 80.0, 80.0)))
+    sc = SceneGraph(objs, (), image_size_wh=(400, 300))
+    outlines = outlines_by_object([Detection("cup", 0.8, box, mask=disc_mask(box)), Detection("cup", 0.7, objs[1].box_xywh)])
+    assert list(outlines) == [1]
+    # the disc's leftmost and top points (120, 160) and (150, 130); its centre (150, 160)
+    plain = draw_options(gray_image(), sc, [1, 2])
+    asked = draw_options(gray_image(), sc, [1, 2], outlines=outlines)
+    colour = OPTION_COLOURS_BGR[0]
+    for x, y in ((120, 160), (150, 130), (179, 160)):
+        assert has_colour(asked[y - 2:y + 3, x - 2:x + 3], colour) and not has_colour(plain[y - 2:y + 3, x - 2:x + 3], colour)
+    assert tuple(asked[160, 150]) == (128, 128, 128)                 # inside the outline: the picture
+    assert has_colour(asked[110:113, 100:200], colour)               # the box is still there
+    assert np.array_equal(asked[100:200, 255:345], plain[100:200, 255:345])   # no mask: box only
+    done = draw_result(gray_image(), sc, 1, outlines=outlines)
+    assert has_colour(done[158:163, 118:123], HIGHLIGHT_BGR)
+    assert not has_colour(draw_result(gray_image(), sc, 1)[158:163, 118:123], HIGHLIGHT_BGR)
 
 
 def test_scene_graph_picture_has_relation_panel():

@@ -265,3 +265,47 @@ def test_boxes_both_detectors_found_are_the_better_evidence_for_an_unseen_class(
     precision = {k: v[1] / max(1, v[0]) for k, v in tally.items()}
     assert tally["both"][0] >= 10 and precision["both"] > precision["frame and tile"], (tally, precision)
     assert offered == tally["both"][0]
+
+
+def test_annotated_question_and_result_outline_the_seg_masks(shipped, tmp_path):
+    """``--image ... --yolo-model yolo11n-seg --annotate DIR``: the photo's source gives the masks'
+    outlines of its scene, and the question and result pictures draw them in the option's / the
+    highlight colour (without outlines those contour pixels keep the photo's colours)."""
+    yolo_or_skip("yolo11n-seg")
+    from assistant.channels import ScriptedChannel
+    from assistant.cli import build_parser
+    from assistant.wiring import AnnotatingChannel, SceneSource
+    from dialogue.channel import Prompt
+    from perception.vision.annotate import HIGHLIGHT_BGR, OPTION_COLOURS_BGR
+
+    photo = tmp_path / "photo.png"
+    cv2.imwrite(str(photo), shipped)
+    source = SceneSource(build_parser().parse_args(["--image", str(photo), "--yolo-model", "yolo11n-seg"]))
+    try:
+        scene, image = source.next()
+        outlines = source.outlines()
+    finally:
+        source.close()
+    assert outlines and set(outlines) <= {o.id for o in scene.objects}
+    oid = max(outlines, key=lambda k: sum(len(c) for c in outlines[k]))
+    x, y, w, h = scene.object(oid).box_xywh
+    points = np.concatenate([c.reshape(-1, 2) for c in outlines[oid]])
+    # inside the object's box, give or take the fused box's shift from YOLO's (the mask is over YOLO's)
+    dx, dy = 0.1 * w + 2, 0.1 * h + 2
+    assert (points[:, 0] >= x - dx).all() and (points[:, 0] <= x + w + dx).all()
+    assert (points[:, 1] >= y - dy).all() and (points[:, 1] <= y + h + dy).all()
+
+    def share(picture, bgr):  # contour points drawn in that colour
+        return float(np.mean([tuple(picture[py, px]) == tuple(bgr) for px, py in points
+                              if 0 <= py < picture.shape[0] and 0 <= px < picture.shape[1]]))
+
+    pictures = {}
+    for name, given in (("with", outlines), ("without", None)):
+        channel = AnnotatingChannel(ScriptedChannel([]), tmp_path / name)
+        channel.show(scene, image, given)
+        channel.say(Prompt("Which one?", "question", options=("the bowl",), option_ids=(oid,)))
+        channel.result(oid)
+        pictures[name] = [cv2.imread(str(p)) for p in channel.written]
+    (q_with, r_with), (q_without, r_without) = pictures["with"], pictures["without"]
+    assert share(q_with, OPTION_COLOURS_BGR[0]) > 0.8 > 0.2 > share(q_without, OPTION_COLOURS_BGR[0])
+    assert share(r_with, HIGHLIGHT_BGR) > 0.8 > 0.2 > share(r_without, HIGHLIGHT_BGR)

@@ -32,12 +32,14 @@ class AnnotateError(ValueError):
 
 
 def draw_options(image_bgr: np.ndarray, scene: SceneGraph, option_ids: Sequence[ObjectId],
-                 labels: Sequence[str] | None = None, numbers: Sequence[int] | None = None) -> np.ndarray:
+                 labels: Sequence[str] | None = None, numbers: Sequence[int] | None = None,
+                 outlines: dict | None = None) -> np.ndarray:
     """Each option's box in its own colour with its number 1..n, in the order the question names them.
 
     ``labels`` (optional, one per option) are written after the number, e.g. "cup next to bowl".
     ``numbers`` (optional, one per box) overrides the numbering, so that every box of a group
-    option ("the gray one") carries that option's number and colour.
+    option ("the gray one") carries that option's number and colour. ``outlines`` ({object id: mask
+    contours}, :func:`outlines_by_object`): an option with a mask is outlined in its colour too.
     """
     if numbers is not None and len(numbers) != len(option_ids):
         raise AnnotateError(f"numbers: expected {len(option_ids)} (one per box), got {len(numbers)}")
@@ -50,14 +52,17 @@ def draw_options(image_bgr: np.ndarray, scene: SceneGraph, option_ids: Sequence[
         n = numbers[k] if numbers is not None else k + 1
         colour = OPTION_COLOURS_BGR[(n - 1) % len(OPTION_COLOURS_BGR)]
         _rect(out, box, colour, max(2, thick + 1))
+        _outline(out, outlines, oid, colour, max(2, thick + 1))
         text = f"{n}" + (f" {labels[k]}" if labels is not None and labels[k] else "")
         _badge(out, text, box, colour, scale, thick)
     return out
 
 
 def draw_result(image_bgr: np.ndarray, scene: SceneGraph, object_id: ObjectId, label: str | None = None,
-                highlight_bgr: tuple[int, int, int] = HIGHLIGHT_BGR, dim: float = 0.45) -> np.ndarray:
-    """The grounded object's box highlighted (thick ``highlight_bgr`` frame), everything else dimmed."""
+                highlight_bgr: tuple[int, int, int] = HIGHLIGHT_BGR, dim: float = 0.45,
+                outlines: dict | None = None) -> np.ndarray:
+    """The grounded object's box highlighted (thick ``highlight_bgr`` frame), everything else dimmed;
+    its mask outlined in the same colour when ``outlines`` has one."""
     out = as_bgr(image_bgr).copy()
     x, y, w, h = _int_box(_box(scene, object_id), out)
     if 0.0 <= dim < 1.0:
@@ -66,6 +71,7 @@ def draw_result(image_bgr: np.ndarray, scene: SceneGraph, object_id: ObjectId, l
         out[y:y + h, x:x + w] = keep
     scale, thick = _text_scale(out)
     _rect(out, (x, y, w, h), highlight_bgr, max(3, thick + 2))
+    _outline(out, outlines, object_id, highlight_bgr, max(2, thick + 1))
     name = label if label is not None else scene.object(object_id).name
     _badge(out, name, (x, y, w, h), highlight_bgr, scale, thick, text_bgr=(0, 0, 0))
     return out
@@ -157,6 +163,12 @@ def write_scene_json(scene: SceneGraph, path: str | Path) -> Path:
     except OSError as exc:
         raise AnnotateError(f"cannot write {p}: {exc.strerror or exc}") from None
     return p
+
+
+def _outline(image: np.ndarray, outlines: dict | None, object_id: ObjectId, colour, thickness: int) -> None:
+    contours = (outlines or {}).get(object_id)
+    if contours:
+        cv2.polylines(image, contours, True, colour, thickness, cv2.LINE_AA)
 
 
 def _box(scene: SceneGraph, object_id: ObjectId) -> tuple[float, float, float, float]:
