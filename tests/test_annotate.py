@@ -130,3 +130,17 @@ def test_real_photo_pictures(tmp_path):
                       ("result.png", draw_result(image, sg, glasses[0]))]:
         assert cv2.imread(str(write_png(tmp_path / name, pic))) is not None
     assert load_scene(write_scene_json(sg, tmp_path / "graph.json")).objects == sg.objects
+
+
+def test_the_web_views_frame_outlines_the_masks_in_white():
+    from assistant.pictures import annotated_frame
+
+    box = (100.0, 110.0, 100.0, 100.0)
+    sc = SceneGraph((SceneObject(1, "cup", box),), (), image_size_wh=(400, 300))
+    outlines = outlines_by_object([Detection("cup", 0.8, box, mask=disc_mask(box))])
+    framed = annotated_frame(sc, gray_image(), outlines=outlines)
+    plain = annotated_frame(sc, gray_image())
+    for x, y in ((120, 160), (150, 130), (150, 189)):
+        assert has_colour(framed[y - 2:y + 3, x - 2:x + 3], (255, 255, 255))
+        assert not has_colour(plain[y - 2:y + 3, x - 2:x + 3], (255, 255, 255))
+    assert tuple(framed[160, 150]) == (128, 128, 128)
