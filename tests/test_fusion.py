@@ -87,6 +87,8 @@ def test_make_detector_choices_and_lines(tmp_path, monkeypatch):
     (tmp_path / "yolo11n.onnx").write_bytes(b"x")  # a file left behind by an earlier set-up ...
     (tmp_path / "PERMISSIVE").write_text("x")     # ... does not count after a --permissive one
     assert isinstance(make_detector(None), CenterNetDetector)
+    line = detector_summary(make_detector(None), None)       # and the start-up line says it was chosen
+    assert "--permissive" in line and "not installed" not in line
     (tmp_path / "yolo11n.onnx").unlink()
     with pytest.raises(DetectorError, match="not installed"):
         make_detector("both")

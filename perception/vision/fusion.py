@@ -163,6 +163,8 @@ def detector_summary(detector, requested: str | None) -> str:
     """The one start-up line: which detector runs, and why when it is CenterNet alone by default."""
     name = getattr(detector, "name", type(detector).__name__)
     if requested is None and name == "centernet":
+        if permissive_setup():
+            return "detector: CenterNet alone (a --permissive set-up: no AGPL-3.0 models)"
         return ("detector: CenterNet alone (YOLO11n is not installed: scripts/setup.sh installs it; "
                 "--detector centernet keeps every model permissive)")
     return f"detector: {name}" + (" (fused)" if "+" in name else "")
