@@ -7,7 +7,7 @@ box it would hand to the arm. Protocol: docs/protocol.md.
     python scripts/robot_client.py --wav command.wav --frame photo.jpg --url ws://robot:8765/v1/session
     python scripts/robot_client.py "the cup" --answer "the second one"  # scripted answers, then stdin
 
-The token comes from --token or $ASSISTANT_TOKEN. Exit status 0 when grounded, 1 otherwise
+The token comes from --token-file (its first line), --token or $ASSISTANT_TOKEN. Exit status 0 when grounded, 1 otherwise
 (also when the service answers the command or the frame with an error: a robot must not act on a
 box from a view it did not mean), 2 when the service cannot be reached or a file cannot be read.
 """
@@ -81,8 +81,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frame", type=Path, help="a JPEG/PNG from the robot's camera to ground in")
     ap.add_argument("--answer", action="append", default=[], help="an answer to the next question (repeatable)")
     ap.add_argument("--url", default="ws://127.0.0.1:8765/v1/session", help="the service's session URL")
-    ap.add_argument("--token", default=os.environ.get("ASSISTANT_TOKEN"), help="the service token ($ASSISTANT_TOKEN)")
+    ap.add_argument("--token-file", type=Path, help="read the service token from the first line of FILE")
+    ap.add_argument("--token", default=None, help="the service token (visible in the process list: prefer "
+                                                  "--token-file or $ASSISTANT_TOKEN)")
     args = ap.parse_args(argv)
+    if args.token_file is not None and args.token is not None:
+        ap.error("expected one of --token-file and --token, got both")
+    if args.token_file is not None:
+        try:
+            args.token = (args.token_file.expanduser().read_text(encoding="utf-8").splitlines() or [""])[0].strip()
+        except (OSError, UnicodeDecodeError) as exc:
+            print(f"robot_client: --token-file: cannot read {str(args.token_file)!r}: "
+                  f"{getattr(exc, 'strerror', None) or 'not UTF-8 text'}", file=sys.stderr)
+            return 2
+        if not args.token:
+            print(f"robot_client: --token-file: expected a token on the first line of {str(args.token_file)!r}, "
+                  "got an empty line", file=sys.stderr)
+            return 2
+    elif args.token is None:
+        args.token = os.environ.get("ASSISTANT_TOKEN") or None
     if not args.command and not args.wav:
         ap.error("expected a command or --wav FILE")
     for flag, path in (("--wav", args.wav), ("--frame", args.frame)):

@@ -77,6 +77,19 @@ def test_robot_client_without_a_token_is_one_line(service_process):
     assert r.returncode == 2 and "HTTP 401" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
+def test_robot_client_reads_its_token_from_a_file(service_process, tmp_path):
+    url, _ = service_process
+    secret = tmp_path / "token"
+    secret.write_text(TOKEN + "\n")
+    r = _client(url, "--token-file", str(secret), "grab the cup", stdin="the one on the sofa\n", token=None)
+    assert r.returncode == 0 and r.stdout.startswith("hand to the arm: cup"), r.stderr
+    secret.write_text("\n")
+    r = _client(url, "--token-file", str(secret), "the cup", token=None)
+    assert r.returncode == 2 and "empty line" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    r = _client(url, "--token-file", str(tmp_path / "absent"), "the cup", token=None)
+    assert r.returncode == 2 and "cannot read" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
 def test_robot_client_wrong_token_says_why(service_process):
     url, _ = service_process
     r = _client(url, "the cup", token="not-the-token")
