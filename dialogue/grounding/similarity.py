@@ -22,6 +22,7 @@ from dialogue.grounding.naming import other_class as _other_class
 if TYPE_CHECKING:  # numpy is imported on first use: the greeting does not wait for it
     import numpy as np
 
+    from dialogue.grounding.embedding_cache import DiskEmbeddingCache
     from perception.language.wordnet_tables import WordNet
 
 __all__ = ["Similarity", "SimilarityError", "WordMatch", "locate_sentence_model"]
@@ -236,7 +237,7 @@ class Similarity:
 _EMBED_CACHE_KEYS: set[tuple[str, str]] = set()
 MAX_EMBEDDINGS = 20_000      # labels kept in memory per process (oldest dropped first; about 35 MB)
 MAX_PAIRS = 200_000          # cosines kept per Similarity (cleared when full)
-_DISK: dict[str, object] = {}  # model path -> DiskEmbeddingCache (or None when off)
+_DISK: dict[str, "DiskEmbeddingCache | None"] = {}  # model path -> its disk cache (None when off)
 _DISK_LOCK = threading.Lock()
 
 
@@ -270,7 +271,7 @@ def _from_disk(model_path: str, texts: list[str]) -> list[str]:
     disk = _disk(model_path)
     if disk is None:
         return texts
-    found = disk.get(texts)  # type: ignore[attr-defined]
+    found = disk.get(texts)
     for text, vec in found.items():
         _remember(model_path, text, vec)
     return [t for t in texts if t not in found]
@@ -279,14 +280,14 @@ def _from_disk(model_path: str, texts: list[str]) -> list[str]:
 def _to_disk(model_path: str, texts: list[str], vectors) -> None:
     disk = _disk(model_path)
     if disk is not None:
-        disk.put(texts, vectors)  # type: ignore[attr-defined]
+        disk.put(texts, vectors)
 
 
 def flush_disk_cache() -> None:
     """Write what the disk caches have not saved yet (also at exit)."""
     for disk in _DISK.values():
         if disk is not None:
-            disk.flush()  # type: ignore[attr-defined]
+            disk.flush()
 
 
 def preload_disk_cache(model_path: str) -> None:
