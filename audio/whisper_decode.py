@@ -128,7 +128,8 @@ class WhisperDecoder:
         if path is not None and path.is_file():
             try:
                 got = np.load(path, allow_pickle=False)
-                if got.ndim == 3 and got.dtype == np.float32 and np.isfinite(got).all():
+                frames = int(self.model.feature_extractor.nb_max_frames) // 2    # the encoder halves them
+                if got.ndim == 3 and got.shape[:2] == (1, frames) and got.dtype == np.float32 and np.isfinite(got).all():
                     return got
             except (OSError, ValueError):
                 pass       # a damaged file is made again
