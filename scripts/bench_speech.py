@@ -8,9 +8,10 @@ per-utterance latency (end of speech -> transcript, i.e. the transcribe() call o
 clip) and real-time factor, as medians. A figure below its floor (:data:`FLOORS`) is named in one
 line and the exit status is 1.
 Parts ``choices``, ``yesno``, ``commands``: whole spoken sessions through the dialogue engine
-(scripts/speech_sessions.py): human digits answering real choice questions, yes/no in six
-variants, household commands in four espeak-ng voices, end of speech -> next prompt.
-Prints Markdown tables; ``--json PATH`` writes the figures. ``--code DIR`` measures the code of
+(scripts/speech_sessions.py): human digits answering real choice questions, human "four" answering
+a choice of three (out of set: no hand-over), yes/no in six variants, household commands in four espeak-ng voices, end of speech -> next prompt.
+Prints Markdown tables; ``--json PATH`` writes the figures and, for the spoken answers, what was
+heard and decided for each clip. ``--code DIR`` measures the code of
 another checkout (e.g. an export of main) with the same benchmark, for before/after figures.
 
     .venv/bin/python scripts/bench_speech.py [--limit N] [--backends whisper,pocketsphinx]

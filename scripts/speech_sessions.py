@@ -3,6 +3,8 @@
 * Choices: a command typed to the real dialogue engine ("the cup") opens a real choice question
   (four cups for FSDD digits 1-4, three for one/two/three); the human clip answers it through
   the recorded-audio channel; a success is the engine grounding the option the digit names.
+* Out of set: FSDD "four" answers the demo scene's choice of three cups; every hand-over is wrong
+  (confirmed "Do you mean ...?" and asked again are counted apart).
 * Yes/no: "the green cup under the table" opens a validation question; Speech Commands "yes" and
   "no" answer it as recorded and in variants (8 kHz, -12 dB, 1 s of padding, stereo 44.1 kHz,
   white noise at 10 dB SNR); the engine's reading must be yes / no. Silence and noise must be
@@ -88,6 +90,7 @@ class _Sessions:
         # the dialogue, and rendering the next prompt's audio (espeak-ng, as the speaker would)
         self.parts: dict[str, list[float]] = {"recogniser": [], "hearing, other": [], "dialogue": [], "prompt audio": []}
         self._speaker = None
+        self.last_heard: dict = {}     # the last answer's utterance, for the per-clip record
 
     def engine(self, scene):
         from dialogue.engine import DialogueEngine
@@ -103,6 +106,7 @@ class _Sessions:
         t0 = time.perf_counter()
         utt = ch.hear(turn.expect)
         t1 = time.perf_counter()
+        self.last_heard = _heard(utt)
         after = engine.handle(utt)
         t2 = time.perf_counter()
         self._prompt_audio(after, t0, t1, t2, utt)
@@ -124,7 +128,7 @@ class _Sessions:
         self.parts["prompt audio"].append(time.perf_counter() - t3)
 
     def choice(self, scene, n: int, clips: list[tuple[Path, int]]) -> dict:
-        ok, wrong, asked, errors = 0, 0, 0, []
+        ok, wrong, asked, errors, per_clip = 0, 0, 0, [], []
         for wav, index in clips:
             engine = self.engine(scene)
             from dialogue.channel import Utterance
@@ -142,12 +146,35 @@ class _Sessions:
             if not hit and len(errors) < 8:
                 heard = next((e.data for e in after.events if e.kind == "heard"), {})
                 errors.append(f"{wav.name}: heard {heard.get('heard_text', heard.get('text'))!r}")
+            outcome = "right" if hit else ("wrong hand-over" if got is not None else "asked again")
+            per_clip.append({"clip": wav.name, "want": index, "outcome": outcome,
+                             "got": prompt.option_ids.index(got) if got in prompt.option_ids else None,
+                             "next_prompt": after.prompts[0].kind if after.prompts else None,
+                             "seconds": round(dt, 3), **self.last_heard})
         return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "wrong_handovers": wrong,
-                "asked_again": asked, "errors": errors}
+                "asked_again": asked, "errors": errors, "clips": per_clip}
+
+    def out_of_set(self, scene, n: int, clips: list[Path]) -> dict:
+        """Answers the question does not offer ("four" to a choice of three): any hand-over is wrong."""
+        from dialogue.channel import Utterance
+        wrong, confirmed, per_clip = 0, 0, []
+        for wav in clips:
+            engine = self.engine(scene)
+            turn = engine.handle(Utterance("the cup"))
+            if len(turn.prompts[0].option_ids) != n:
+                raise RuntimeError(f"expected a question with {n} options, got {turn.prompts[0].text!r}")
+            after, _ = self._reply(engine, turn, wav)
+            handed = after.result is not None and after.result.object_id is not None
+            wrong += handed
+            kind = after.prompts[0].kind if after.prompts else None
+            confirmed += not handed and kind == "validation"
+            per_clip.append({"clip": wav.name, "outcome": "wrong hand-over" if handed else f"asked ({kind})",
+                             **self.last_heard})
+        return {"n": len(clips), "wrong_handovers": wrong, "confirmed": confirmed, "clips": per_clip}
 
     def yes_no(self, clips: list[tuple[str, Path, str]]) -> dict:
         from dialogue.channel import Utterance
-        ok, errors = 0, []
+        ok, errors, per_clip = 0, [], []
         for label, wav, want in clips:
             engine = self.engine(self.demo)
             turn = engine.handle(Utterance("the green cup under the table"))
@@ -161,7 +188,10 @@ class _Sessions:
             ok += hit
             if not hit and len(errors) < 8:
                 errors.append(f"{label} {wav.name}: read as {reply!r}")
-        return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors}
+            per_clip.append({"clip": f"{label} {wav.name}", "want": want or "empty", "read_as": reply,
+                             "seconds": round(dt, 3), **self.last_heard})
+        return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors,
+                "clips": per_clip}
 
     def commands(self, synth_dir: Path, voices=VOICES, limit: int | None = None) -> dict:
         from assistant.simuser import SimulatedUser
@@ -209,6 +239,17 @@ class _Sessions:
         return out
 
 
+def _heard(utt) -> dict:
+    """What the recogniser made of one answer: its text, the expected answer it was scored as, its
+    confidence and readings (for the per-clip record in ``--json``)."""
+    if utt is None:
+        return {"heard": None}
+    info = getattr(utt, "info", None) or {}
+    return {"heard": utt.heard_text, "answer": info.get("answer"),
+            "confidence": None if utt.confidence is None else round(float(utt.confidence), 4),
+            "readings": [[t, round(float(p), 4)] for t, p in utt.alternatives]}
+
+
 def run_sessions(data: Path, recognisers, limit: int | None, seed: int, parts=("choices", "yesno", "commands")) -> dict:
     """Every session set; ``limit`` caps the human clips per set."""
     from dialogue.grounding.similarity import Similarity
@@ -237,6 +278,9 @@ def run_sessions(data: Path, recognisers, limit: int | None, seed: int, parts=("
                    for p in sorted((data / "one_two_three" / w).glob("*.wav"))]
             rng.shuffle(ott)
             res["one/two/three (three cups)"] = s.choice(s.demo, 3, ott[: limit or len(ott)])
+            fours = sorted((data / "fsdd" / "recordings").glob("4_*.wav"))
+            rng.shuffle(fours)
+            res["fsdd 4 to three cups (out of set)"] = s.out_of_set(s.demo, 3, fours[: limit or 120])
         if "yesno" in parts:
             sc = data / "speech_commands" / "tflite_micro"
             clips = [(label, p, want) for name, want in (("yes_1000ms.wav", "yes"), ("no_1000ms.wav", "no"))
@@ -261,7 +305,10 @@ def markdown(res: dict) -> list[str]:
     for name, r in res.items():
         if name == "latency_s":
             continue
-        if "wrong_handovers" in r:
+        if "confirmed" in r:
+            lines.append(f"| {name} | {r['n']} | wrong hand-overs {r['wrong_handovers']}, confirmed (\"Do you mean "
+                         f"...?\") {r['confirmed']}, asked again {r['n'] - r['wrong_handovers'] - r['confirmed']} |")
+        elif "wrong_handovers" in r:
             lines.append(f"| {name} | {r['n']} | {r['accuracy']:.3f}; wrong hand-overs {r['wrong_handovers']}, "
                          f"asked again {r['asked_again']}, other misses "
                          f"{r['n'] - round(r['accuracy'] * r['n']) - r['wrong_handovers'] - r['asked_again']} |")
