@@ -23,7 +23,7 @@ import numpy as np
 
 from dialogue.channel import Expectation
 
-from audio.biasing import answer_phrases, command_words, reply_phrases
+from audio.biasing import answer_phrases, command_words, reply_phrases, unoffered_answers
 from audio.closed_set import QUICK_MAX_CLIP_S, QUICK_MAX_SPEECH_S, QUICK_WINDOW_S, quick_answer
 from audio.rescoring import rescored
 from audio.text import HALLUCINATIONS, normalise_transcript
@@ -59,6 +59,10 @@ BEAM_SURE = 0.9            # the beam's best is an expected answer with this sha
 # the decoder repeating the command).
 WINDOW_MIN_S = 5.0
 WINDOW_MARGIN_S = 1.0
+# An answer the question does not offer ("four" to a choice of three) is scored too when its first
+# token alone is within this many nats of the best answer's score (a text scores at most its first
+# token's log-probability, so one further below could hold under 1 % of the best answer's share)
+UNOFFERED_BOUND = 5.0
 _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
 
@@ -193,7 +197,8 @@ class WhisperRecogniser:
             if beam and beam[0].text in answers and beam[0].probability >= self.beam_sure:
                 hyps, answer = beam, beam[0].text      # the beam itself heard an answer, surely
             else:
-                hyps, answer = score_answers(dec, enc, nbest, answers, self.answer_margin)
+                hyps, answer = score_answers(dec, enc, nbest, answers, self.answer_margin,
+                                             unoffered=unoffered_answers(expect))
         else:
             hyps, answer = beam_hypotheses(nbest), None
             if expect.kind == "command" and expect.vocabulary and self.rescore and nbest:
@@ -263,14 +268,18 @@ def beam_hypotheses(nbest: list[tuple[str, float]]) -> list[Hypothesis]:
 
 
 def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, ...],
-                  margin: float, shortlist: int = SHORTLIST) -> tuple[list[Hypothesis], str | None]:
+                  margin: float, shortlist: int = SHORTLIST,
+                  unoffered: tuple[str, ...] = ()) -> tuple[list[Hypothesis], str | None]:
     """Score the clip against the expected answers (forced decoding) and decide.
 
     The answers whose first token the model finds likeliest (``shortlist`` of them), the two that
     share most words with what the beam heard, and any the beam itself produced, are scored; so is the beam's best open transcription. The best answer
     is taken when it scores no more than ``margin`` nats below the open transcription (or the
     open transcription is itself an answer; OFF_TOPIC_MARGIN when it is short and shares no word
-    with any answer); otherwise the open transcription stands. Returns
+    with any answer); otherwise the open transcription stands. The ``unoffered`` answers
+    (audio.biasing.unoffered_answers) whose first token is within UNOFFERED_BOUND of the best
+    answer's score are scored and kept as hypotheses (source ``unoffered``), never taken as the
+    answer: a clear "four" to a choice of three then holds its share against "three". Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
 
     first = dec.first_token_logprobs(enc)
@@ -305,9 +314,15 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open_text = normalise_transcript(open_raw)
     if open_text and open_text not in scores:
         scores[open_text] = dec.score(enc, " " + open_raw.strip())
+    top = max((scores[a] for a in picked), default=float("-inf"))
+    for u in unoffered:
+        t = dec.first_token(surface_form(u))
+        if u not in scores and t is not None and t < first.size and first[t] >= top - UNOFFERED_BOUND:
+            scores[u] = dec.score(enc, surface_form(u))
     texts = list(scores)
     ps = shares(scores[t] for t in texts)
-    hyps = sorted((Hypothesis(t, p, scores[t], "answer" if t in answers else "beam",
+    kind = {**{u: "unoffered" for u in unoffered}, **{a: "answer" for a in answers}}
+    hyps = sorted((Hypothesis(t, p, scores[t], kind.get(t, "beam"),
                               open_raw if t == open_text else surface_form(t).strip())
                    for t, p in zip(texts, ps)), key=lambda h: -h.probability)
     best = max((a for a in picked), key=lambda a: scores[a], default=None)

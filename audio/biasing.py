@@ -8,7 +8,7 @@ from perception.language.vocabulary import COMMAND_VERBS, NUMBER_WORDS, ORDINAL_
 
 from audio.text import normalise_transcript
 
-__all__ = ["COMMAND_WORDS", "reply_phrases", "answer_phrases", "command_words", "bias_words"]
+__all__ = ["COMMAND_WORDS", "reply_phrases", "answer_phrases", "unoffered_answers", "command_words", "bias_words"]
 
 # Words of commands in general (the scene adds its own names, attributes and predicates).
 COMMAND_WORDS = (
@@ -47,6 +47,17 @@ def answer_phrases(expect: Expectation) -> tuple[str, ...]:
         if at is not None and at >= 2:
             extra.append("the one " + " ".join(words[at:]))
     return _unique((*reply_phrases(expect), *extra))
+
+
+def unoffered_answers(expect: Expectation) -> tuple[str, ...]:
+    """One-word answers a person may give that an open choice does not offer, for scoring a clip
+    against beside the answers that it does: the numbers and ordinals past its options ("four" or
+    "fourth" to a choice of three), "no" and "yes"; () when no choice is open."""
+    n = len(expect.options)
+    if expect.kind != "reply" or n == 0:
+        return ()
+    offered = set(answer_phrases(expect))
+    return tuple(w for w in (*NUMBER_WORDS[n:], *ORDINAL_WORDS[n:], "no", "yes") if w not in offered)
 
 
 def command_words(expect: Expectation) -> tuple[str, ...]:

@@ -30,8 +30,9 @@ class Hypothesis:
     """One reading of a clip. ``text``: normalised words; ``probability``: its share among the
     clip's hypotheses (they sum to 1); ``logprob``: the recogniser's total log-probability in nats
     (None when the backend gives none); ``source``: ``beam`` (open decoding, n-best), ``answer``
-    (an expected answer scored against the clip by forced decoding), ``grammar`` (a JSGF/grammar
-    decode), ``nbest`` (pocketsphinx/vosk n-best)."""
+    (an expected answer scored against the clip by forced decoding), ``unoffered`` (an answer the
+    open question does not offer, "four" to a choice of three, scored the same way), ``grammar``
+    (a JSGF/grammar decode), ``nbest`` (pocketsphinx/vosk n-best)."""
 
     text: str
     probability: float
