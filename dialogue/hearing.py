@@ -20,6 +20,8 @@ from dialogue.grounding.similarity import Similarity
 from dialogue.grounding.candidates import Candidate, MatchResult
 from dialogue.events import Event
 from dialogue.policy import Move
+from dialogue.replies import DESCRIPTION, NOT_UNDERSTOOD
+from dialogue.reply_forms import says_nothing
 from dialogue.understanding import Alternative
 
 __all__ = ["Believed", "choose_reading", "belief_move", "checked_answer", "answer_likelihoods", "still_believed",
@@ -97,9 +99,15 @@ def answer_likelihoods(alternatives: Sequence[Alternative], confidence: float | 
                        read: Callable[[Alternative], object]):
     """How strongly the hearing of an answer supports each option: the probability of the readings
     (``alternatives``, each with a ``probability``) that ``read(alternative)`` takes to it ("the one
-    on the sofa" and "the red cup on the sofa" count together; a reading that picks nothing, such
-    as "well", supports none); from the recogniser's ``confidence`` when there is one reading; None
-    for typed text."""
+    on the sofa" and "the red cup on the sofa" count together), among the readings that say
+    something; from the recogniser's ``confidence`` when there is one reading; None for typed text.
+
+    A reading that picks nothing but says something (an out-of-range "four", "no", "what", "yes"
+    to a choice, a description no option fits) counts against every option. One that is no reply
+    at all (:func:`~dialogue.reply_forms.says_nothing`: "today", "thank you", "mm" where the
+    recogniser's open transcription misheard a short answer) says nothing for or against any
+    option and is left out: what decides is how the answers themselves, and the ones the
+    question does not offer, were scored against the clip."""
     if not alternatives and confidence is None:
         return None
     ids = list(dict.fromkeys(ids))
@@ -107,6 +115,7 @@ def answer_likelihoods(alternatives: Sequence[Alternative], confidence: float | 
         c = float(confidence)
         return {o: (c if o == picked else (1.0 - c) / max(len(ids) - 1, 1)) + ANSWER_FLOOR for o in ids}
     mass = {o: 0.0 for o in ids}
+    said = 0.0                           # the probability of the readings that say something
     for alternative in alternatives:
         p = alternative.probability
         got = read(alternative)
@@ -114,9 +123,20 @@ def answer_likelihoods(alternatives: Sequence[Alternative], confidence: float | 
             got = got[0] if len(got) == 1 else None
         if got is not None and got in mass:
             mass[got] += p
-    # absolute, not relative among the readings that pick an option: "four" to a three-way choice
-    # heard as "for" 98% of the time must not make its 1.5% "fourth"-free reading a sure pick
-    return {o: m + ANSWER_FLOOR for o, m in mass.items()}
+            said += p
+        elif not _no_reply(alternative):
+            said += p
+    # absolute among the readings that say something, not relative among those that pick an
+    # option: "four" to a three-way choice heard as "for" 98% of the time must not make its 1.5%
+    # "three" reading a sure pick
+    scale = 1.0 / said if said > 0.0 else 1.0
+    return {o: m * scale + ANSWER_FLOOR for o, m in mass.items()}
+
+
+def _no_reply(alternative: Alternative) -> bool:
+    """A reading of a spoken answer that is no reply at all (it picks nothing and says nothing)."""
+    r = alternative.reading
+    return r is not None and r.reply in (NOT_UNDERSTOOD, DESCRIPTION) and r.form is not None and says_nothing(r.form)
 
 
 def checked_answer(picked: ObjectId, move: Move, belief: Belief | None, likelihoods: dict | None,

@@ -13,13 +13,15 @@ from dataclasses import dataclass, replace
 from typing import Callable, Literal
 
 from perception.language_graph import LanguageGraph
-from perception.language.lexicon import is_generic
+from perception.language.lexicon import is_generic, object_nouns
 from perception.language.vocabulary import (COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS, ORDINALS,
                                    QUIT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES, fold_text, normalise_utterance)
 
+from perception.language.word_lists import NUMBERS
+
 from dialogue.replies import REPLY_KINDS, ReplyKind
 
-__all__ = ["ReplyForm", "reply_form", "COMMAND_LEADS", "is_quit"]
+__all__ = ["ReplyForm", "reply_form", "COMMAND_LEADS", "is_quit", "says_nothing"]
 
 Parse = Callable[[str], LanguageGraph]
 
@@ -44,6 +46,9 @@ _FILLER = {"the", "number", "option", "choice", "one", "please", "uh", "um", "er
            "is", "i", "mean", "meant", "want", "that", "this", "like", "say", "take", "pick", "go", "with", "a", "okay",
            "ok", "so", "well", "oh", "hmm", "yes", "yeah", "no", "answer", "thanks", "thank", "you", "choose", "one's",
            "me", "up", "us", "now"}
+# words that say how many or which by counting or place: a reply holding one says something
+_COUNTING = frozenset({"number", "last", "latter", "middle", "both", "all", "each", "every", "either", "any", "some",
+                       "several", "many", "few", *NUMBERS})
 # what starts a command rather than an answer ("grab the laptop"; "take the second one" still answers)
 COMMAND_LEADS = (*COMMAND_VERBS, *REQUEST_LEADS, *(f"please {v}" for v in COMMAND_VERBS))
 
@@ -172,3 +177,27 @@ def _choice_index(words: list[str], question: str, n: int, option_nouns: frozens
         i = _NUM[core[0]]
         return i if i < n else None
     return None
+
+
+def says_nothing(form: ReplyForm) -> bool:
+    """A reply that is no answer at all: read as no form of an answer (not a choice, yes, no, none,
+    exclusion, phrase kind or new command), with no number, ordinal, count or place in it (an
+    out-of-range "four" or "fourth" says the person chose something not offered, "both" that they
+    mean more than one), no yes or no word, and nothing a description tells things apart by (an
+    attribute, a relation, a noun the lexicon knows as an object): a lone filler or a word the
+    recogniser misheard ("today", "thank you", "mm", "please").
+
+    A recogniser's open transcription of a spoken answer that says nothing is no evidence about
+    which option was said (dialogue.hearing)."""
+    if form.kind not in ("unknown", "describe"):
+        return False
+    words = normalise_utterance(form.text).split()
+    if any(w in _NUM or w in _ORD or w in _COUNTING or w in YES_LEADS or w in NO_LEADS or w == "not" for w in words):
+        return False
+    graph = form.graph
+    if graph is None or graph.is_empty:
+        return True
+    if graph.edges or graph.positionals:
+        return False
+    nouns = object_nouns()
+    return not any(n.attributes or n.modifiers or any(w in nouns for w in n.name.split()) for n in graph.nodes)

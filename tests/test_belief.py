@@ -130,16 +130,41 @@ def test_a_clear_spoken_answer_is_taken_at_once(demo, sim):
     assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[1]
 
 
-def test_readings_of_an_answer_that_pick_nothing_do_not_make_a_weak_pick_sure(demo, sim):
-    """ "well" (0.75) or "one" (0.25): "one" is the only reading that picks, but its absolute
-    probability is 0.25, so it is confirmed, not handed over (and no other option gains)."""
+@pytest.mark.parametrize("other", ["what", "for", "both", "the blue one", "okay"])
+def test_readings_of_an_answer_that_pick_nothing_do_not_make_a_weak_pick_sure(demo, sim, other):
+    """ "what" / "for" (four, not offered) / "both" / "the blue one" (none is blue) / "okay" (0.75)
+    or "one" (0.25): each of the others says something that is not the first option, so "one",
+    the only reading that picks, has an absolute probability of 0.25: it is confirmed, not handed
+    over (and no other option gains)."""
     engine = DialogueEngine(demo, sim=sim)
     first = engine.handle(speech("the cup"))
-    shaky = engine.handle(speech("one", [("well", 0.75), ("one", 0.25)], confidence=0.25))
+    shaky = engine.handle(speech("one", [(other, 0.75), ("one", 0.25)], confidence=0.25))
     assert kinds(shaky) == ["heard", "reply", "belief", "asked"]
     assert shaky.prompts[0].text == f"Do you mean {first.prompts[0].options[0]}?"
     done = engine.handle(speech("yes", confidence=0.99))
     assert done.result.object_id == first.prompts[0].option_ids[0]
+
+
+@pytest.mark.parametrize("filler", ["well", "thank you", "today", "mm"])
+def test_a_reading_that_says_nothing_is_no_evidence_against_the_answer(demo, sim, filler):
+    """A short answer the recogniser's open transcription heard as a filler or another word
+    (0.98) while scoring the answers preferred "three" (0.015): the filler is no reply at all, so
+    among what the hearing does say, "three" holds nearly everything and is handed over."""
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    done = engine.handle(speech("three", [(filler, 0.98), ("three", 0.015), ("two", 0.0004)], confidence=0.015))
+    assert kinds(done) == ["heard", "reply", "grounded"] and done.result.object_id == first.prompts[0].option_ids[2]
+
+
+def test_an_answer_not_offered_that_scores_beside_the_pick_keeps_it_unsure(demo, sim):
+    """The same, but the recogniser also scored "four" (a number the choice of three does not
+    offer) about as well as "three": what was said may not be an option, so it is confirmed."""
+    engine = DialogueEngine(demo, sim=sim)
+    first = engine.handle(speech("the cup"))
+    shaky = engine.handle(speech("three", [("today", 0.97), ("three", 0.015), ("four", 0.012), ("two", 0.003)],
+                                 confidence=0.015))
+    assert kinds(shaky) == ["heard", "reply", "belief", "asked"] and shaky.result is None
+    assert shaky.prompts[0].option_ids == (first.prompts[0].option_ids[2],)
 
 
 def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
@@ -151,12 +176,13 @@ def test_an_answer_heard_two_ways_is_confirmed(demo, sim):
 
 
 def test_an_option_heard_only_as_a_faint_reading_is_confirmed_not_handed_over(demo, sim):
-    """No hand-over on weak evidence: "for" (0.98) scored as the answer "four"... here "today"
-    (0.997) taken as "three" (0.0022): among the readings that pick an option "three" has nearly
-    all the share, but its absolute probability is tiny, so the option is confirmed first."""
+    """No hand-over on weak evidence: "four" to a choice of three, heard as "for" (0.997) and
+    taken as "three" (0.0022): among the readings that pick an option "three" has nearly all the
+    share, but "for" says a number the question does not offer, so the absolute probability of
+    "three" is tiny and the option is confirmed first."""
     engine = DialogueEngine(demo, sim=sim)
     first = engine.handle(speech("the cup"))
-    shaky = engine.handle(speech("three", [("today", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
+    shaky = engine.handle(speech("three", [("for", 0.997), ("three", 0.0022), ("two", 0.00002)], confidence=0.002))
     assert kinds(shaky) == ["heard", "reply", "belief", "asked"] and shaky.result is None
     assert shaky.prompts[0].option_ids == (first.prompts[0].option_ids[2],)
     assert engine.handle(speech("no", confidence=0.99)).result is None   # turned down: not handed over

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from dialogue.reply_forms import reply_form
+from dialogue.reply_forms import reply_form, says_nothing
 from perception.language.vocabulary import normalise_utterance
 from perception.language.parser import parse
 
@@ -220,3 +220,21 @@ def test_a_missing_unicorn_is_a_unicorn():
     from perception.loaders import load_scene
     scene = load_scene(demo_scene_path())
     assert not_found_message("unicorn", scene).startswith("I can't see a unicorn.")
+
+
+# --- replies that say nothing (a spoken answer's misheard reading is then no evidence) ------------
+@pytest.mark.parametrize("text", ["today", "thank you", "mm", "please", "so", "uh", "see me", "the thing",
+                                  "hmm", "goodness me"])
+def test_a_lone_filler_or_misheard_word_says_nothing(text):
+    assert says_nothing(reply_form(text, "choice", 3, parse, spoken=True)), text
+
+
+@pytest.mark.parametrize("text", [
+    "four", "for", "fourth", "the fourth one", "number five", "seven",     # a number the question does not offer
+    "both", "all of them", "the last one",                                 # a count or a place
+    "no", "yes", "okay", "what", "sorry", "cancel",                        # a reply kind
+    "the blue one", "the big one", "the cup", "the laptop", "the one on the left", "a mug",  # a description
+    "first or second", "yes not that",
+])
+def test_an_answer_of_any_kind_says_something(text):
+    assert not says_nothing(reply_form(text, "choice", 3, parse, spoken=True)), text
