@@ -59,9 +59,10 @@ BEAM_SURE = 0.9            # the beam's best is an expected answer with this sha
 # the decoder repeating the command).
 WINDOW_MIN_S = 5.0
 WINDOW_MARGIN_S = 1.0
-# An answer the question does not offer ("four" to a choice of three) is scored too when its first
-# token alone is within this many nats of the best answer's score (a text scores at most its first
-# token's log-probability, so one further below could hold under 1 % of the best answer's share)
+# An answer the question does not offer ("four" to a choice of three) is scored too, when the open
+# transcription is no expected answer, if its first token alone is within this many nats of the best
+# answer's score (a text scores at most its first token's log-probability, so one further below
+# holds under 1 % of the best answer's share)
 UNOFFERED_BOUND = 5.0
 _CONTROL = frozenset({"quit", "exit", "stop", "cancel", "repeat", "goodbye", "bye"})
 
@@ -278,8 +279,9 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open transcription is itself an answer; OFF_TOPIC_MARGIN when it is short and shares no word
     with any answer); otherwise the open transcription stands. The ``unoffered`` answers
     (audio.biasing.unoffered_answers) whose first token is within UNOFFERED_BOUND of the best
-    answer's score are scored and kept as hypotheses (source ``unoffered``), never taken as the
-    answer: a clear "four" to a choice of three then holds its share against "three". Returns
+    answer's score (the ``shortlist`` likeliest of them) are scored when the open transcription is
+    no expected answer, and kept as hypotheses (source ``unoffered``), never taken as the answer:
+    a "four" to a choice of three heard as "Forward." then holds its share against "three". Returns
     (hypotheses with their shares, best first; the answer taken or None)."""
 
     first = dec.first_token_logprobs(enc)
@@ -314,10 +316,12 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open_text = normalise_transcript(open_raw)
     if open_text and open_text not in scores:
         scores[open_text] = dec.score(enc, " " + open_raw.strip())
-    top = max((scores[a] for a in picked), default=float("-inf"))
-    for u in unoffered:
-        t = dec.first_token(surface_form(u))
-        if u not in scores and t is not None and t < first.size and first[t] >= top - UNOFFERED_BOUND:
+    if open_text not in answers:   # what else might have been said is scored too
+        top = max((scores[a] for a in picked), default=float("-inf"))
+        near_top = [(float(first[t]), u) for u in unoffered if u not in scores
+                    for t in [dec.first_token(surface_form(u))] if t is not None and t < first.size
+                    and first[t] >= top - UNOFFERED_BOUND]
+        for _, u in sorted(near_top, reverse=True)[:SHORTLIST]:
             scores[u] = dec.score(enc, surface_form(u))
     texts = list(scores)
     ps = shares(scores[t] for t in texts)
