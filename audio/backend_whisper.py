@@ -316,13 +316,17 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open_text = normalise_transcript(open_raw)
     if open_text and open_text not in scores:
         scores[open_text] = dec.score(enc, " " + open_raw.strip())
-    if open_text not in answers:   # what else might have been said is scored too
+    if open_text not in answers:   # what else might have been said is scored too, in one batch
         top = max((scores[a] for a in picked), default=float("-inf"))
-        near_top = [(float(first[t]), u) for u in unoffered if u not in scores
-                    for t in [dec.first_token(surface_form(u))] if t is not None and t < first.size
-                    and first[t] >= top - UNOFFERED_BOUND]
-        for _, u in sorted(near_top, reverse=True)[:SHORTLIST]:
-            scores[u] = dec.score(enc, surface_form(u))
+
+        def first_of(u: str) -> float:
+            t = dec.first_token(surface_form(u))
+            return float(first[t]) if t is not None and t < first.size else float("-inf")
+
+        near_top = sorted((u for u in unoffered if u not in scores and first_of(u) >= top - UNOFFERED_BOUND),
+                          key=first_of, reverse=True)[:shortlist]
+        if near_top:
+            scores.update(zip(near_top, dec.score_many(enc, [surface_form(u) for u in near_top])))
     texts = list(scores)
     ps = shares(scores[t] for t in texts)
     kind = {**{u: "unoffered" for u in unoffered}, **{a: "answer" for a in answers}}

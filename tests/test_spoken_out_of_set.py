@@ -74,8 +74,9 @@ def test_answers_not_offered_are_scored_only_where_they_could_matter(whisper, sy
     monkeypatch.setattr(whisper, "beam_sure", 1.01)
     dec = whisper.decoder()
     scored = []
-    real = type(dec).score
-    monkeypatch.setattr(type(dec), "score", lambda self, enc, text: scored.append(text) or real(self, enc, text))
+    real = type(dec).score_many
+    monkeypatch.setattr(type(dec), "score_many",
+                        lambda self, enc, texts: scored.extend(texts) or real(self, enc, list(texts)))
     tr = whisper.transcribe(load_wav(synth("two", "en-gb")), CHOICE)
     assert tr.answer == "two", tr
     assert scored and not {surface_form(u) for u in unoffered_answers(CHOICE)} & set(scored), scored
