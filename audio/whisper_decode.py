@@ -168,25 +168,19 @@ class WhisperDecoder:
         return self.score_many(enc, [text])[0]
 
     def score_many(self, enc: Encoded, texts) -> list[float]:
-        """:meth:`score` of each text, in one batch (the encoding repeated per text: four texts
-        cost about 0.6x four calls)."""
-        texts = list(texts)
-        tokens = [self.tok.encode(t) for t in texts]
-        todo = [i for i, ts in enumerate(tokens) if ts]
-        out = [float("-inf")] * len(texts)
-        if not todo:
-            return out
-        feats = enc.for_scoring
-        if len(todo) > 1:
-            import ctranslate2  # with faster-whisper, already loaded
-
-            one = np.asarray(feats)
-            feats = ctranslate2.StorageView.from_array(np.ascontiguousarray(np.repeat(one, len(todo), axis=0)))
-        res = self.model.model.align(feats, list(enc.start), [tokens[i] for i in todo], [enc.n_frames] * len(todo),
-                                     median_filter_width=1)
-        for i, r in zip(todo, res):
-            p = np.clip(np.asarray(r.text_token_probs, dtype=np.float64), 1e-12, 1.0)
-            out[i] = float(np.log(p).sum())
+        """:meth:`score` of each text (-inf for an empty one). One ``align`` call per text: a batch
+        (the encoding repeated per text) measured slower on a command with its scene prompt, 0.68 s
+        against 0.53 s for the whole recognition of a clip with four scored variants."""
+        out = []
+        for text in texts:
+            tokens = self.tok.encode(text)
+            if not tokens:
+                out.append(float("-inf"))
+                continue
+            res = self.model.model.align(enc.for_scoring, list(enc.start), [tokens], enc.n_frames,
+                                         median_filter_width=1)[0]
+            p = np.clip(np.asarray(res.text_token_probs, dtype=np.float64), 1e-12, 1.0)
+            out.append(float(np.log(p).sum()))
         return out
 
     def first_token_logprobs(self, enc: Encoded, prefix: str = "") -> np.ndarray:
