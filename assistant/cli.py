@@ -26,7 +26,7 @@ from assistant.paths import default_log_path
 from assistant.scene_cmd import main as scene_main
 from assistant.serve import main as serve_main
 from assistant.signals import Stop, stop_on_signals
-from assistant.wiring import AnnotatingChannel, SceneSource, WiringError, make_channel
+from assistant.wiring import AnnotatingChannel, SceneSource, WiringError, make_channel, preload_recognisers
 
 __all__ = ["main", "build_parser"]
 
@@ -93,6 +93,7 @@ def _main(argv: list[str] | None) -> int:
     if argv and argv[0] == "scene":
         return scene_main(argv[1:])
     args = build_parser().parse_args(argv)
+    preload_recognisers(args)     # a spoken mode's model loads while the rest starts
     try:
         _check_std_streams(args)
         return _run(args)

@@ -3,6 +3,7 @@ talks through (text, live voice, recorded audio), plus annotated pictures."""
 from __future__ import annotations
 
 import sys
+import threading
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -229,6 +230,32 @@ def speech_options(args: Any):
                              repair=not args.no_repair, **live)
     except ValueError as exc:
         raise WiringError(str(exc)) from None
+
+
+def preload_recognisers(args: Any) -> threading.Thread | None:
+    """In a spoken mode, start loading the recognisers' models in a background thread at once, as
+    the arguments name them, before the rest of start-up imports and builds anything: importing
+    the audio wing and faster-whisper and reading the model take most of a second, and the model
+    file's reading leaves the interpreter to the main thread meanwhile. :func:`make_channel` later
+    gets the same models from the per-process cache (or waits for them); any problem is left for
+    it to say in one line. None in text mode."""
+    if not (getattr(args, "recorded", None) or getattr(args, "live", False)):
+        return None
+
+    def load() -> None:
+        try:
+            from audio import make_recognisers  # heavy (numpy, faster-whisper): in this thread
+
+            for rec in dict.fromkeys(make_recognisers(speech_options(args))):
+                load_model = getattr(rec, "load", None)
+                if load_model is not None:
+                    load_model()
+        except Exception:  # noqa: BLE001 - make_channel raises it again, as one line
+            pass
+
+    thread = threading.Thread(target=load, name="recogniser-preload", daemon=True)
+    thread.start()
+    return thread
 
 
 def make_channel(args: Any) -> Channel:
