@@ -38,17 +38,20 @@ def _wordnet():
     from perception.language import wordnet
     from perception.language.wordnet_source import locate_wordnet
 
-    wordnet.load()
-    return wordnet.derived_path(locate_wordnet(), wordnet.cache_dir())
+    path = wordnet.derived_path(locate_wordnet(), wordnet.cache_dir())
+    if not path.is_file():       # set-up runs before every ./scripts/demo start: nothing to do then
+        wordnet.load()
+    return path
 
 
 def _whisper_silence():
-    from audio.recognition import make_recogniser
+    from audio.recognition import locate_model, make_recogniser
     from audio.whisper_decode import silence_cache_path
 
-    rec = make_recogniser("whisper")
-    rec.decoder().silence()
-    return silence_cache_path(rec.model_path)
+    path = silence_cache_path(locate_model("whisper"))
+    if not path.is_file():
+        make_recogniser("whisper").decoder().silence()
+    return path
 
 
 def main() -> int:
