@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -25,11 +24,8 @@ from perception.vision.proposals import peaks
 from perception.vision.second_look import FrameEvidence, LookOptions, SecondLook
 from perception.scene import iou as iou_of
 from perception.language.parser import parse
+from test_detector import COCO, needs_coco
 from test_yolo import SHIPPED, yolo_or_skip
-
-COCO = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "coco"
-needs_coco = pytest.mark.skipif(not (COCO / "boxes_compact.json").is_file(),
-                                reason=f"COCO photos with ground truth not found at {COCO}")
 
 
 @pytest.fixture(scope="module")
