@@ -222,7 +222,9 @@ def test_spoken_evaluation_hears_a_case_in_one_voice_under_every_policy():
     whisper_or_skip()
     from assistant.spoken import spoken_channel_factory
 
-    cases = load_suite(Path(__file__).resolve().parents[1] / "suites" / "dev.jsonl")[:3]
+    root = Path(__file__).resolve().parents[1]
+    # three cases on scenes the project ships, so the test runs without ../shared
+    cases = [c for c in load_suite(root / "suites" / "dev.jsonl") if root in c.scene.resolve().parents][:3]
     spoken, voices = spoken_channel_factory(), []
 
     def factory(inner, seed=None):
