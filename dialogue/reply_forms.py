@@ -78,9 +78,16 @@ def _phrase_kind(text: str, words: list[str], kinds: tuple[ReplyKind, ...]) -> R
 
 
 def _picks_more_than_once(words: list[str]) -> bool:
-    """Two or more ordinal picks in one answer ("the second one the second one", "the first one the
-    third one"): it does not say one option, so it is asked again rather than guessed."""
-    return sum(1 for w in words if w in _ORD or w in ("last", "latter", "middle")) >= 2
+    """Two or more different ordinal picks in one answer ("the first one the third one", "first,
+    no, third"): it does not say one option, so it is asked again rather than guessed. The same
+    pick said again ("the second one, the second one") is that one pick."""
+    return len({w for w in words if w in _ORD or w in ("last", "latter", "middle")}) >= 2
+
+
+def _said_again(core: list[str]) -> list[str]:
+    """An answer's one word said twice or three times ("three three", "second, second": a person
+    repeating it, or a recogniser doubling a short word) is that word once."""
+    return core[:1] if 1 < len(core) <= 3 and all(w == core[0] for w in core) else core
 
 
 def _strip_fillers(words: list[str]) -> list[str]:
@@ -157,7 +164,7 @@ def reply_form(text: str, question: Literal["choice", "validation"], n_options: 
 
 def _choice_index(words: list[str], question: str, n: int, option_nouns: frozenset[str] = frozenset(),
                   spoken: bool = False) -> int | None:
-    core = [w for w in _strip_fillers(words) if w not in option_nouns and w not in ("thing", "object", "item")]
+    core = _said_again([w for w in _strip_fillers(words) if w not in option_nouns and w not in ("thing", "object", "item")])
     if "last" in words and len(core) <= 2 and (core == ["last"] or core == []):
         return n - 1 if n else None
     if "middle" in words and core == ["middle"] and n % 2 == 1:

@@ -471,7 +471,7 @@ def test_sgb_import_refuses_fifo_nesting_and_a_huge_image_header(tmp_path):
 
 # --- replies ------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("reply", ["the second one the second one", "the first one the third one", "first, no, third"])
+@pytest.mark.parametrize("reply", ["the first one the third one", "first, no, third", "the second one the last one"])
 def test_a_reply_naming_two_picks_is_asked_again_not_guessed(demo, engine_for, reply):
     from dialogue.channel import Utterance
 

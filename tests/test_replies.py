@@ -96,6 +96,19 @@ def test_normalise_utterance():
     assert normalise_utterance("  The SECOND one!! ") == "the second one"
 
 
+@pytest.mark.parametrize("text, n, index", [
+    ("two two", 3, 1), ("Three, three.", 3, 2), ("one one", 3, 0), ("second, second", 3, 1),
+    ("the third one, the third one", 3, 2), ("four four", 4, 3), ("last last", 3, 2), ("two two two", 4, 1)])
+def test_one_pick_said_again_is_that_pick(text, n, index):
+    assert kind(text, n=n, spoken=True) == ("choice", index)
+
+
+@pytest.mark.parametrize("text, n", [("four four", 3), ("the first one the third one", 3), ("two three", 3),
+                                     ("first, no, third", 3), ("two two two two", 3)])
+def test_two_picks_or_one_out_of_range_are_no_choice(text, n):
+    assert kind(text, n=n, spoken=True)[0] != "choice"
+
+
 def test_a_self_contradicting_answer_is_asked_again():
     assert kind("yes not that", "validation", 1)[0] == "unknown"
     assert kind("no nope", "validation", 1)[0] == "no"
