@@ -1,6 +1,8 @@
 """The reasoning and ask modules on the paper's examples, with the real parser and embeddings."""
 from __future__ import annotations
 
+import pytest
+
 from conftest import make_scene
 from dialogue.asking import find_relation, phrase_options
 from dialogue.grounding.matching import match_default
@@ -129,3 +131,48 @@ def test_labels_are_embedded_once(sim, demo):
     for _ in range(3):
         match_default(parse("the couch next to the lamp"), demo, sim)
     assert similarity.cache_size() == after_first >= before
+
+
+def test_a_positional_word_asks_between_boxes_it_cannot_tell_apart(sim):
+    # a detector's two boxes of one plant (a sliver inside the whole) sit at nearly the same height:
+    # "the top plant" cannot choose between them by their boxes, a third plant far below is out
+    scene = make_scene([(1, "plant", [], (420, 182, 59, 90)), (2, "plant", [], (462, 184, 17, 81)),
+                        (3, "plant", [], (350, 400, 60, 70))], [])
+    result = match_default(parse("the top plant"), scene, sim)
+    assert sorted(result.ids) == [1, 2] and not result.positional_resolved
+    assert any("a tie of 2" in t for t in result.trace)
+    # "the bottom plant" is clear: the third one is far lower than both
+    result = match_default(parse("the bottom plant"), scene, sim)
+    assert result.ids == [3] and result.positional_resolved
+
+
+def test_clear_positional_differences_still_resolve_without_a_question(sim):
+    # two cups side by side, well apart for their width; sizes clearly different
+    scene = make_scene([(1, "cup", [], (100, 300, 40, 50)), (2, "cup", [], (150, 300, 40, 50)),
+                        (3, "cup", [], (400, 290, 60, 70)), (4, "bowl", [], (90, 360, 60, 30))], [])
+    assert match_default(parse("the leftmost cup"), scene, sim).ids == [1]
+    assert match_default(parse("the rightmost cup"), scene, sim).ids == [3]
+    assert match_default(parse("the biggest cup"), scene, sim).ids == [3]
+    assert match_default(parse("the cup closest to the bowl"), scene, sim).ids == [1]
+
+
+@pytest.mark.parametrize("command, tied", [
+    ("the box closest to the lamp", [1, 2]),     # 100.5 and 100.7 px from the lamp
+    ("the leftmost box", [1, 2]),                # centres 3 px apart on 50 px wide boxes
+    ("the box farthest from the lamp", [3]),     # clear
+    ("the biggest box", [2]),                    # sizes are compared as they are (2,550 px > 2,500)
+])
+def test_near_ties_of_positional_words_are_asked(sim, command, tied):
+    scene = make_scene([(1, "box", [], (100, 100, 50, 50)), (2, "box", [], (97, 300, 50, 51)),
+                        (3, "box", [], (600, 200, 30, 30)), (4, "lamp", [], (100, 210, 30, 30))], [])
+    result = match_default(parse(command), scene, sim)
+    assert sorted(result.ids) == tied and result.positional_resolved == (len(tied) == 1), result.trace
+
+
+def test_an_answer_among_the_options_still_picks_by_position(sim):
+    # the options are on show: "the top one" between two near-tied boxes takes the one whose box
+    # centre is higher (the sliver's, 224.5 against 227), as before
+    from dialogue.grounding.matching import describe_among
+
+    scene = make_scene([(1, "plant", [], (420, 182, 59, 90)), (2, "plant", [], (462, 184, 17, 81))], [])
+    assert describe_among(parse("the top one"), [1, 2], scene, sim) == [2]

@@ -9,7 +9,15 @@ from perception.language.lexicon import canonical_colour, hypernym_covers, synon
 from perception.language.wordnet_tables import WordNet
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject, merge_overlapping
 
-__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals", "drop", "narrow_to"]
+__all__ = ["Candidate", "MatchResult", "merge_duplicates", "resolve_positional", "resolve_positionals", "positional_ties",
+           "POSITION_TIE", "drop", "narrow_to"]
+
+# Two boxes whose positions differ by less than this share of the smaller one's extent along the
+# word's axis (its width for left/right, its height for top/bottom and for closest/farthest to the
+# camera, its size for closest/farthest to a thing) are a tie for a positional word: about the
+# jitter of a detector's box edges, so which one "the top plant" is would be decided by noise (two
+# boxes of one plant). Sizes (biggest/smallest) are compared as they are.
+POSITION_TIE = 0.1
 
 
 @dataclass(frozen=True)
@@ -140,6 +148,39 @@ def resolve_positionals(positionals: list[Positional], cands: list[Candidate], s
     best = min(total.values())
     winners = [c for c in cands if total[c.object_id] == best]
     return winners[0] if len(winners) == 1 else None
+
+
+def positional_ties(positionals: list[Positional], cands: list[Candidate], scene: SceneGraph,
+                    references: dict[int, list[ObjectId]] | None = None, tie: float = POSITION_TIE) -> list[Candidate]:
+    """The candidates a positional phrase means: the one :func:`resolve_positionals` picks, followed
+    by those whose boxes are too close to it in position to tell apart (within ``tie`` of the
+    smaller box's extent; see :data:`POSITION_TIE`), so the dialogue asks among those few
+    instead of picking by noise. Empty when the words cannot pick at all. Several positional words
+    together ("the top right window") already leave a tie to a question; only one word is checked."""
+    pick = resolve_positionals(positionals, cands, scene, references)
+    if pick is None or len(positionals) != 1 or tie <= 0:
+        return [pick] if pick is not None else []
+    pos, refs = positionals[0], [scene.object(r) for r in (references or {}).get(0) or []]
+    won = scene.object(pick.object_id)
+    return [pick] + [c for c in cands if c.object_id != pick.object_id
+                     and _too_close(pos.kind, won, scene.object(c.object_id), refs, tie)]
+
+
+def _too_close(kind: str, a: SceneObject, b: SceneObject, refs: list[SceneObject], tie: float) -> bool:
+    """Whether a positional word of ``kind`` cannot tell boxes ``a`` and ``b`` apart."""
+    (_, ay, aw, ah), (_, by, bw, bh) = a.box_xywh, b.box_xywh
+    if kind in ("leftmost", "rightmost"):
+        return abs(a.center_xy[0] - b.center_xy[0]) < tie * min(aw, bw)
+    if kind in ("top", "bottom"):
+        return abs(a.center_xy[1] - b.center_xy[1]) < tie * min(ah, bh)
+    if kind not in ("closest", "farthest"):
+        return False
+    if not refs:   # to the camera: the lower box bottom is nearer
+        return abs((ay + ah) - (by + bh)) < tie * min(ah, bh)
+
+    def dist(o: SceneObject) -> float:
+        return min(((o.center_xy[0] - r.center_xy[0]) ** 2 + (o.center_xy[1] - r.center_xy[1]) ** 2) ** 0.5 for r in refs)
+    return abs(dist(a) - dist(b)) < tie * min((aw * ah) ** 0.5, (bw * bh) ** 0.5)
 
 
 def target_positionals(graph: LanguageGraph) -> list[Positional]:

@@ -17,7 +17,8 @@ from perception.language.predicates import inverse_groups, predicate_group
 from perception.language.word_lists import MATERIALS
 from perception.scene import ObjectId, Relation, SceneGraph, SceneObject
 
-from dialogue.grounding.candidates import Candidate, MatchResult, merge_duplicates, resolve_positionals, target_positionals
+from dialogue.grounding.candidates import (Candidate, MatchResult, merge_duplicates, positional_ties, resolve_positionals,
+                                           target_positionals)
 from dialogue.grounding.closest import modifier_fit, name_closeness
 from dialogue.grounding.similarity import Similarity, WordMatch
 
@@ -285,11 +286,13 @@ def match_default(graph: LanguageGraph, scene: SceneGraph, sim: Similarity, dupl
     if positionals:
         refs = {i: [o.id for o in matching_objects(graph.nodes[p.reference], scene, sim)]
                 for i, p in enumerate(positionals) if p.reference is not None}
-        pick = resolve_positionals(positionals, kept, scene, refs)
+        picks = positional_ties(positionals, kept, scene, refs)
         trace.append(f"positional {'+'.join(f'{p.kind}#{p.rank}' for p in positionals)}: "
-                     f"{'resolved' if pick else 'unresolved'}")
-        if pick is not None:
-            kept, resolved = [pick], True
+                     f"{'resolved' if len(picks) == 1 else f'a tie of {len(picks)}' if picks else 'unresolved'}")
+        if len(picks) == 1:
+            kept, resolved = picks, True
+        elif picks:
+            kept = picks
         else:
             kept = [c for c in kept if c.tier == min(k.tier for k in kept)]
     taken = {c.object_id for c in kept} | {d for c in kept for d in c.duplicates}
