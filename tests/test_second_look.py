@@ -15,9 +15,10 @@ from dialogue.channel import Utterance
 from dialogue.engine import DialogueEngine
 from dialogue.honest import unknown_noun_text
 from perception.vision.detector import Detection, DetectorOptions
-from perception.vision.detector import CenterNetDetector
+from perception.vision.detector import CenterNetDetector, coco_class_names
 from perception.vision.image_graph import default_detector
 from perception.language.parser import parse
+from perception.language.words import default_words
 from perception.vision.proposals import class_agnostic, peaks, select, tile_boxes, tile_peaks, vote
 from perception.scene import iou
 from perception.vision.second_look import (FrameEvidence, LookOptions, SecondLook, SceneLooker, detector_classes_for,
@@ -81,6 +82,30 @@ def test_requests_and_detector_classes():
     assert detector_classes_for("sofa", ("cup", "couch")) == ("couch",)
     assert detector_classes_for("lamp", ("cup", "couch")) == ()
     assert [r.noun for r in requests_from(parse("the red thing"))] == []
+
+
+def test_a_kind_of_a_detector_class_is_looked_for_as_that_class():
+    # the matcher takes an armchair for a chair; the second look looks for chairs when told "armchair"
+    wn, names = default_words().wordnet, coco_class_names()
+    assert detector_classes_for("armchair", names, wn) == ("chair",)
+    assert detector_classes_for("sedan", names, wn) == ("car",)
+    assert detector_classes_for("duck", names, wn) == ("bird",)
+    assert detector_classes_for("cyclist", names, wn) == ("person",)
+    assert detector_classes_for("mug", names, wn) == ("cup",)          # everyday names as before
+    # a speaker or a pitcher is also a made thing: no person; a poster is first a placard
+    for noun in ("speaker", "pitcher", "poster", "lamp", "curtain", "pillow", "shelf"):
+        assert detector_classes_for(noun, names, wn) == (), noun
+    assert detector_classes_for("armchair", names) == ()                 # without WordNet: names only
+
+
+def test_a_kind_of_a_class_gets_the_classes_second_look_and_no_dont_know():
+    img = cv2.imread(str(need_shared(VG / "5.jpg")))
+    ev = FrameEvidence([img], default_detector())
+    engine = DialogueEngine(SecondLook(ev).scene, looker=SecondLook(ev))
+    turn = engine.handle(Utterance("the armchair"))
+    look = next(e for e in turn.events if e.kind == "looked_again")
+    assert look.data["requests"][0]["classes"] == ["chair"] and look.data["unknown"] == []
+    assert "don't know" not in turn.prompts[0].text and "chair" in turn.prompts[0].text
 
 
 def test_frames_are_voted_into_one_scene():

@@ -129,15 +129,31 @@ def requests_from(graph: LanguageGraph) -> list[Request]:
     return list(out.values())
 
 
-def detector_classes_for(noun: str, class_names: Sequence[str]) -> tuple[str, ...]:
-    """Detector classes a person saying ``noun`` means: the class itself or one of its everyday names."""
+def detector_classes_for(noun: str, class_names: Sequence[str], wordnet=None) -> tuple[str, ...]:
+    """Detector classes a person saying ``noun`` means: the class itself or one of its everyday names;
+    with ``wordnet`` (WordNet's tables), else the classes the noun's most frequent sense is a kind of,
+    as the matcher takes an armchair for a chair ("armchair" -> chair, "sedan" -> car, "duck" ->
+    bird), never a person for a word that also names a made thing ("speaker", "pitcher")."""
     noun = normalise_name(noun)
     found = []
     for c in class_names:
         names = {normalise_name(c), *everyday_names(c)}
         if noun in names or (synonyms_of(noun) & names and noun not in ("dish",)):
             found.append(c)
-    return tuple(found)
+    if found or wordnet is None:
+        return tuple(found)
+    return _classes_of_kind(noun, class_names, wordnet)
+
+
+def _classes_of_kind(noun: str, class_names: Sequence[str], wordnet) -> tuple[str, ...]:
+    """The classes whose name (in its senses as an object's name) the noun's first sense is a kind of."""
+    first = wordnet.senses(noun, things_only=False, limit=1)
+    if not first:
+        return ()
+    kinds = [c for c in class_names if wordnet.is_kind_of(noun, c, noun_senses=first, other_senses=wordnet.name_senses(c))]
+    if "person" in kinds and any(wordnet.lexname(i) == "noun.artifact" for i in wordnet.senses(noun, things_only=False, limit=3)):
+        kinds.remove("person")
+    return tuple(kinds)
 
 
 class FrameEvidence:
@@ -297,7 +313,7 @@ class SecondLook:
         added: list[tuple[Detection, str]] = []
         unknown: list[str] = []
         for req in requests_from(graph):
-            classes = detector_classes_for(req.noun, self.evidence.class_names)
+            classes = detector_classes_for(req.noun, self.evidence.class_names, self.evidence.words.wordnet)
             have = self._count(req, classes)
             log["requests"].append({"noun": req.noun, "need": req.need, "have": have, "classes": list(classes)})
             if have >= req.need and (o.when != "always" or not classes or not req.target):
