@@ -226,6 +226,28 @@ def test_the_served_frame_outlines_the_seg_model_masks(shipped, tmp_path):
     assert (with_masks == 255).all(axis=2).sum() > (cv2.imread(str(photo)) == 255).all(axis=2).sum() + 100
 
 
+def test_the_fused_peaks_are_every_box_of_both_detectors_not_centernets_hundred(fused, shipped):
+    # CenterNet gives 100 peaks, YOLO11n 300: the fused detector's peaks are not cut at 100
+    all_peaks = peaks(fused, shipped)
+    assert len(all_peaks) > 100 and all_peaks == sorted(all_peaks, key=lambda d: -d.score)
+    assert len(peaks(fused.detectors[0], shipped)) == 100
+
+
+@needs_coco
+def test_the_second_look_reads_weak_peaks_down_to_its_threshold_in_a_busy_frame(fused):
+    # COCO 196 (a table of bowls, carrots, spoons): over 100 fused peaks score >= 0.1; every backend's
+    # box of 0.1 or more (on CenterNet's scale) is among the peaks the second look reads, in itself
+    # or in a fused box of its class
+    image = cv2.imread(str(COCO / "images" / "000000000196.jpg"))
+    all_peaks = peaks(fused, image)
+    assert sum(d.score >= 0.1 for d in all_peaks) > 100
+    raw = DetectorOptions(score_min=0.0, merge_iou=1.0, max_detections=300)
+    for backend, cal in zip(fused.detectors, fused.calibrations):
+        for d in backend.detect_with(image, raw):
+            if cal(d.score) >= 0.1:
+                assert any(p.class_name == d.class_name and iou_of(p.box_xywh, d.box_xywh) >= 0.55 for p in all_peaks), d
+
+
 def test_the_second_look_takes_a_weak_box_of_an_unseen_class_that_both_detectors_found(fused, shipped):
     ev = FrameEvidence([shipped], fused, options=LookOptions(verify=False))
     assert ev.found_by_all(Detection("kite", 0.2, (0.0, 0.0, 9.0, 9.0), source="centernet+yolo11n"))

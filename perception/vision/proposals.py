@@ -1,6 +1,7 @@
 """What the detector says below its threshold: raw peaks, tiles, votes over frames, fused views.
 
-* :func:`peaks`: every one of CenterNet's 100 peaks, whatever its class and score (the second look
+* :func:`peaks`: every peak of the detector (CenterNet's 100, YOLO11n's 300, all of both when fused),
+  whatever its class and score (the second look
   re-reads these at a lower threshold for the classes a command names, at no extra cost).
 * :func:`tile_peaks`: the same on an ``n x n`` grid of overlapping tiles, boxes mapped back to the
   frame (small things become bigger in a tile: bottles 0.50 -> 0.75 recall at 0.3; about n*n times
@@ -25,8 +26,10 @@ from perception.scene import iou, merge_overlapping
 __all__ = ["peaks", "select", "tile_peaks", "tile_boxes", "class_agnostic", "vote", "fuse_views", "cluster_by_class",
            "ALL_PEAKS"]
 
-# every peak: no threshold, no merging, all 100 rows
-ALL_PEAKS = DetectorOptions(score_min=0.0, merge_iou=1.0, max_detections=100, min_box_px=2.0)
+# every peak: no threshold, no merging, every row of every backend (CenterNet gives 100, YOLO11n 300,
+# the two fused up to 400; a cut at 100 dropped the fused detector's weak peaks of busy frames, 0.12 to
+# 0.19 in 6 of the 24 shared photos, before the second look read them down to 0.1)
+ALL_PEAKS = DetectorOptions(score_min=0.0, merge_iou=1.0, max_detections=1000, min_box_px=2.0)
 
 
 def peaks(detector, image_bgr: np.ndarray) -> list[Detection]:
