@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from perception.blas import one_blas_thread
+
 __all__ = ["WhisperDecoder", "Encoded", "surface_form", "silence_cache_path"]
 
 SILENCE_FORMAT = "igsg-whisper-silence/1"
@@ -77,6 +79,7 @@ class WhisperDecoder:
         from faster_whisper.tokenizer import Tokenizer  # heavy (faster-whisper): with the model
         from faster_whisper.transcribe import get_suppressed_tokens
 
+        one_blas_thread()    # the log-mel features are numpy products: the same bits whatever loaded first
         self.model = model
         self.tok = Tokenizer(model.hf_tokenizer, model.model.is_multilingual, task="transcribe", language="en")
         self.suppress = list(get_suppressed_tokens(self.tok, [-1]))

@@ -10,7 +10,6 @@ under the attention mask, then unit length: what the model's ``modules.json`` de
 """
 from __future__ import annotations
 
-import ctypes
 import json
 import math
 import os
@@ -19,6 +18,8 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from perception.blas import one_blas_thread
 
 __all__ = ["EncoderError", "ReferenceEncoder", "SentenceEncoder", "load_encoder"]
 
@@ -97,7 +98,7 @@ class SentenceEncoder:
             pass
         from tokenizers import Tokenizer  # heavy (the Rust tokeniser library): with the model
 
-        _one_blas_thread()
+        one_blas_thread()
         self.tokenizer = Tokenizer.from_file(str(d / "tokenizer.json"))
         self.tokenizer.no_padding()
         self.tokenizer.enable_truncation(max_length=max_tokens)
@@ -215,22 +216,3 @@ def load_encoder(model_dir: str | Path, kind: str = "fast"):
     if kind == "reference":
         return ReferenceEncoder(model_dir)
     raise EncoderError(f"expected embeddings 'fast' or 'reference', got {kind!r}")
-
-
-def _one_blas_thread() -> None:
-    """numpy's OpenBLAS on one thread: short phrases are 3-10x slower with threads on a busy
-    2-core machine (the same choice as ``torch.set_num_threads(1)`` for the reference). Skipped
-    when ``$OPENBLAS_NUM_THREADS`` says otherwise or the library is not numpy's own."""
-    if os.environ.get("OPENBLAS_NUM_THREADS") or os.environ.get("OMP_NUM_THREADS"):
-        return
-    libs = Path(np.__file__).resolve().parent.parent / "numpy.libs"
-    for lib in sorted(libs.glob("libscipy_openblas*.so")):
-        try:
-            blas = ctypes.CDLL(str(lib))
-        except OSError:
-            continue
-        for name in ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads", "openblas_set_num_threads"):
-            setter = getattr(blas, name, None)
-            if setter is not None:
-                setter(1)
-                return
