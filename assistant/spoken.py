@@ -11,7 +11,9 @@ from dialogue.channel import Channel, Expectation, Prompt, Utterance
 
 __all__ = ["SpokenChannel", "spoken_channel_factory", "VOICES"]
 
-VOICES = ("en-us", "en-gb", "en-us+m3", "en-gb+f3")
+# espeak-ng voices: American, British, each with a variant. espeak-ng 1.51 ignores a variant after
+# "en-gb" ("en-gb+f3" speaks as "en-gb"), so the British variant is "en+f3" ("en" is British).
+VOICES = ("en-us", "en-gb", "en-us+m3", "en+f3")
 
 
 class SpokenChannel:

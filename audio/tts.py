@@ -20,10 +20,8 @@ from typing import TextIO
 import pyttsx3
 import soundfile as sf
 
-__all__ = ["Speaker", "TTSError", "synthesise", "espeak_available", "SYNTH_VOICES"]
+__all__ = ["Speaker", "TTSError", "synthesise", "espeak_available"]
 
-# espeak-ng voices for synthetic test speech: two accents, each also with a variant.
-SYNTH_VOICES = ("en-us", "en-gb", "en-us+f3", "en-gb+m3")
 
 
 class TTSError(RuntimeError):

@@ -31,7 +31,6 @@ import numpy as np
 
 __all__ = ["run_sessions", "COMMANDS", "markdown"]
 
-VOICES = ("en-us", "en-gb", "en-us+m3", "en-gb+f3")
 # (command, target object id in the demo scene); written for this benchmark
 COMMANDS = (
     ("grab the laptop", 3), ("grab the remote", 9), ("hand me the red book on the shelf", 12),
@@ -193,15 +192,16 @@ class _Sessions:
         return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors,
                 "clips": per_clip}
 
-    def commands(self, synth_dir: Path, voices=VOICES, limit: int | None = None) -> dict:
+    def commands(self, synth_dir: Path, voices=None, limit: int | None = None) -> dict:
         from assistant.simuser import SimulatedUser
+        from assistant.spoken import VOICES   # the spoken evaluation's voices
         from audio.tts import synthesise
         from dialogue.channel import Utterance
 
         counts = {"right": 0, "silent wrong": 0, "wrong after questions": 0, "not found": 0, "questions": 0}
         wrong: list[str] = []
         n = 0
-        for vi, voice in enumerate(voices):
+        for vi, voice in enumerate(voices or VOICES):
             for ci, (said, target) in enumerate(COMMANDS[:limit]):
                 wav = synthesise(said, synth_dir / f"cmd_{vi}_{ci:02d}.wav", voice=voice)
                 engine = self.engine(self.demo)

@@ -314,6 +314,20 @@ def test_speaker_writes_one_wav_per_prompt(tmp_path):
     assert len(load_wav(p1)) > len(load_wav(p2)) > 1600
 
 
+@needs_espeak
+def test_each_voice_of_the_spoken_evaluation_sounds_different(tmp_path):
+    """A voice name espeak-ng reads without its variant ("en-gb+f3" speaks as "en-gb") would make
+    two of ``--spoken``'s four voices one."""
+    import hashlib
+
+    from assistant.spoken import VOICES
+    from audio.tts import synthesise
+
+    sounds = {v: hashlib.sha1(synthesise("the red cup on the table", tmp_path / f"{i}.wav", voice=v).read_bytes()).hexdigest()
+              for i, v in enumerate(VOICES)}
+    assert len(VOICES) == 4 and len(set(sounds.values())) == 4, sounds
+
+
 def test_speaker_without_tts_prints_and_says_why_once(tmp_path, monkeypatch):
     import pyttsx3
 
