@@ -54,7 +54,7 @@ BEAM_SURE = 0.9            # the beam's best is an expected answer with this sha
 # A command is encoded in a window holding its padded clip and WINDOW_MARGIN_S more (at least
 # WINDOW_MIN_S), spliced with the encoding of silence up to 30 s (audio/whisper_decode.py): the
 # encoder's cost falls with the window. Open transcription of 125 clips (the 16 human sentences and
-# 109 dev-suite commands in four espeak-ng voices), word error rate / time: 30 s window 0.168 / 1x,
+# 109 dev-suite commands in four espeak-ng voice names, three distinct voices), word error rate / time: 30 s window 0.168 / 1x,
 # spliced at least 3 s 0.146 / 0.24x, at least 5 s 0.132 / 0.24x (without splicing, 6 s: 0.255,
 # the decoder repeating the command).
 WINDOW_MIN_S = 5.0
