@@ -316,7 +316,7 @@ def score_answers(dec, enc, nbest: list[tuple[str, float]], answers: tuple[str, 
     open_text = normalise_transcript(open_raw)
     if open_text and open_text not in scores:
         scores[open_text] = dec.score(enc, " " + open_raw.strip())
-    if open_text not in answers:   # what else might have been said is scored too, in one batch
+    if open_text not in answers:   # what else might have been said is scored too
         top = max((scores[a] for a in picked), default=float("-inf"))
 
         def first_of(u: str) -> float:

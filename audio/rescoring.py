@@ -72,7 +72,7 @@ def scene_variants(raw: str, vocabulary, next_token=None) -> list[str]:
 
 def rescored(hyps: list[Hypothesis], score_many, raw: str, vocabulary, next_token=None) -> list[Hypothesis]:
     """The hypotheses with the scene variants of the best one added: ``score_many(texts)`` is the
-    recogniser's log-probability of each text for the clip (one batch), ``next_token`` as for
+    recogniser's log-probability of each text for the clip, ``next_token`` as for
     :func:`scene_variants`. The best hypothesis shares its probability with its variants in
     proportion to their scores."""
     if not hyps:

@@ -16,7 +16,6 @@ from perception.language_graph import LanguageGraph
 from perception.language.lexicon import is_generic, object_nouns
 from perception.language.vocabulary import (COMMAND_VERBS, NO_LEADS, NO_PHRASES, NONE_PHRASES, NUMBER_WORDS, ORDINALS,
                                    QUIT_PHRASES, REQUEST_LEADS, YES_LEADS, YES_PHRASES, fold_text, normalise_utterance)
-
 from perception.language.word_lists import NUMBERS
 
 from dialogue.replies import REPLY_KINDS, ReplyKind

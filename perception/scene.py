@@ -134,6 +134,7 @@ def merge_overlapping(items: Sequence[_T], box_of: Callable[[_T], BoxXYWH], same
 
 
 _VECTOR_FROM = 24     # more items than this: the overlaps with every kept item at once (numpy)
+_ROWS = 512           # IoU matrix rows computed at once (512 x n float64)
 
 
 def _merge_overlapping_np(items, box_of, same, iou_min):
@@ -167,9 +168,6 @@ def _merge_overlapping_np(items, box_of, same, iou_min):
                 kept_at[n] = j
                 kept.append((item, []))
     return kept
-
-
-_ROWS = 512           # IoU matrix rows computed at once (512 x n float64)
 
 
 def describe_scene(scene: SceneGraph, limit: int = 12) -> list[str]:

@@ -89,7 +89,6 @@ class _Sessions:
         # the dialogue, and rendering the next prompt's audio (espeak-ng, as the speaker would)
         self.parts: dict[str, list[float]] = {"recogniser": [], "hearing, other": [], "dialogue": [], "prompt audio": []}
         self._speaker = None
-        self.last_heard: dict = {}     # the last answer's utterance, for the per-clip record
 
     def engine(self, scene):
         from dialogue.engine import DialogueEngine
@@ -100,16 +99,16 @@ class _Sessions:
         return RecordedChannel(list(wavs), recognisers=self.recognisers)
 
     def _reply(self, engine, turn, wav: Path):
-        """Hear one recorded answer to the open question; (turn after it, seconds to the prompt)."""
+        """Hear one recorded answer to the open question; (turn after it, seconds to the prompt,
+        what was heard, for the per-clip record)."""
         ch = self.channel([wav])
         t0 = time.perf_counter()
         utt = ch.hear(turn.expect)
         t1 = time.perf_counter()
-        self.last_heard = _heard(utt)
         after = engine.handle(utt)
         t2 = time.perf_counter()
         self._prompt_audio(after, t0, t1, t2, utt)
-        return after, t2 - t0
+        return after, t2 - t0, _heard(utt)
 
     def _prompt_audio(self, turn, t0: float, t1: float, t2: float, utt) -> None:
         """Render the next prompt as the speaker would and note where the time went."""
@@ -129,13 +128,9 @@ class _Sessions:
     def choice(self, scene, n: int, clips: list[tuple[Path, int]]) -> dict:
         ok, wrong, asked, errors, per_clip = 0, 0, 0, [], []
         for wav, index in clips:
-            engine = self.engine(scene)
-            from dialogue.channel import Utterance
-            turn = engine.handle(Utterance("the cup"))
+            engine, turn = self._choice_asked(scene, n)
             prompt = turn.prompts[0]
-            if len(prompt.option_ids) != n:
-                raise RuntimeError(f"expected a question with {n} options, got {prompt.text!r}")
-            after, dt = self._reply(engine, turn, wav)
+            after, dt, heard_as = self._reply(engine, turn, wav)
             self.latency.append(dt)
             got = after.result.object_id if after.result is not None else None
             hit = got == prompt.option_ids[index]
@@ -149,27 +144,33 @@ class _Sessions:
             per_clip.append({"clip": wav.name, "want": index, "outcome": outcome,
                              "got": prompt.option_ids.index(got) if got in prompt.option_ids else None,
                              "next_prompt": after.prompts[0].kind if after.prompts else None,
-                             "seconds": round(dt, 3), **self.last_heard})
+                             "seconds": round(dt, 3), **heard_as})
         return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "wrong_handovers": wrong,
                 "asked_again": asked, "errors": errors, "clips": per_clip}
 
     def out_of_set(self, scene, n: int, clips: list[Path]) -> dict:
         """Answers the question does not offer ("four" to a choice of three): any hand-over is wrong."""
-        from dialogue.channel import Utterance
         wrong, confirmed, per_clip = 0, 0, []
         for wav in clips:
-            engine = self.engine(scene)
-            turn = engine.handle(Utterance("the cup"))
-            if len(turn.prompts[0].option_ids) != n:
-                raise RuntimeError(f"expected a question with {n} options, got {turn.prompts[0].text!r}")
-            after, _ = self._reply(engine, turn, wav)
+            engine, turn = self._choice_asked(scene, n)
+            after, _, heard_as = self._reply(engine, turn, wav)
             handed = after.result is not None and after.result.object_id is not None
             wrong += handed
             kind = after.prompts[0].kind if after.prompts else None
             confirmed += not handed and kind == "validation"
             per_clip.append({"clip": wav.name, "outcome": "wrong hand-over" if handed else f"asked ({kind})",
-                             **self.last_heard})
+                             **heard_as})
         return {"n": len(clips), "wrong_handovers": wrong, "confirmed": confirmed, "clips": per_clip}
+
+    def _choice_asked(self, scene, n: int):
+        """A fresh engine on ``scene`` asked "the cup": (engine, its turn), a choice of ``n`` options."""
+        from dialogue.channel import Utterance
+
+        engine = self.engine(scene)
+        turn = engine.handle(Utterance("the cup"))
+        if len(turn.prompts[0].option_ids) != n:
+            raise RuntimeError(f"expected a question with {n} options, got {turn.prompts[0].text!r}")
+        return engine, turn
 
     def yes_no(self, clips: list[tuple[str, Path, str]]) -> dict:
         from dialogue.channel import Utterance
@@ -179,7 +180,7 @@ class _Sessions:
             turn = engine.handle(Utterance("the green cup under the table"))
             if not turn.prompts or turn.prompts[0].kind != "validation":
                 raise RuntimeError(f"expected a validation question, got {turn.prompts}")
-            after, dt = self._reply(engine, turn, wav)
+            after, dt, heard_as = self._reply(engine, turn, wav)
             if want:
                 self.latency.append(dt)
             reply = next((e.data.get("reply") for e in after.events if e.kind == "reply"), None)
@@ -188,7 +189,7 @@ class _Sessions:
             if not hit and len(errors) < 8:
                 errors.append(f"{label} {wav.name}: read as {reply!r}")
             per_clip.append({"clip": f"{label} {wav.name}", "want": want or "empty", "read_as": reply,
-                             "seconds": round(dt, 3), **self.last_heard})
+                             "seconds": round(dt, 3), **heard_as})
         return {"accuracy": round(ok / max(len(clips), 1), 3), "n": len(clips), "errors": errors,
                 "clips": per_clip}
 

@@ -131,9 +131,9 @@ def requests_from(graph: LanguageGraph) -> list[Request]:
 
 def detector_classes_for(noun: str, class_names: Sequence[str], wordnet=None) -> tuple[str, ...]:
     """Detector classes a person saying ``noun`` means: the class itself or one of its everyday names;
-    with ``wordnet`` (WordNet's tables), else the classes the noun's most frequent sense is a kind of,
-    as the matcher takes an armchair for a chair ("armchair" -> chair, "sedan" -> car, "duck" ->
-    bird), never a person for a word that also names a made thing ("speaker", "pitcher")."""
+    when none is, and ``wordnet`` (WordNet's tables) is given, the classes the noun's most frequent
+    sense is a kind of, as the matcher takes an armchair for a chair ("armchair" -> chair, "sedan" ->
+    car, "duck" -> bird), never a person for a word that also names a made thing ("speaker", "pitcher")."""
     noun = normalise_name(noun)
     found = []
     for c in class_names:
